@@ -1,0 +1,68 @@
+"""Argument definitions of every ``mien`` command.
+
+Only argparse lives here: handlers are ``"module:function"`` strings imported
+when the command runs (see ``app.cli.main``).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+
+def _group(sub, name: str, help_text: str):
+    """A command with subcommands of its own (``mien data …``)."""
+    parser = sub.add_parser(name, help=help_text, description=help_text)
+    parser.set_defaults(subparser=parser)
+    return parser, parser.add_subparsers(dest=f"{name}_command", metavar="COMMAND")
+
+
+def register_data(sub) -> None:
+    _, data = _group(sub, "data", "Landmark data: convert real sets, simulate and calibrate expressions.")
+
+    p = data.add_parser("convert", help="Convert a landmark data set to a pairs archive (.npz).")
+    p.add_argument("--from", dest="source", required=True, choices=["ar22", "ckplus", "pts-pairs"],
+                   help="ar22: the FGnet AR markup folder; ckplus: a CK+ root (Landmarks/ and "
+                        "Emotion/); pts-pairs: a folder of NAME_neutral.pts / NAME_<label>.pts")
+    p.add_argument("path", help="folder to read")
+    p.add_argument("-o", "--output", required=True, help="pairs archive to write (.npz)")
+    p.add_argument("--layout", default=None, help="layout of pts-pairs files (default: from the point count)")
+    p.set_defaults(handler="app.cli.data_cmd:convert")
+
+    p = data.add_parser("simulate", help="Write a simulated face80 expression database (.npz).")
+    p.add_argument("--people", type=int, default=80, help="number of simulated people (default 80)")
+    p.add_argument("--seed", type=int, default=0, help="random seed; same seed, same archive")
+    p.add_argument("--intensities", default="0.35,0.7,1.0",
+                   help="comma-separated expression intensities per person (default 0.35,0.7,1.0)")
+    p.add_argument("-o", "--output", required=True, help="pairs archive to write (.npz)")
+    p.set_defaults(handler="app.cli.data_cmd:simulate")
+
+    p = data.add_parser("calibrate", help="Compare simulated smile/anger motion with real AR pairs.")
+    p.add_argument("--ar", required=True, help="the AR 22-point folder (e.g. ../shared/data/ar22)")
+    p.add_argument("--people", type=int, default=400, help="simulated people to average (default 400)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--json", dest="json_out", default=None, help="write the rows as JSON")
+    p.set_defaults(handler="app.cli.data_cmd:calibrate")
+
+    p = data.add_parser("show", help="Draw a pairs archive (or one shape file) as a picture.")
+    p.add_argument("path", help=".npz pairs archive, .pts or .json shape")
+    p.add_argument("-o", "--output", required=True, help="PNG to write")
+    p.add_argument("--max", type=int, default=24, help="at most this many pairs (default 24)")
+    p.set_defaults(handler="app.cli.data_cmd:show")
+
+
+def register_layout(sub) -> None:
+    p = sub.add_parser("layouts", help="List the built-in landmark layouts.")
+    p.add_argument("name", nargs="?", help="show one layout in detail")
+    p.set_defaults(handler="app.cli.data_cmd:layouts")
+
+
+def register_demo(sub) -> None:
+    p = sub.add_parser("run", help="The main job: the editor on the sample photo (headless demo without a display).")
+    p.add_argument("-o", "--output", default="out/demo", help="folder for the headless demo (default out/demo)")
+    p.set_defaults(handler="app.cli.demo_cmd:run")
+    p = sub.add_parser("demo", help="The headless main job: what runs without a display.")
+    p.add_argument("-o", "--output", default="out/demo", help="folder for the results (default out/demo)")
+    p.set_defaults(handler="app.cli.demo_cmd:demo")
+
+
+REGISTRY = [register_data, register_layout, register_demo]

@@ -1,0 +1,116 @@
+"""Handlers of ``mien data …`` and ``mien layouts``."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from app.errors import MienError
+
+
+def _parse_floats(text: str, what: str) -> tuple[float, ...]:
+    try:
+        values = tuple(float(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise MienError(f"{what} must be comma-separated numbers, got {text!r}") from None
+    if not values:
+        raise MienError(f"{what} is empty")
+    return values
+
+
+def _check_output(path: str, suffix: str) -> Path:
+    out = Path(path)
+    if out.suffix.lower() != suffix:
+        raise MienError(f"output {out} must end in {suffix}")
+    return out
+
+
+def convert(args) -> int:
+    from app.data.readers import read_ar22, read_ckplus, read_pts_pairs
+
+    out = _check_output(args.output, ".npz")
+    readers = {"ar22": lambda p: read_ar22(p), "ckplus": lambda p: read_ckplus(p),
+               "pts-pairs": lambda p: read_pts_pairs(p, args.layout)}
+    pairs = readers[args.source](args.path)
+    pairs.save(out)
+    labels = ", ".join(f"{lab} {int((pairs.label == lab).sum())}" for lab in sorted(set(pairs.label)))
+    print(f"wrote {out}: {len(pairs)} pairs of {len(pairs.subjects)} people, layout {pairs.layout} ({labels})")
+    return 0
+
+
+def simulate(args) -> int:
+    from app.data.simulate.generator import simulate_database
+
+    out = _check_output(args.output, ".npz")
+    if args.people < 1 or args.people > 100000:
+        raise MienError("--people must be between 1 and 100000")
+    pairs = simulate_database(args.people, args.seed, _parse_floats(args.intensities, "--intensities"))
+    pairs.save(out)
+    print(f"wrote {out}: {len(pairs)} face80 pairs, {args.people} people x 6 expressions x "
+          f"{len(set(pairs.intensity.tolist()))} intensities (seed {args.seed})")
+    return 0
+
+
+def calibrate(args) -> int:
+    from app.atomic import write_text
+    from app.data.calibrate import calibration_rows, format_rows
+    from app.data.readers import read_ar22
+    from app.data.simulate.generator import simulate_database
+
+    real = read_ar22(args.ar)
+    sim = simulate_database(args.people, args.seed, intensities=(1.0,), labels=("happy", "anger"))
+    rows = calibration_rows(real, sim)
+    print(f"real: {len(real)} AR pairs of {len(real.subjects)} people; simulated: {args.people} people "
+          f"at intensity 1.0 (seed {args.seed}); motion / outer-eye-corner distance")
+    print(format_rows(rows))
+    if args.json_out:
+        write_text(args.json_out, json.dumps({"rows": rows}, indent=1) + "\n")
+        print(f"wrote {args.json_out}")
+    return 0
+
+
+def show(args) -> int:
+    import numpy as np
+
+    from app.data.figures import pairs_grid
+    from app.data.pairs import PairsArchive
+    from app.data.shapes_io import read_shape
+    from app.landmarks import layout_for_point_count
+
+    import cv2
+
+    out = _check_output(args.output, ".png")
+    path = Path(args.path)
+    if path.suffix.lower() == ".npz":
+        pairs = PairsArchive.load(path)
+        image = pairs_grid(pairs, max_pairs=args.max)
+    else:
+        points, layout = read_shape(path)
+        layout = layout or layout_for_point_count(len(points)).name
+        image = pairs_grid(PairsArchive(points[None], points[None], np.array(["shape"]),
+                                        np.array(["neutral"]), layout), max_pairs=1, neutral_only=True)
+    from app.atomic import atomic_path
+
+    with atomic_path(out) as tmp:
+        if not cv2.imwrite(str(tmp), image):
+            raise MienError(f"could not write {out}")
+    print(f"wrote {out}")
+    return 0
+
+
+def layouts(args) -> int:
+    from app.landmarks import get_layout, layout_names
+
+    if args.name:
+        lay = get_layout(args.name)
+        print(f"{lay.name}: {lay.n_points} points — {lay.description}")
+        for comp, idx in lay.components.items():
+            print(f"  {comp}: {list(idx)}")
+        print("  tree: " + "; ".join(f"{k} -> {', '.join(v)}" for k, v in lay.tree.items() if v))
+        print("  control sets: " + "; ".join(f"{k} ({len(v)})" for k, v in lay.control_sets.items()))
+        print("  anatomy: " + ", ".join(f"{k}={v}" for k, v in lay.anatomy.items()))
+        return 0
+    for name in layout_names():
+        lay = get_layout(name)
+        print(f"{name:8s} {lay.n_points:3d} points  {lay.description}")
+    return 0

@@ -1,0 +1,130 @@
+"""2-D similarity transforms (rotation, uniform scale, translation).
+
+The one implementation of shape alignment in Mien: the expression model
+normalises faces and tree nodes with it (paper Sect. 5), the ASM uses it for
+Procrustes analysis, the data tools for eye-corner alignment.
+
+A similarity is stored as ``x' = A x + t`` with ``A = [[a, -b], [b, a]]``.
+Every function works on one shape ``(N, 2)`` or a batch ``(K, N, 2)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Similarity:
+    """``x' = [[a, -b], [b, a]] x + t``; ``a``, ``b``, ``t`` broadcast over a batch."""
+
+    a: np.ndarray
+    b: np.ndarray
+    t: np.ndarray  # (..., 2)
+
+    @property
+    def matrix(self) -> np.ndarray:
+        a, b = np.asarray(self.a), np.asarray(self.b)
+        return np.stack([np.stack([a, -b], -1), np.stack([b, a], -1)], -2)
+
+    @property
+    def scale(self) -> np.ndarray:
+        return np.hypot(self.a, self.b)
+
+    @property
+    def angle(self) -> np.ndarray:
+        return np.arctan2(self.b, self.a)
+
+    def apply(self, points: np.ndarray) -> np.ndarray:
+        p = np.asarray(points, dtype=float)
+        a = np.asarray(self.a)[..., None]
+        b = np.asarray(self.b)[..., None]
+        t = np.asarray(self.t)[..., None, :]
+        x, y = p[..., 0], p[..., 1]
+        return np.stack([a * x - b * y, b * x + a * y], -1) + t
+
+    def apply_vectors(self, vectors: np.ndarray) -> np.ndarray:
+        """Rotate and scale displacements (no translation)."""
+        v = np.asarray(vectors, dtype=float)
+        a = np.asarray(self.a)[..., None]
+        b = np.asarray(self.b)[..., None]
+        x, y = v[..., 0], v[..., 1]
+        return np.stack([a * x - b * y, b * x + a * y], -1)
+
+    def inverse(self) -> "Similarity":
+        a, b = np.asarray(self.a, float), np.asarray(self.b, float)
+        s2 = a * a + b * b
+        ia, ib = a / s2, -b / s2
+        t = np.asarray(self.t, float)
+        tx, ty = t[..., 0], t[..., 1]
+        return Similarity(ia, ib, -np.stack([ia * tx - ib * ty, ib * tx + ia * ty], -1))
+
+    def compose(self, first: "Similarity") -> "Similarity":
+        """The transform that applies ``first`` and then ``self``."""
+        a1, b1 = np.asarray(first.a), np.asarray(first.b)
+        a2, b2 = np.asarray(self.a), np.asarray(self.b)
+        return Similarity(a2 * a1 - b2 * b1, b2 * a1 + a2 * b1, self.apply(np.asarray(first.t)[..., None, :])[..., 0, :])
+
+    @staticmethod
+    def identity() -> "Similarity":
+        return Similarity(np.float64(1.0), np.float64(0.0), np.zeros(2))
+
+
+def fit_similarity(source: np.ndarray, target: np.ndarray, weights: np.ndarray | None = None) -> Similarity:
+    """Least-squares similarity mapping ``source`` onto ``target`` (no reflection).
+
+    Closed form of Umeyama (1991) for 2-D: with centred points, ``a`` and ``b``
+    are the normalised dot and cross sums.  Works on batches ``(K, N, 2)``.
+    """
+    src = np.asarray(source, dtype=float)
+    dst = np.asarray(target, dtype=float)
+    if weights is None:
+        w = np.ones(src.shape[-2])
+    else:
+        w = np.asarray(weights, dtype=float)
+    w = w / w.sum()
+    wc = w[:, None]
+    mu_s = (src * wc).sum(-2)
+    mu_d = (dst * wc).sum(-2)
+    s = src - mu_s[..., None, :]
+    d = dst - mu_d[..., None, :]
+    norm = (w * (s ** 2).sum(-1)).sum(-1)
+    if np.any(norm <= 1e-12):
+        raise ValueError("cannot align a degenerate shape (all points equal)")
+    dot = (w * (s * d).sum(-1)).sum(-1)
+    cross = (w * (s[..., 0] * d[..., 1] - s[..., 1] * d[..., 0])).sum(-1)
+    a, b = dot / norm, cross / norm
+    rotated = np.stack([a * mu_s[..., 0] - b * mu_s[..., 1], b * mu_s[..., 0] + a * mu_s[..., 1]], -1)
+    return Similarity(a, b, mu_d - rotated)
+
+
+def similarity_from_two_points(p: np.ndarray, q: np.ndarray, p_target: np.ndarray, q_target: np.ndarray) -> Similarity:
+    """The exact similarity taking the segment ``p -> q`` onto ``p_target -> q_target``.
+
+    Used for the eye-corner alignment of Sect. 5 (two points fix a similarity).
+    """
+    return fit_similarity(np.stack([p, q], -2), np.stack([p_target, q_target], -2))
+
+
+def procrustes_mean(shapes: np.ndarray, iterations: int = 10, tol: float = 1e-10) -> tuple[np.ndarray, np.ndarray]:
+    """Generalised Procrustes analysis.
+
+    Returns the mean shape (centred, unit RMS radius) and the shapes aligned to it.
+    """
+    x = np.asarray(shapes, dtype=float)
+    mean = x[0] - x[0].mean(0)
+    mean = mean / np.sqrt((mean ** 2).sum(-1).mean())
+    aligned = x
+    for _ in range(iterations):
+        aligned = fit_similarity(x, mean).apply(x)
+        new_mean = aligned.mean(0)
+        new_mean = new_mean - new_mean.mean(0)
+        new_mean = fit_similarity(new_mean, mean).apply(new_mean)
+        new_mean /= np.sqrt((new_mean ** 2).sum(-1).mean())
+        change = np.abs(new_mean - mean).max()
+        mean = new_mean
+        if change < tol:
+            break
+    aligned = fit_similarity(x, mean).apply(x)
+    return mean, aligned

@@ -1,0 +1,92 @@
+"""Is a face geometrically possible?  The checks behind the naturalness test (``--wild``).
+
+A face is implausible when a brow crosses into its eye, an upper lid falls
+below its lower lid, the lips cross, or the jaw contour folds.  All tests run
+in the face's own frame (x along the eye-corner line, y down), so they hold at
+any rotation and scale, and use the layout's components, ``opposing`` pairs and
+anatomy, so they work for every built-in layout.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from app.landmarks.registry import get_layout
+
+CHECKS = ("brow_crosses_eye", "lids_cross", "lips_cross", "contour_folds")
+
+
+def face_frame(shape: np.ndarray, layout) -> np.ndarray:
+    """``shape`` rotated so the outer eye corners are level, in units of their distance."""
+    lay = get_layout(layout)
+    right, left = lay.eye_corner_indices()
+    across = shape[left] - shape[right]
+    iod = np.linalg.norm(across)
+    if iod < 1e-9:
+        return np.zeros_like(shape)
+    c, s = across / iod
+    rot = np.array([[c, s], [-s, c]])
+    return (shape - 0.5 * (shape[left] + shape[right])) @ rot.T / iod
+
+
+def violations(shape: np.ndarray, layout="face80", tolerance: float = 0.01) -> dict[str, bool]:
+    """Which checks ``shape`` fails (``tolerance`` in eye-corner distances, about 1 mm).
+
+    The tolerance absorbs marking noise: touching lips or a closed eye are fine, a
+    lid or lip more than a millimetre through its opposite is not.
+    """
+    lay = get_layout(layout)
+    f = face_frame(np.asarray(shape, dtype=float), lay)
+    out = {name: False for name in CHECKS}
+    for brow, eye in (("RB", "RE"), ("LB", "LE")):
+        b = f[list(lay.components[brow])]
+        e = f[list(lay.components[eye])]
+        # The brow's lowest point must stay above the eye's highest point where they overlap in x.
+        lo, hi = max(b[:, 0].min(), e[:, 0].min()), min(b[:, 0].max(), e[:, 0].max())
+        if hi > lo:
+            b_in = b[(b[:, 0] >= lo) & (b[:, 0] <= hi)]
+            e_in = e[(e[:, 0] >= lo) & (e[:, 0] <= hi)]
+            if len(b_in) and len(e_in) and b_in[:, 1].max() > e_in[:, 1].min() + tolerance:
+                out["brow_crosses_eye"] = True
+    for name, pairs in lay.opposing.items():
+        upper = f[[u for u, _ in pairs]]
+        lower = f[[v for _, v in pairs]]
+        crossed = np.any(upper[:, 1] > lower[:, 1] + tolerance)
+        key = "lids_cross" if "lids" in name else "lips_cross"
+        out[key] = out[key] or bool(crossed)
+    out["contour_folds"] = _contour_folds(f, lay)
+    return out
+
+
+def is_plausible(shape: np.ndarray, layout="face80") -> bool:
+    return not any(violations(shape, layout).values())
+
+
+def _segments_cross(p1, p2, q1, q2) -> bool:
+    def orient(a, b, c):
+        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    d1, d2 = orient(q1, q2, p1), orient(q1, q2, p2)
+    d3, d4 = orient(p1, p2, q1), orient(p1, p2, q2)
+    return (d1 * d2 < 0) and (d3 * d4 < 0)
+
+
+def _contour_folds(f: np.ndarray, lay) -> bool:
+    """The jaw folds when it intersects itself, turns back on itself, or rises above the lower lip."""
+    curve = next((c for c in lay.curves if c.name == "contour"), None)
+    if curve is None or len(curve.indices) < 4:
+        return False
+    c = f[list(curve.indices)]
+    seg = np.diff(c, axis=0)
+    n = len(seg)
+    for i in range(n):
+        for j in range(i + 2, n):
+            if _segments_cross(c[i], c[i + 1], c[j], c[j + 1]):
+                return True
+    # Turning back: consecutive segments pointing in opposite directions.
+    dots = (seg[:-1] * seg[1:]).sum(1) / (np.linalg.norm(seg[:-1], axis=1) * np.linalg.norm(seg[1:], axis=1) + 1e-12)
+    if np.any(dots < -0.5):
+        return True
+    if "chin" in lay.anatomy and "lower_lip_bottom" in lay.anatomy:
+        if f[lay.anatomy["chin"], 1] < f[lay.anatomy["lower_lip_bottom"], 1]:
+            return True
+    return False
