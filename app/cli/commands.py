@@ -65,4 +65,27 @@ def register_demo(sub) -> None:
     p.set_defaults(handler="app.cli.demo_cmd:demo")
 
 
-REGISTRY = [register_data, register_layout, register_demo]
+def register_bench(sub) -> None:
+    p = sub.add_parser("bench", help="Measure speed (and memory) of each capability; figures in docs/benchmarks.md.")
+    p.add_argument("sections", nargs="*", help="sections to run (default: all)")
+    p.add_argument("--quick", action="store_true", help="fewer repetitions (a smoke run)")
+    p.add_argument("--json", dest="json_out", default=None, help="also write the figures as JSON")
+    p.set_defaults(handler="app.cli.bench_cmd:bench")
+
+
+# Each capability registers its commands in a module of its own (``app/cli/args_<area>.py``
+# with a ``register(sub)`` function), named here; the list below is the whole CLI.
+AREA_MODULES: list[str] = []
+
+
+def _area_registrations():
+    import importlib
+
+    return [importlib.import_module(f"app.cli.{name}").register for name in AREA_MODULES]
+
+
+REGISTRY = [register_data, register_layout, register_demo, register_bench]
+
+
+def all_registrations():
+    return REGISTRY + _area_registrations()
