@@ -1,0 +1,119 @@
+"""Gaussian PCA model: the one principal-component analysis in Mien.
+
+Used for the expression model's priors (paper Eqs. 5-8: P(X) = G(mean, Phi Lambda Phi^T)
+with X ~ mean + Phi b, b ~ G(0, Lambda)) and for the ASM's point distribution
+model.  Learned attributes end in ``_``; ``fit`` returns ``self``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class PCAModel:
+    """Principal components of row vectors, keeping a fraction of the variance.
+
+    Parameters
+    ----------
+    variance : float
+        Fraction of the total variance to keep (the paper keeps 95 %).
+    max_components : int, optional
+        Upper bound on the number of components.
+    min_eigenvalue : float
+        Floor on kept eigenvalues, so a nearly degenerate direction cannot make
+        the prior infinitely confident.
+
+    Attributes
+    ----------
+    mean_ : (D,) array
+    components_ : (D, M) array, orthonormal columns (Phi)
+    eigenvalues_ : (M,) array (Lambda), descending
+    total_variance_ : float
+    n_samples_ : int
+    """
+
+    def __init__(self, variance: float = 0.95, max_components: int | None = None,
+                 min_eigenvalue: float = 1e-12):
+        self.variance = variance
+        self.max_components = max_components
+        self.min_eigenvalue = min_eigenvalue
+
+    def fit(self, samples: np.ndarray, weights: np.ndarray | None = None) -> "PCAModel":
+        x = np.asarray(samples, dtype=float)
+        if x.ndim != 2 or len(x) < 2:
+            raise ValueError(f"PCA needs at least 2 samples as rows, got array of shape {x.shape}")
+        if not np.all(np.isfinite(x)):
+            raise ValueError("PCA samples contain NaN or infinite values")
+        if not 0.0 < self.variance <= 1.0:
+            raise ValueError(f"variance must be in (0, 1], got {self.variance}")
+        w = np.ones(len(x)) if weights is None else np.asarray(weights, dtype=float)
+        w = w / w.sum()
+        mean = w @ x
+        centred = (x - mean) * np.sqrt(w)[:, None]
+        # SVD of the weighted, centred data: right singular vectors are the axes.
+        _, s, vt = np.linalg.svd(centred, full_matrices=False)
+        n_eff = 1.0 / np.sum(w ** 2)                    # effective sample size
+        eig = s ** 2 * n_eff / max(n_eff - 1.0, 1.0)    # unbiased variance along each axis
+        total = float(eig.sum())
+        if total <= 0:
+            raise ValueError("PCA samples have no variance")
+        keep = int(np.searchsorted(np.cumsum(eig) / total, self.variance - 1e-12) + 1)
+        keep = min(keep, len(eig))
+        if self.max_components is not None:
+            keep = min(keep, self.max_components)
+        self.mean_ = mean
+        self.components_ = vt[:keep].T.copy()
+        self.eigenvalues_ = np.maximum(eig[:keep], self.min_eigenvalue)
+        self.total_variance_ = total
+        self.n_samples_ = len(x)
+        return self
+
+    @property
+    def n_components(self) -> int:
+        return self.components_.shape[1]
+
+    def project(self, x: np.ndarray) -> np.ndarray:
+        """Coefficients b = Phi^T (x - mean) of one vector (D,) or rows (K, D)."""
+        return (np.asarray(x, dtype=float) - self.mean_) @ self.components_
+
+    def instance(self, b: np.ndarray) -> np.ndarray:
+        """The vector mean + Phi b."""
+        return self.mean_ + np.asarray(b, dtype=float) @ self.components_.T
+
+    def reconstruct(self, x: np.ndarray) -> np.ndarray:
+        """Closest vector in the model's subspace."""
+        return self.instance(self.project(x))
+
+    def clamp(self, b: np.ndarray, n_sd: float = 3.0) -> np.ndarray:
+        """Coefficients limited to +/- ``n_sd`` standard deviations each."""
+        limit = n_sd * np.sqrt(self.eigenvalues_)
+        return np.clip(b, -limit, limit)
+
+    def mahalanobis2(self, b: np.ndarray) -> np.ndarray:
+        """Squared Mahalanobis distance b^T Lambda^-1 b of coefficients (Eq. 8's exponent x 2)."""
+        b = np.asarray(b, dtype=float)
+        return np.sum(b * b / self.eigenvalues_, axis=-1)
+
+    def log_density(self, x: np.ndarray) -> np.ndarray:
+        """Log of the Gaussian density of x restricted to the model subspace (Eq. 8)."""
+        b = self.project(x)
+        m = self.n_components
+        return -0.5 * (self.mahalanobis2(b) + np.sum(np.log(self.eigenvalues_)) + m * np.log(2 * np.pi))
+
+    def to_arrays(self, prefix: str) -> dict:
+        return {f"{prefix}mean": self.mean_, f"{prefix}components": self.components_,
+                f"{prefix}eigenvalues": self.eigenvalues_,
+                f"{prefix}meta": np.array([self.variance, self.total_variance_, self.n_samples_])}
+
+    @classmethod
+    def from_arrays(cls, arrays, prefix: str) -> "PCAModel":
+        meta = np.asarray(arrays[f"{prefix}meta"], dtype=float)
+        model = cls(variance=float(meta[0]))
+        model.mean_ = np.asarray(arrays[f"{prefix}mean"], dtype=float)
+        model.components_ = np.asarray(arrays[f"{prefix}components"], dtype=float)
+        model.eigenvalues_ = np.asarray(arrays[f"{prefix}eigenvalues"], dtype=float)
+        model.total_variance_ = float(meta[1])
+        model.n_samples_ = int(meta[2])
+        if model.components_.shape != (model.mean_.size, model.eigenvalues_.size):
+            raise ValueError(f"inconsistent PCA arrays for {prefix!r}")
+        return model
