@@ -1,0 +1,433 @@
+"""Painting the face's materials on the canonical canvas: skin, eyes, brows, nose, lips, hair, ears.
+
+Each painter draws into ``Maps``: albedo (BGR, sRGB 0..1), specular strength,
+ambient occlusion (1 = open, < 1 = in a crease) and emission (catchlights, added
+after shading), plus the layer's coverage ``alpha``.  Shapes follow the face80
+points of the face being rendered, so a painted feature is exactly where its
+landmarks say it is.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.asm.render.canvas import Canvas, blend, darken
+from app.asm.render.look import Look
+from app.landmarks.curves import smooth_curve
+
+RIGHT_EYE = (31, 32, 33, 34, 35, 36, 37, 38)
+LEFT_EYE = (40, 41, 42, 43, 44, 45, 46, 47)
+
+
+@dataclass
+class Maps:
+    albedo: np.ndarray
+    spec: np.ndarray
+    ao: np.ndarray
+    emit: np.ndarray
+    alpha: np.ndarray
+
+
+def noise_field(rng, shape, cells: float, channels: int = 0) -> np.ndarray:
+    """Smooth zero-mean unit-ish noise with features about ``cells`` pixels across."""
+    import cv2
+
+    h, w = shape
+    gh, gw = max(2, int(h / cells) + 2), max(2, int(w / cells) + 2)
+    size = (gh, gw) if channels == 0 else (gh, gw, channels)
+    small = rng.standard_normal(size).astype(np.float32)
+    return cv2.resize(small, (w, h), interpolation=cv2.INTER_CUBIC)
+
+
+def _stroke(canvas: Canvas, pts, thickness_mm, blur_mm=0.0, closed=False, smooth=True):
+    return canvas.mask(np.asarray(pts), closed=closed, smooth=smooth, thickness=thickness_mm, blur_mm=blur_mm)
+
+
+def _offset_curve(pts: np.ndarray, amounts, towards: np.ndarray | None = None) -> np.ndarray:
+    """Move each point of an open curve along its normal by ``amounts`` (mm, sign chosen by ``towards``)."""
+    p = np.asarray(pts, float)[:, :2]
+    tangent = np.gradient(p, axis=0)
+    normal = np.column_stack([-tangent[:, 1], tangent[:, 0]])
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True) + 1e-9
+    if towards is not None:
+        sign = np.sign(((towards - p) * normal).sum(1, keepdims=True))
+        normal = normal * np.where(sign == 0, 1, sign)
+    return p + normal * np.asarray(amounts, float)[:, None]
+
+
+def paint_skin(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng, head: np.ndarray) -> None:
+    h, w = head.shape
+    base = np.asarray(look.skin, np.float32)
+    var = noise_field(rng, (h, w), 14 * canvas.k, 3) * 0.035 + noise_field(rng, (h, w), 4 * canvas.k, 3) * 0.02
+    maps.albedo[:] = base * (1.0 + var)
+    lum = noise_field(rng, (h, w), 0.8 * canvas.k) * rng.uniform(0.0, 0.035)
+    maps.albedo *= (1.0 + lum)[..., None]
+    redder = base * np.array([0.88, 0.8, 1.08], np.float32)
+    blush = rng.uniform(0.1, 0.6) * (1.4 if look.makeup else 1.0)
+    for i in (31, 44):
+        c = p[i, :2] + np.array([0.0, 24.0]) + np.array([-8.0 if i == 31 else 8.0, 0.0])
+        blend(maps.albedo, canvas.ellipse_mask(c, (16, 12), blur_mm=8.0), redder, blush)
+    blend(maps.albedo, canvas.ellipse_mask(p[52, :2], (9, 7), blur_mm=4.0), redder, rng.uniform(0.1, 0.5))
+    # Darker skin around the eyes, sometimes.
+    if rng.random() < 0.6:
+        for eye in (RIGHT_EYE, LEFT_EYE):
+            c = p[list(eye), :2].mean(0) + np.array([0.0, 4.0])
+            blend(maps.albedo, canvas.ellipse_mask(c, (17, 9), blur_mm=4.0), base * 0.78,
+                  rng.uniform(0.1, 0.45))
+    if rng.random() < 0.15:   # freckles
+        n = int(rng.uniform(40, 200))
+        pts = np.column_stack([rng.normal(0, 30, n), rng.normal(22, 14, n)])
+        m = np.zeros((h, w), np.float32)
+        import cv2
+        for q in canvas.px(pts).astype(int):
+            cv2.circle(m, (int(q[0]), int(q[1])), max(1, int(0.6 * canvas.k)), 1.0, -1)
+        blend(maps.albedo, canvas.blur(m, 0.3), base * 0.75, rng.uniform(0.2, 0.5))
+    if look.age > 0.45:
+        _wrinkles(maps, canvas, p, look, rng)
+    maps.spec[:] = rng.uniform(0.3, 1.0)
+    # Oily T-zone.
+    maps.spec += canvas.ellipse_mask(p[52, :2] + [0, -12], (8, 22), blur_mm=6) * rng.uniform(0, 0.8)
+    maps.alpha[:] = head
+
+
+def _wrinkles(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> None:
+    depth = (look.age - 0.45) * rng.uniform(0.5, 1.2)
+    top = min(p[15:31, 1].min(), 0.0)
+    for k in range(int(rng.integers(2, 5))):   # forehead lines
+        y = top - 10.0 - 7.0 * k + rng.normal(0, 1.5)
+        xs = np.linspace(-30 + rng.normal(0, 5), 30 + rng.normal(0, 5), 6)
+        ys = y + rng.normal(0, 1.0, 6)
+        darken(maps.ao, depth * 0.35 * _stroke(canvas, np.column_stack([xs, ys]), 0.6, 0.5), 1.0)
+    for corner, s in ((31, -1.0), (44, 1.0)):   # crow's feet
+        c = p[corner, :2]
+        for ang in (-25, 0, 25):
+            a = np.radians(ang)
+            end = c + 9.0 * np.array([s * np.cos(a), np.sin(a)])
+            darken(maps.ao, depth * 0.3 * _stroke(canvas, np.array([c + [s * 3, 0], end]), 0.5, 0.4), 1.0)
+    for ala, corner, s in ((53, 60, -1.0), (59, 66, 1.0)):
+        line = np.array([p[ala, :2] + [s * 3, 1], p[ala, :2] + [s * 6, 10], p[corner, :2] + [s * 5, 6]])
+        darken(maps.ao, depth * 0.45 * _stroke(canvas, line, 1.0, 0.8), 1.0)
+
+
+def paint_eyes(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng, light_xy: np.ndarray) -> None:
+    import cv2
+
+    X, Y = canvas.mm_grid()
+    for eye, pupil, outer_first in ((RIGHT_EYE, 39, True), (LEFT_EYE, 48, False)):
+        pts = p[list(eye), :2]
+        opening = canvas.mask(pts, closed=True)
+        if outer_first:
+            upper = p[[31, 32, 33, 34, 35], :2]
+            lower = p[[35, 36, 37, 38, 31], :2]
+        else:
+            upper = p[[44, 43, 42, 41, 40], :2]    # outer -> inner, like the right eye
+            lower = p[[40, 47, 46, 45, 44], :2]
+        centre = pts.mean(0)
+        # Eyelid crease and lid skin above the lashes.
+        if look.crease:
+            lift = rng.uniform(3.5, 8.5) * np.array([0.45, 0.9, 1.0, 0.85, 0.35])
+            crease = _offset_curve(upper, -lift, towards=centre)
+            crease_m = _stroke(canvas, crease, rng.uniform(0.6, 1.4), rng.uniform(0.4, 1.0))
+            darken(maps.ao, rng.uniform(0.2, 0.55) * crease_m, 1.0)
+        above = _offset_curve(upper, -5.0 * np.array([0.2, 0.8, 1, 0.8, 0.2]), towards=centre)
+        lid_area = canvas.mask(np.vstack([above, upper[::-1]]), closed=True, blur_mm=1.2)
+        lid_colour = look.skin * np.array([0.9, 0.86, 0.95], np.float32)
+        if look.makeup and rng.random() < 0.6:
+            lid_colour = np.clip(rng.uniform(0.2, 0.8, 3), 0, 1).astype(np.float32)
+            blend(maps.albedo, lid_area, lid_colour, rng.uniform(0.3, 0.7))
+        else:
+            blend(maps.albedo, lid_area, lid_colour, 0.5)
+        # Eyeball: sclera, iris, pupil.
+        blend(maps.albedo, opening, look.sclera)
+        iris_r = rng.uniform(5.4, 6.3)
+        c = p[pupil, :2]
+        # Iris and pupil, computed on the eye's neighbourhood only.
+        lo = canvas.px(c - iris_r - 1.0).astype(int)
+        hi = canvas.px(c + iris_r + 1.0).astype(int) + 1
+        lo = np.clip(lo, 0, [canvas.width, canvas.height])
+        hi = np.clip(hi, 0, [canvas.width, canvas.height])
+        box = (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
+        dx, dy = X[box] - c[0], Y[box] - c[1]
+        r = np.sqrt(dx * dx + dy * dy)
+        ang = np.arctan2(dy, dx)
+        streaks = np.zeros_like(r)
+        for f in (7, 13, 23):
+            streaks += np.sin(f * ang + rng.uniform(0, 6.3)) / 3.0
+        iris_col = look.iris[None, None, :] * (1.0 + 0.25 * streaks[..., None] + 0.25 * (r / iris_r)[..., None])
+        limbus = np.clip((r - 0.8 * iris_r) / (0.2 * iris_r), 0, 1)[..., None]
+        iris_col = iris_col * (1 - 0.55 * limbus)
+        iris_m = np.clip((iris_r - r) * canvas.k + 0.5, 0, 1) * opening[box]
+        blend(maps.albedo[box], iris_m, iris_col)
+        pupil_r = rng.uniform(1.2, 2.4)
+        pupil_m = np.clip((pupil_r - r) * canvas.k + 0.5, 0, 1) * opening[box]
+        blend(maps.albedo[box], pupil_m, np.array([0.02, 0.02, 0.02], np.float32))
+        maps.spec[:] = maps.spec * (1 - opening) + opening * rng.uniform(0.5, 1.5)
+        # Catchlight on the cornea, towards the light.
+        cl = c + np.clip(light_xy, -1, 1) * iris_r * 0.45
+        cl_m = canvas.ellipse_mask(cl, (rng.uniform(0.4, 1.0),) * 2, blur_mm=0.15) * opening
+        maps.emit += cl_m[..., None] * rng.uniform(0.3, 0.9)
+        # Pink caruncle at the inner corner.
+        inner = upper[-1]
+        car = canvas.ellipse_mask(inner + 0.12 * (centre - inner), (1.6, 1.1), blur_mm=0.3) * opening
+        blend(maps.albedo, car, np.array([0.55, 0.55, 0.82], np.float32) * look.skin.max(), 0.7)
+        # The upper lid shades the eyeball under it.
+        under_lid = _stroke(canvas, smooth_pts(upper), rng.uniform(1.5, 3.5), 1.0) * opening
+        darken(maps.ao, rng.uniform(0.3, 0.6) * under_lid, 1.0)
+        corners = (canvas.ellipse_mask(upper[0], (2.5, 2.5), blur_mm=1.5)
+                   + canvas.ellipse_mask(upper[-1], (2, 2), blur_mm=1.5)) * opening
+        darken(maps.ao, 0.35 * np.clip(corners, 0, 1), 1.0)
+        # Lash line, lashes, lower lid rim.
+        dark = np.minimum(look.hair, look.brow) * 0.5
+        lash_t = rng.uniform(0.4, 1.3) * look.lash_weight
+        ext = upper[0] + (upper[0] - upper[1]) * rng.uniform(0.05, 0.3)
+        line = np.vstack([ext, upper[1:]])
+        blend(maps.albedo, _stroke(canvas, line, lash_t, 0.2), dark, rng.uniform(0.6, 0.95))
+        dense = smooth_curve(upper, samples_per_segment=8)[: -6]
+        if look.lash_weight > 0.5:
+            lash_m = np.zeros_like(maps.ao)
+            normal = _offset_curve(dense, np.ones(len(dense)), towards=centre) - dense
+            for q, nrm in zip(dense[::2], normal[::2]):
+                tip = q - nrm * rng.uniform(1.2, 2.8) + (q - centre) * 0.12
+                a, b = canvas.px(q), canvas.px(tip)
+                cv2.line(lash_m, (int(a[0]), int(a[1])), (int(b[0]), int(b[1])), 1.0, 1, cv2.LINE_AA)
+            blend(maps.albedo, lash_m, dark, 0.5 * look.lash_weight)
+        rim = _stroke(canvas, smooth_pts(lower), rng.uniform(0.3, 0.8), 0.2)
+        blend(maps.albedo, rim, dark * 1.5 + look.skin * 0.3, rng.uniform(0.2, 0.55))
+        # Lower-lid skin: faint shadow below (tear trough).
+        below = _offset_curve(smooth_pts(lower), 3.0 * np.ones(len(smooth_pts(lower))), towards=centre)
+        darken(maps.ao, rng.uniform(0.05, 0.25) * _stroke(canvas, 2 * smooth_pts(lower) - below, 2.0, 1.5), 1.0)
+
+
+def smooth_pts(pts: np.ndarray) -> np.ndarray:
+    return smooth_curve(np.asarray(pts)[:, :2], samples_per_segment=4)
+
+
+def paint_brows(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> None:
+    import cv2
+
+    for idx, inner_i, outer_i in ((range(15, 23), 19, 15), (range(23, 31), 23, 27)):
+        pts = p[list(idx), :2]
+        m = canvas.mask(pts, closed=True, blur_mm=rng.uniform(0.2, 0.8))
+        density = look.brow_density
+        blend(maps.albedo, m, look.brow, 0.25 + 0.45 * density)
+        inner, outer = p[inner_i, :2], p[outer_i, :2]
+        axis = (outer - inner) / (np.linalg.norm(outer - inner) + 1e-9)
+        up = np.array([axis[1], -axis[0]]) if axis[0] > 0 else np.array([-axis[1], axis[0]])
+        if up[1] > 0:
+            up = -up
+        lo, hi = pts.min(0), pts.max(0)
+        n = int(220 * density)
+        cand = rng.uniform(lo, hi, (n * 3, 2))
+        px = canvas.px(cand).astype(int)
+        ok = (px[:, 0] >= 0) & (px[:, 1] >= 0) & (px[:, 0] < canvas.width) & (px[:, 1] < canvas.height)
+        cand, px = cand[ok], px[ok]
+        cand = cand[m[px[:, 1], px[:, 0]] > 0.5][:n]
+        hairs = np.zeros_like(maps.ao)
+        span = np.linalg.norm(outer - inner) + 1e-9
+        for q in cand:
+            s = np.clip(((q - inner) @ axis) / span, 0, 1)
+            tilt = (1 - s) ** 2 * 1.1 + 0.15
+            d = axis * np.cos(tilt) + up * np.sin(tilt)
+            length = rng.uniform(2.5, 5.5)
+            a, b = canvas.px(q - d * length * 0.3), canvas.px(q + d * length * 0.7)
+            cv2.line(hairs, (int(a[0]), int(a[1])), (int(b[0]), int(b[1])), float(rng.uniform(0.5, 1.0)), 1,
+                     cv2.LINE_AA)
+        hairs = canvas.blur(hairs, 0.15)
+        blend(maps.albedo, np.clip(hairs, 0, 1), look.brow * 0.8, 0.4 + 0.5 * density)
+        maps.spec *= 1.0 - 0.7 * m
+
+
+def paint_nose(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> None:
+    dark = look.skin * 0.18
+    for base, nostril, sub, ala in ((54, 55, 56, 53), (58, 57, 56, 59)):
+        c = 0.5 * (p[base, :2] + p[nostril, :2]) + np.array([0.0, -rng.uniform(1.0, 2.5)])
+        d = p[sub, :2] - p[base, :2]
+        ang = np.degrees(np.arctan2(d[1], d[0]))
+        m = canvas.ellipse_mask(c, (rng.uniform(2.5, 4.5), rng.uniform(1.2, 2.2)), ang, blur_mm=0.5)
+        blend(maps.albedo, m, dark, rng.uniform(0.5, 0.9))
+        darken(maps.ao, 0.5 * m, 1.0)
+        # Alar crease round the wing of the nose.
+        out = np.sign(p[ala, 0] - p[52, 0]) or 1.0
+        crease = np.array([p[ala, :2] + [-out * 1.0, -5.5], p[ala, :2] + [out * 1.2, -1.0],
+                           p[ala, :2] + [out * 0.6, 3.0], p[base, :2] + [out * 0.2, 1.0]])
+        darken(maps.ao, rng.uniform(0.2, 0.5) * _stroke(canvas, crease, 1.2, 0.7), 1.0)
+    # Columella shadow under the tip.
+    darken(maps.ao, rng.uniform(0.1, 0.35) * canvas.ellipse_mask(p[56, :2] + [0, -1.5], (3.0, 1.5), blur_mm=1.0), 1.0)
+
+
+def paint_lips(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> None:
+    upper = np.vstack([p[60:67, :2], p[[76, 75, 74, 73, 72], :2]])
+    lower = np.vstack([p[[66, 67, 68, 69, 70, 71, 60], :2], p[[72, 79, 78, 77, 76], :2]])
+    lip_u = canvas.mask(upper, closed=True, blur_mm=0.35)
+    lip_l = canvas.mask(lower, closed=True, blur_mm=0.35)
+    strength = rng.uniform(0.6, 1.0)
+    blend(maps.albedo, lip_u, look.lips * rng.uniform(0.85, 1.0), strength)
+    blend(maps.albedo, lip_l, look.lips * rng.uniform(0.95, 1.1), strength)
+    maps.spec += (lip_l * rng.uniform(0.5, 2.0) + lip_u * 0.5)
+    # Mouth opening: dark cavity, teeth.
+    inner = p[72:80, :2]
+    gap = np.linalg.norm(p[74, :2] - p[78, :2])
+    cavity = canvas.mask(inner, closed=True)
+    if gap > 1.0:
+        blend(maps.albedo, cavity, np.array([0.05, 0.05, 0.16], np.float32) * rng.uniform(0.3, 1.2))
+        darken(maps.ao, 0.6 * cavity, 1.0)
+        maps.spec *= 1.0 - cavity
+        teeth_h = rng.uniform(2.5, 7.0)
+        up_inner = p[[72, 73, 74, 75, 76], :2]
+        shift = teeth_h * np.array([0.3, 0.85, 1.0, 0.85, 0.3])[:, None] * np.array([0.0, 1.0])
+        band = canvas.mask(np.vstack([up_inner, (up_inner + shift)[::-1]]), closed=True, blur_mm=0.3) * cavity
+        if rng.random() < 0.9:
+            teeth = np.array([0.78, 0.86, 0.9], np.float32) * rng.uniform(0.75, 1.05)
+            blend(maps.albedo, band, teeth)
+            darken(maps.ao, 0.4 * band * np.clip(np.abs(canvas.mm_grid()[0] - p[74, 0]) / 20.0, 0, 1), 1.0)
+        if gap > 6.0 and rng.random() < 0.4:
+            lo_inner = p[[72, 79, 78, 77, 76], :2]
+            shift = rng.uniform(1.5, 4.0) * np.array([0.2, 0.8, 1.0, 0.8, 0.2])[:, None] * np.array([0.0, -1.0])
+            band = canvas.mask(np.vstack([lo_inner, (lo_inner + shift)[::-1]]), closed=True, blur_mm=0.3) * cavity
+            blend(maps.albedo, band, np.array([0.72, 0.8, 0.86], np.float32) * rng.uniform(0.7, 1.0))
+    # Line between the lips (always: a closed mouth is one dark line).
+    line = _stroke(canvas, p[[72, 73, 74, 75, 76], :2], rng.uniform(0.5, 1.3), 0.3)
+    blend(maps.albedo, line, look.lips * 0.3, rng.uniform(0.5, 0.9))
+    for corner in (60, 66):
+        m = canvas.ellipse_mask(p[corner, :2], (1.5, 1.2), blur_mm=0.8)
+        darken(maps.ao, 0.45 * m, 1.0)
+    # Vermilion border: a faint light rim on the upper lip's edge.
+    rim = _stroke(canvas, p[60:67, :2], 0.7, 0.4)
+    blend(maps.albedo, rim * (1 - lip_u), look.skin * 1.08, rng.uniform(0.0, 0.5))
+
+
+def paint_beard(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng, kind: str) -> None:
+    if kind == "none":
+        return
+    shape = maps.ao.shape
+    colour = look.hair * 0.8
+    q = p[:, :2]
+    moustache = np.vstack([q[[60]] + [-2, 1], q[53:60], q[[66]] + [2, 1], q[[65, 64, 63, 62, 61]]])
+    m_must = canvas.mask(moustache, closed=True, blur_mm=1.5)
+    jaw = np.vstack([q[2:13], q[[66]] + [6, -4], q[[69]] + [0, 4], q[[60]] + [-6, -4]])
+    m_jaw = canvas.mask(jaw, closed=True, blur_mm=2.5)
+    lips = canvas.mask(p[60:72, :2], closed=True, blur_mm=0.5)
+    if kind == "stubble":
+        speck = np.clip(noise_field(rng, shape, 0.5 * canvas.k) * 0.5 + 0.5, 0, 1)
+        m = np.clip(m_must + m_jaw, 0, 1) * (1 - lips) * speck
+        blend(maps.albedo, m, colour, rng.uniform(0.25, 0.6))
+        return
+    region = m_must if kind == "moustache" else np.clip(m_must + m_jaw, 0, 1)
+    region = region * (1 - lips)
+    texture = np.clip(0.6 + 0.5 * noise_field(rng, shape, 0.7 * canvas.k), 0, 1.2)
+    blend(maps.albedo, region, colour * texture[..., None], rng.uniform(0.7, 0.95))
+    maps.spec *= 1 - region
+
+
+def paint_ears(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng, half_width) -> np.ndarray:
+    """Ears beside the contour's top; returns their mask (they widen the layer)."""
+    total = np.zeros_like(maps.ao)
+    top_y = p[15:31, 1].mean() + rng.uniform(-3, 6)
+    bottom_y = p[56, 1] + rng.uniform(-6, 4)
+    reach = rng.uniform(6.0, 16.0)
+    for side, top in ((-1.0, p[0]), (1.0, p[14])):
+        ys = np.linspace(top_y, bottom_y, 12)
+        base_x = side * (half_width(ys, side) - 3.0)
+        bulge = np.sin(np.linspace(0.15, np.pi - 0.15, 12)) ** 0.7 * np.linspace(1.0, 0.7, 12)
+        outer_x = base_x + side * reach * bulge
+        outline = np.vstack([np.column_stack([outer_x, ys]), np.column_stack([base_x, ys])[::-1]])
+        m = canvas.mask(outline, closed=True, blur_mm=0.4)
+        blend(maps.albedo, m, look.skin * np.array([0.9, 0.86, 1.05], np.float32))
+        fold = np.column_stack([base_x + side * reach * 0.45 * bulge, ys])[2:10]
+        darken(maps.ao, 0.45 * _stroke(canvas, fold, 1.6, 0.8) * m, 1.0)
+        total = np.maximum(total, m)
+    maps.alpha[:] = np.maximum(maps.alpha, total)
+    return total
+
+
+def paint_hair(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng, outline: np.ndarray,
+               head: np.ndarray, ears: np.ndarray) -> None:
+    """Scalp hair above the hairline, its volume beyond the skull, long hair, a fringe."""
+    import cv2
+
+    X, Y = canvas.mm_grid()
+    brow_top = p[15:31, 1].min()
+    style = look.hair_style
+    hair = np.zeros_like(head)
+    if style != "bald":
+        centre_y = brow_top - look.hairline_mm
+        temple_y = brow_top + rng.uniform(-10.0, 12.0)
+        half = np.abs(outline[:, 0]).max()
+        hairline = centre_y + (temple_y - centre_y) * np.clip(np.abs(X) / (0.95 * half), 0, 1) ** rng.uniform(2.0, 4.0)
+        hairline += noise_field(rng, X.shape, 6 * canvas.k) * 1.5
+        scalp = (Y < hairline).astype(np.float32)
+        side_band = (np.abs(X) > 0.8 * half) & (Y < p[0, 1] + rng.uniform(-10, 15))   # sideburns/temples
+        scalp = np.maximum(scalp, side_band.astype(np.float32))
+        thick = {"short": rng.uniform(3, 10), "medium": rng.uniform(8, 22), "long": rng.uniform(6, 20)}[style]
+        volume = _grow(canvas, outline, thick) * (1 - (head > 0.5))
+        hair = np.maximum(scalp * head, volume * (Y < p[0, 1] + 10)) if style == "short" else \
+            np.maximum(scalp * head, volume * (Y < p[0, 1] + (10 if style == "medium" else 300)))
+        if style in ("medium", "long"):
+            drop = rng.uniform(10, 35) if style == "medium" else rng.uniform(60, 130)
+            width = rng.uniform(8, 28)
+            for side, top in ((-1.0, p[0]), (1.0, p[14])):
+                strand = np.array([[side * (abs(top[0]) - 2), top[1] - 35], [side * (abs(top[0]) + width), top[1] - 20],
+                                   [side * (abs(top[0]) + width * 1.2), top[1] + drop],
+                                   [side * (abs(top[0]) - 6 + 0 * width), top[1] + drop],
+                                   [side * (abs(top[0]) - 4), top[1] + 5]])
+                hair = np.maximum(hair, canvas.mask(strand, closed=True, blur_mm=1.0) * (1 - head * (Y > p[0, 1] + 8)))
+        if look.fringe > 0:
+            bottom = brow_top - 4.0 - (1 - look.fringe) * (look.hairline_mm - 8)
+            tilt = rng.normal(0, 8)
+            fringe_y = bottom + tilt * X / 60.0 + noise_field(rng, X.shape, 3 * canvas.k) * 2.0
+            hair = np.maximum(hair, ((Y < fringe_y) * head).astype(np.float32))
+        hair = canvas.blur(hair, 0.5)
+        if not look.ears_visible:
+            hair = np.maximum(hair, canvas.blur(ears, 1.0))
+    # Strands following a flow from the crown.
+    if hair.max() > 0:
+        base = look.hair
+        colour = np.empty_like(maps.albedo)
+        colour[:] = base
+        crown = np.array([rng.normal(0, 8), outline[:, 1].min() + 20.0])
+        strands = np.zeros_like(maps.albedo)
+        weight = np.zeros_like(maps.ao)
+        ys, xs = np.nonzero(hair > 0.5)
+        if len(xs):
+            n = 900
+            pick = rng.integers(0, len(xs), n)
+            q = np.column_stack([canvas.x0 + xs[pick] / canvas.k, canvas.y0 + ys[pick] / canvas.k])
+            d = q - crown
+            d = d / (np.linalg.norm(d, axis=1, keepdims=True) + 1e-9) + np.array([0, 0.6])
+            d /= np.linalg.norm(d, axis=1, keepdims=True)
+            length = rng.uniform(6, 25, (n, 1)) / 4
+            bend = rng.normal(0, 0.1, (n, 1))
+            pts = [q]
+            for _ in range(4):
+                d = d + bend * np.column_stack([-d[:, 1], d[:, 0]])
+                pts.append(pts[-1] + d * length)
+            polys = np.round(canvas.px(np.stack(pts, 1))).astype(np.int32)
+            shade = rng.uniform(0.55, 1.5, n)
+            groups = np.digitize(shade, np.linspace(0.55, 1.5, 7))
+            for g in np.unique(groups):
+                sel = list(polys[groups == g])
+                level = float(np.mean(shade[groups == g]))
+                cv2.polylines(strands, sel, False, tuple(float(v) for v in base * level), 1, cv2.LINE_AA)
+                cv2.polylines(weight, sel, False, 1.0, 1, cv2.LINE_AA)
+        weight = np.clip(weight, 0, 1)[..., None]
+        colour = colour * (1 - weight * 0.8) + strands * 0.8
+        colour *= (1.0 + 0.25 * noise_field(rng, hair.shape, 3 * canvas.k))[..., None]
+        blend(maps.albedo, hair, np.clip(colour, 0, 1))
+        maps.spec[:] = maps.spec * (1 - hair) + hair * rng.uniform(0.1, 0.8)
+        maps.ao[:] = maps.ao * (1 - hair) + hair * (0.75 + 0.25 * maps.ao)
+        # Hair throws a soft shadow on the forehead just below it.
+        shadow = canvas.blur(hair, 2.0) * (1 - hair)
+        darken(maps.ao, 0.5 * shadow, 1.0)
+        maps.alpha[:] = np.maximum(maps.alpha, hair)
+
+
+def _grow(canvas: Canvas, outline: np.ndarray, thickness_mm: float) -> np.ndarray:
+    """The outline's interior grown by ``thickness_mm`` (a dilated mask)."""
+    import cv2
+
+    m = canvas.mask(outline, closed=True, smooth=False)
+    r = max(1, int(round(thickness_mm * canvas.k)))
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
+    return cv2.dilate(m, kernel)
