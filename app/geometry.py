@@ -75,16 +75,17 @@ def fit_similarity(source: np.ndarray, target: np.ndarray, weights: np.ndarray |
     """Least-squares similarity mapping ``source`` onto ``target`` (no reflection).
 
     Closed form of Umeyama (1991) for 2-D: with centred points, ``a`` and ``b``
-    are the normalised dot and cross sums.  Works on batches ``(K, N, 2)``.
+    are the normalised dot and cross sums.  Works on batches ``(K, N, 2)``; ``weights``
+    is one row (N,) or one row per batch item (K, N) (zero weights leave points out).
     """
     src = np.asarray(source, dtype=float)
     dst = np.asarray(target, dtype=float)
     if weights is None:
         w = np.ones(src.shape[-2])
     else:
-        w = np.asarray(weights, dtype=float)
-    w = w / w.sum()
-    wc = w[:, None]
+        w = np.asarray(weights, dtype=float)     # (N,) or one row per batch item (..., N)
+    w = w / w.sum(-1, keepdims=True)
+    wc = w[..., None]
     mu_s = (src * wc).sum(-2)
     mu_d = (dst * wc).sum(-2)
     s = src - mu_s[..., None, :]

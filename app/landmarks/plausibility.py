@@ -62,12 +62,19 @@ def is_plausible(shape: np.ndarray, layout="face80") -> bool:
     return not any(violations(shape, layout).values())
 
 
-def _segments_cross(p1, p2, q1, q2) -> bool:
-    def orient(a, b, c):
-        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-    d1, d2 = orient(q1, q2, p1), orient(q1, q2, p2)
-    d3, d4 = orient(p1, p2, q1), orient(p1, p2, q2)
-    return (d1 * d2 < 0) and (d3 * d4 < 0)
+def _any_segments_cross(c: np.ndarray) -> bool:
+    """Does the open polyline ``c`` (M, 2) cross itself (non-adjacent segments only)?"""
+    p1, p2 = c[:-1], c[1:]
+    n = len(p1)
+    i, j = np.triu_indices(n, k=2)
+    a1, a2, b1, b2 = p1[i], p2[i], p1[j], p2[j]
+
+    def orient(p, q, r):
+        return (q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0])
+
+    d1, d2 = orient(b1, b2, a1), orient(b1, b2, a2)
+    d3, d4 = orient(a1, a2, b1), orient(a1, a2, b2)
+    return bool(np.any((d1 * d2 < 0) & (d3 * d4 < 0)))
 
 
 def _contour_folds(f: np.ndarray, lay) -> bool:
@@ -76,12 +83,9 @@ def _contour_folds(f: np.ndarray, lay) -> bool:
     if curve is None or len(curve.indices) < 4:
         return False
     c = f[list(curve.indices)]
+    if _any_segments_cross(c):
+        return True
     seg = np.diff(c, axis=0)
-    n = len(seg)
-    for i in range(n):
-        for j in range(i + 2, n):
-            if _segments_cross(c[i], c[i + 1], c[j], c[j + 1]):
-                return True
     # Turning back: consecutive segments pointing in opposite directions.
     dots = (seg[:-1] * seg[1:]).sum(1) / (np.linalg.norm(seg[:-1], axis=1) * np.linalg.norm(seg[1:], axis=1) + 1e-12)
     if np.any(dots < -0.5):

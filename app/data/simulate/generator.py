@@ -146,7 +146,7 @@ def simulate_database(people: int = 80, seed: int = 0, intensities=DEFAULT_INTEN
                 face_e = person.expression_points3d(label, level, rng)
                 neutral.append(annotate(project(person.identity.points3d, cam_n), cam_n, rng))
                 expression.append(annotate(project(face_e, cam_e), cam_e, rng))
-                subject.append(f"sim{p:04d}")
+                subject.append(f"sim{seed}-{p:04d}")
                 label_out.append(label)
                 intensity_out.append(level)
     return PairsArchive(np.array(neutral), np.array(expression), np.array(subject),

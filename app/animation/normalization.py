@@ -1,0 +1,69 @@
+"""Normalisation of faces for training and solving (paper Sect. 5).
+
+Two steps, both similarity transforms from ``app.geometry``:
+
+1. every training expression is aligned to its own neutral by the four eye corners,
+   which do not move with expression, so head motion between the two photos is
+   removed and only facial motion is left;
+2. in every node of the face tree, the similarity that maps *the neutral's* node
+   points onto the node's mean neutral is applied to both faces.  Because the
+   transform is estimated on the neutral only, local rigid motion of the node (a
+   brow lifting as a whole) survives in the motion ``X_rm = X_E - X_0``.
+
+Units: the global mean neutral has an outer-eye-corner distance of 1, so every
+node frame is in eye-corner distances; error figures and variances are in that unit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from app.geometry import Similarity, fit_similarity, procrustes_mean
+from app.landmarks import Layout
+
+EYE_CORNERS = ("right_eye_outer", "right_eye_inner", "left_eye_inner", "left_eye_outer")
+
+
+def eye_corner_indices(layout: Layout) -> np.ndarray:
+    return layout.anatomical(*EYE_CORNERS)
+
+
+def align_expressions(neutral: np.ndarray, expression: np.ndarray, layout: Layout) -> np.ndarray:
+    """Expressions (K, N, 2) aligned onto their neutrals by the eye corners."""
+    corners = eye_corner_indices(layout)
+    return fit_similarity(expression[:, corners], neutral[:, corners]).apply(expression)
+
+
+def mean_neutral_shape(neutrals: np.ndarray, layout: Layout) -> np.ndarray:
+    """Procrustes mean of the neutrals, upright, centred, outer-eye-corner distance 1."""
+    mean, _ = procrustes_mean(neutrals)
+    right, left = layout.eye_corner_indices()
+    across = mean[left] - mean[right]
+    scale = np.linalg.norm(across)
+    angle = np.arctan2(across[1], across[0])
+    c, s = np.cos(-angle) / scale, np.sin(-angle) / scale
+    upright = Similarity(np.float64(c), np.float64(s), np.zeros(2))
+    centred = upright.apply(mean)
+    return centred - 0.5 * (centred[right] + centred[left])
+
+
+def node_transforms(neutral: np.ndarray, node_indices: np.ndarray, node_mean: np.ndarray) -> Similarity:
+    """Similarities mapping each neutral's node points onto the node's mean neutral.
+
+    ``neutral`` is one face (N, 2) or a batch (K, N, 2); the result broadcasts the same way.
+    """
+    return fit_similarity(neutral[..., node_indices, :], node_mean)
+
+
+def check_face(neutral: np.ndarray, layout: Layout, what: str = "neutral") -> np.ndarray:
+    """Validate a face (N, 2): finite, right size, not degenerate."""
+    x = np.asarray(neutral, dtype=float)
+    if x.shape != (layout.n_points, 2):
+        raise ValueError(f"{what} must be ({layout.n_points}, 2) for layout {layout.name}, got shape {x.shape}")
+    if not np.all(np.isfinite(x)):
+        raise ValueError(f"{what} contains NaN or infinite coordinates")
+    right, left = layout.eye_corner_indices()
+    spread = np.ptp(x, axis=0).max()
+    if spread <= 1e-9 or np.linalg.norm(x[left] - x[right]) <= 1e-6 * max(spread, 1.0):
+        raise ValueError(f"{what} is degenerate (all points equal or eye corners coincide)")
+    return x

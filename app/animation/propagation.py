@@ -1,0 +1,224 @@
+"""Extended motion propagation over the face tree (paper Sect. 4.2; Zhang et al. 2006).
+
+The face is a tree: leaves (brows, eyes, nose, mouth, contour) under the upper
+and lower face under the whole face.  Each node has its own priors and solves
+its own MAP (``node_solver``).  Propagation starts at the leaves that hold
+controls, goes up to the root and back down to every leaf, and repeats from the
+current positions until no point moves by more than ``tolerance`` (in
+eye-corner distances).  In two-subtree mode the upper and lower face are roots
+of their own and the whole-face node is not used (the paper's speed-up).
+
+All node solves are linear, so for one neutral face and one set of control
+indices a sweep is an affine map of the state.  ``CompiledPropagation`` builds
+the sweep's matrices once (per face and control pattern: on mouse-down in the
+editor) and then each propagation is a few matrix-vector products (every mouse
+move).  The explicit path (``propagate_explicit``) runs the same sweeps node by
+node with any node solver, e.g. the paper's gradient descent; tests check that
+both agree.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.animation.node_solver import (
+    NodeOperator, SolverSettings, build_quadratic, compile_operator, solve_gradient_descent,
+)
+from app.geometry import Similarity
+
+DEFAULT_TOLERANCE = 1e-4
+DEFAULT_MAX_SWEEPS = 60
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """The order of node solves: the first sweep and every later sweep."""
+
+    first: tuple[str, ...]
+    later: tuple[str, ...]
+
+
+def sweep_schedule(tree: dict, roots: tuple[str, ...], control_nodes: set[str]) -> Schedule:
+    """Up from the leaves (first sweep: only those holding controls and their ancestors), then down."""
+
+    def leaves_below(node):
+        kids = tree.get(node, ())
+        return [node] if not kids else [leaf for k in kids for leaf in leaves_below(k)]
+
+    def levels(root):
+        out, frontier = [], [root]
+        while frontier:
+            out.append(frontier)
+            frontier = [k for n in frontier for k in tree.get(n, ())]
+        return out
+
+    up_first, up_all, down = [], [], []
+    for root in roots:
+        lv = levels(root)
+        for level in reversed(lv):
+            for node in level:
+                below = set(leaves_below(node))
+                if below & control_nodes:
+                    up_first.append(node)
+                up_all.append(node)
+        for level in lv[1:]:
+            down.extend(level)
+    first = tuple(up_first) + tuple(down)
+    later = tuple(up_all) + tuple(down)
+    return Schedule(first, later)
+
+
+class NodeFrames:
+    """Per node: the similarity from the target neutral's node points to the node's mean neutral."""
+
+    def __init__(self, transforms: dict[str, Similarity]):
+        self.forward = transforms
+        self._backward: dict[str, Similarity] = {}
+
+    def backward(self, name: str) -> Similarity:
+        if name not in self._backward:
+            self._backward[name] = self.forward[name].inverse()
+        return self._backward[name]
+
+
+def _to_vec(points: np.ndarray) -> np.ndarray:
+    return points.reshape(-1)
+
+
+def propagate_explicit(nodes: dict, schedule: Schedule, frames: NodeFrames, neutral: np.ndarray,
+                       controls: dict[int, np.ndarray], kind: str, settings: SolverSettings,
+                       solver: str = "exact", tolerance: float = DEFAULT_TOLERANCE,
+                       max_sweeps: int = DEFAULT_MAX_SWEEPS, scale: float = 1.0) -> tuple[np.ndarray, int]:
+    """Run the sweeps node by node.  Returns the face and the number of sweeps made."""
+    state = neutral.copy()
+    ctrl_idx = np.array(sorted(controls), dtype=np.intp)
+    ctrl_pos = np.array([controls[i] for i in ctrl_idx], dtype=float).reshape(-1, 2)
+    state[ctrl_idx] = ctrl_pos
+    sweeps = 0
+    for sweep in range(max_sweeps):
+        before = state.copy()
+        for name in (schedule.first if sweep == 0 else schedule.later):
+            node = nodes[name]
+            fwd, back = frames.forward[name], frames.backward(name)
+            local_ctrl = np.nonzero(np.isin(node.indices, ctrl_idx))[0]
+            coords = np.ravel(np.column_stack([2 * local_ctrl, 2 * local_ctrl + 1]))
+            # Constraints: the dragged targets at controls, the current estimate elsewhere.
+            source = state.copy()
+            source[ctrl_idx] = ctrl_pos
+            c = fwd.apply(source[node.indices])
+            x0 = fwd.apply(neutral[node.indices])
+            quad = build_quadratic(node, kind, coords, settings)
+            if solver == "paper-gd":
+                out = solve_gradient_descent(quad, _to_vec(c), _to_vec(x0))
+            else:
+                out = compile_operator(quad).apply(_to_vec(c), _to_vec(x0))
+            state[node.indices] = back.apply(out.reshape(-1, 2))
+        sweeps = sweep + 1
+        if np.abs(state - before).max() / scale < tolerance:
+            break
+    return state, sweeps
+
+
+@dataclass(frozen=True, eq=False)
+class NodeStep:
+    """What a node solve needs that depends only on the control pattern."""
+
+    name: str
+    rows: np.ndarray          # state rows of the node's coordinates (2 per point)
+    operator: NodeOperator
+    weighted_a_c: np.ndarray  # A_c W, (D, D)
+    local_control: np.ndarray  # positions (in ``rows``) of control coordinates
+    control_source: np.ndarray  # the rows of the initial state those coordinates take
+
+
+class PropagationPattern:
+    """Everything about a propagation that depends on which points are controls, not where.
+
+    Built once per control pattern (and method/mode/settings) and shared by every face.
+    """
+
+    def __init__(self, operators: dict[str, NodeOperator], nodes: dict, schedule: Schedule,
+                 control_indices: np.ndarray, n_points: int):
+        self.schedule = schedule
+        self.control_indices = np.asarray(control_indices, dtype=np.intp)
+        self.n_points = n_points
+        k = len(self.control_indices)
+        self.control_rows = np.ravel(np.column_stack([2 * self.control_indices, 2 * self.control_indices + 1]))
+        self.control_block = np.zeros((2 * k, 2 * k + 1))
+        self.control_block[:, :-1] = np.eye(2 * k)
+        self.names = tuple(dict.fromkeys(schedule.first + schedule.later))
+        self.steps = {}
+        for name in self.names:
+            idx = nodes[name].indices
+            rows = np.ravel(np.column_stack([2 * idx, 2 * idx + 1]))
+            local = np.nonzero(np.isin(rows, self.control_rows))[0]
+            source = self.control_block[np.searchsorted(self.control_rows, rows[local])]
+            op = operators[name]
+            self.steps[name] = NodeStep(name, rows, op, op.a_c * op.weights[None, :], local, source)
+
+
+class CompiledPropagation:
+    """The propagation for one neutral face and one control pattern, as an affine map.
+
+    The state is tracked as ``face = A @ targets + b`` (targets: the controls' (x, y)
+    flattened), and the sweeps are run once on (A, b) until neither changes by more
+    than ``tolerance`` (A is dimensionless, b in eye-corner distances).  Solving for
+    new targets is then one matrix-vector product: a drag costs microseconds.
+
+    Each node's operator is moved into image coordinates once per face:
+    ``J = (I x M^-1) A_c W (I x M)`` with ``M`` the node frame's 2x2 similarity, so a
+    node solve inside a sweep is a single matrix product.
+    """
+
+    def __init__(self, pattern: PropagationPattern, nodes: dict, frames: NodeFrames, neutral: np.ndarray,
+                 tolerance: float = DEFAULT_TOLERANCE, max_sweeps: int = DEFAULT_MAX_SWEEPS,
+                 scale: float = 1.0):
+        self.pattern = pattern
+        n = pattern.n_points
+        state = np.zeros((2 * n, pattern.control_block.shape[1]))
+        state[:, -1] = neutral.reshape(-1)
+        state[pattern.control_rows] = pattern.control_block
+        jacobians = {name: self._node_jacobian(pattern.steps[name], nodes[name].indices,
+                                               frames.forward[name], neutral)
+                     for name in pattern.names}
+        schedule = pattern.schedule
+        self.sweeps = 0
+        for sweep in range(max_sweeps):
+            before = state.copy()
+            for name in (schedule.first if sweep == 0 else schedule.later):
+                step = pattern.steps[name]
+                jac, const = jacobians[name]
+                src = state[step.rows]
+                if len(step.local_control):
+                    src[step.local_control] = step.control_source
+                new = jac @ src
+                new[:, -1] += const
+                state[step.rows] = new
+            self.sweeps = sweep + 1
+            delta = np.abs(state - before)
+            if max(delta[:, :-1].max(initial=0.0), delta[:, -1].max() / scale) < tolerance:
+                break
+        self.a = state[:, :-1].copy()
+        self.b = state[:, -1].copy()
+
+    @staticmethod
+    def _node_jacobian(step: NodeStep, indices: np.ndarray, frame: Similarity, neutral: np.ndarray):
+        op = step.operator
+        a, b = float(frame.a), float(frame.b)
+        m = np.array([[a, -b], [b, a]])
+        m_inv = np.array([[a, b], [-b, a]]) / (a * a + b * b)
+        t = np.asarray(frame.t, dtype=float)
+        n = len(indices)
+        left = np.matmul(m_inv, step.weighted_a_c.reshape(n, 2, 2 * n)).reshape(2 * n, n, 2)
+        jac = np.matmul(left, m).reshape(2 * n, 2 * n)            # (I x M^-1) A_c W (I x M)
+        x0v = (neutral[indices] @ m.T + t).reshape(-1)
+        const_node = step.weighted_a_c.reshape(2 * n, n, 2).sum(1) @ t + op.a_x @ x0v + op.a_0
+        const = ((const_node.reshape(n, 2) - t) @ m_inv.T).reshape(-1)
+        return jac, const
+
+    def solve(self, targets: np.ndarray) -> np.ndarray:
+        """The face (N, 2) for control targets (K, 2) in the order of the pattern's controls."""
+        flat = np.asarray(targets, dtype=float).reshape(-1)
+        return (self.a @ flat + self.b).reshape(self.pattern.n_points, 2)
