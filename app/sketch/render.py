@@ -1,0 +1,86 @@
+"""Anti-aliased rasterisation of a sketch into an image of any size.
+
+Strokes are painted first to last as filled outlines (``app.sketch.outline``)
+with OpenCV's anti-aliased polygon filler at 1/16-pixel precision.  The canvas is
+white paper, any colour, a transparent sheet (BGRA, straight alpha), or a
+picture to draw over (the warped photo).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from app.sketch.outline import outlines
+from app.sketch.stroke import Sketch
+from app.sketch.view import View
+
+_SHIFT = 4
+MIN_WIDTH = 0.75   # output pixels: thinner pens are drawn at this width so they stay visible
+
+
+def _bgr(colour) -> tuple[int, int, int]:
+    r, g, b = (int(round(255 * c)) for c in colour)
+    return b, g, r
+
+
+def blank_canvas(size, background="white") -> np.ndarray:
+    """A canvas of ``size = (width, height)``: ``"white"``, ``"transparent"`` (BGRA) or an RGB colour in [0, 1]."""
+    w, h = int(size[0]), int(size[1])
+    if isinstance(background, str):
+        if background == "transparent":
+            return np.zeros((h, w, 4), np.uint8)
+        if background != "white":
+            raise ValueError(f"unknown background {background!r} (white, transparent, or an RGB colour)")
+        return np.full((h, w, 3), 255, np.uint8)
+    return np.full((h, w, 3), _bgr(background), np.uint8)
+
+
+def render(sketch: Sketch, view: View | None = None, background="white",
+           min_width: float = MIN_WIDTH) -> np.ndarray:
+    """Paint ``sketch`` as seen through ``view`` (default: the photo's own pixels).
+
+    Parameters
+    ----------
+    background : ``"white"``, ``"transparent"``, an RGB colour in [0, 1], or a BGR uint8 image
+        of the view's size to draw over (copied, not modified).
+
+    Returns
+    -------
+    (H, W, 3) BGR uint8, or (H, W, 4) BGRA with straight alpha for ``"transparent"``.
+    """
+    import cv2
+
+    view = view or View.identity(sketch.size)
+    w, h = view.size
+    if isinstance(background, np.ndarray):
+        if background.shape[:2] != (h, w) or background.dtype != np.uint8 or background.ndim != 3:
+            raise ValueError(f"background image must be {h} x {w} x 3 uint8, got {background.shape} {background.dtype}")
+        canvas = background[..., :3].copy()
+    else:
+        canvas = blank_canvas((w, h), background)
+    transparent = canvas.shape[2] == 4
+    scale = float(1 << _SHIFT)
+    strokes = sketch.strokes
+    # Fixed-point coordinates of the whole frame at once; pen outlines in one batch.
+    fixed = view.scale * scale
+    offset = np.asarray(view.offset) * scale + 0.5   # + 0.5: astype truncates, we want rounding
+    points = [s.points * fixed + offset for s in strokes]
+    inked = [bool(np.any(s.widths > 0)) for s in strokes]
+    pens = outlines([p for p, i in zip(points, inked) if i],
+                    [np.maximum(s.widths * fixed, min_width * scale) for s, i in zip(strokes, inked) if i],
+                    [s.closed for s, i in zip(strokes, inked) if i])
+    pens_iter = iter(pens)
+    for stroke, pts, has_pen in zip(strokes, points, inked):
+        colour = _bgr(stroke.colour) + ((255,) if transparent else ())
+        if stroke.filled and len(pts) >= 3:
+            cv2.fillPoly(canvas, [pts.astype(np.int32)], colour, cv2.LINE_AA, _SHIFT)
+        if has_pen:
+            for polygon in next(pens_iter):
+                cv2.fillPoly(canvas, [polygon.astype(np.int32)], colour, cv2.LINE_AA, _SHIFT)
+    if transparent:
+        # The filler blends every channel the same way, so colours come out premultiplied.
+        alpha = canvas[..., 3:4].astype(np.float32)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            straight = np.where(alpha > 0, canvas[..., :3] * (255.0 / np.maximum(alpha, 1)), 0)
+        canvas[..., :3] = np.clip(np.round(straight), 0, 255).astype(np.uint8)
+    return canvas
