@@ -80,19 +80,23 @@ class SketchBinding:
         self._bary = bary[self._inside]
         return self
 
-    def warp_points(self, geometry: np.ndarray) -> np.ndarray:
-        """Positions of all free (non-feature) stroke vertices for ``geometry``, concatenated."""
-        vertices = self.mesh_.warp_vertices(geometry)
+    def warp_points(self, geometry: np.ndarray, vertices: np.ndarray | None = None) -> np.ndarray:
+        """Positions of all free (non-feature) stroke vertices for ``geometry``, concatenated.
+
+        ``vertices``: the untangled mesh vertices of ``geometry``, if already computed.
+        """
+        if vertices is None:
+            vertices = self.mesh_.warp_vertices(geometry)
         out = self._points.copy()
         out[self._inside] = np.einsum("kj,kjd->kd", self._bary, vertices[self._corners])
         return out
 
-    def warp(self, geometry: np.ndarray) -> Sketch:
+    def warp(self, geometry: np.ndarray, vertices: np.ndarray | None = None) -> Sketch:
         """The sketch drawn on a face of ``geometry`` (N, 2)."""
         g = np.asarray(geometry, dtype=float)
         moved = list(self.sketch_.strokes)
         if self._free:
-            for i, pts in zip(self._free, np.split(self.warp_points(g), self._split)):
+            for i, pts in zip(self._free, np.split(self.warp_points(g, vertices), self._split)):
                 moved[i] = moved[i].moved_to(pts)
         cache: dict = {}                                    # splines shared by strokes of one curve
         for i, s in enumerate(moved):

@@ -141,18 +141,18 @@ def detail_strokes(image: np.ndarray, geometry: np.ndarray, features=(), unit: f
             continue
         length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
         ix, iy = path[:, 0].astype(int), path[:, 1].astype(int)
-        on_skin = skin[iy, ix].mean() > 0.5
-        if length < (opt.min_length_skin if on_skin else opt.min_length) * unit:
+        shortest = (opt.min_length_skin if skin[iy, ix].mean() > 0.5 else opt.min_length) * unit
+        if length < shortest:
             continue
         s = strength[iy, ix]
         f = fade[iy, ix]
         score = length * float(s.mean()) * float(f.mean())
-        candidates.append((score, path, s, f))
+        candidates.append((score, path, s, f, shortest))
     candidates.sort(key=lambda c: -c[0])
     strokes = []
-    for score, path, s, f in candidates[:opt.max_strokes]:
+    for score, path, s, f, shortest in candidates[:opt.max_strokes]:
         stroke = _pen_stroke(path, s, f, unit, opt)
-        if stroke is not None:
+        if stroke is not None and stroke.length() >= shortest:   # smoothing shortens staircases
             strokes.append(stroke)
     return strokes
 

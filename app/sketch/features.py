@@ -9,6 +9,7 @@ exactly (the lids close, the mouth opens) instead of bending a stored polyline:
   span of the dense curve is drawn (the upper lid of a closed eye outline).
 * ``IrisFeature`` -- a disc at the pupil, sized by the eye's width, clipped to the
   eye opening, so lids cover it as they close.
+* ``TeethFeature`` -- the band of upper teeth an open mouth shows.
 
 ``feature_strokes`` builds the face80 drawing; other layouts get one stroke per
 layout curve.
@@ -79,6 +80,34 @@ class IrisFeature:
         disc_centre = g[self.centre] + radius * np.asarray(self.offset)
         eye = _dense_curve(self.outline, True, SAMPLES, g, cache)
         return disc_in_polygon(disc_centre, radius, eye, self.n_rays, cache)
+
+
+@dataclass(frozen=True, eq=False)
+class TeethFeature:
+    """The upper teeth showing in an open mouth: a band under the upper inner lip.
+
+    ``outline`` is the closed inner-lip curve (weights, shared with the lip line):
+    its first half runs along the upper lip from corner to corner, its second half
+    back along the lower lip.  The band's lower edge lies ``depth`` mouth widths
+    below the upper lip, but never below the lower lip, so the teeth appear as the
+    lips part and are cut off where they meet.
+    """
+
+    outline: np.ndarray
+    corners: tuple[int, int]
+    depth: float = 0.07
+
+    def place(self, geometry: np.ndarray, cache: dict | None = None) -> np.ndarray:
+        g = np.asarray(geometry, dtype=float)
+        dense = _dense_curve(self.outline, True, SAMPLES, g, cache)
+        half = len(dense) // 2
+        upper = dense[: half + 1]
+        lower = np.vstack([dense[half:], dense[:1]])[::-1]          # corner to corner, like the upper
+        gap = lower - upper
+        dist = np.sqrt((gap ** 2).sum(1))
+        depth = self.depth * float(np.linalg.norm(g[self.corners[0]] - g[self.corners[1]]))
+        edge = upper + gap * np.minimum(1.0, depth / np.maximum(dist, 1e-9))[:, None]
+        return np.vstack([upper, edge[::-1][1:-1]])
 
 
 def _inside(point: np.ndarray, polygon: np.ndarray) -> bool:
@@ -194,7 +223,9 @@ def _face80_strokes(g: np.ndarray, unit: float) -> list[Stroke]:
 
     # Mouth opening (filled; invisible while the lips touch), then irises, then lines on top.
     inner_lips = CurveFeature(_select(n, range(72, 80)), closed=True)
-    strokes.append(_stroke(inner_lips, g, 0.0, _grey(0.72), "mouth_opening", closed=True, filled=True))
+    strokes.append(_stroke(inner_lips, g, 0.0, _grey(0.3), "mouth_opening", closed=True, filled=True))
+    strokes.append(_stroke(TeethFeature(inner_lips.weights, (60, 66)), g, 0.0, (1.0, 1.0, 1.0), "teeth",
+                           closed=True, filled=True))
     eyes = {"right": (_select(n, range(31, 39)), 39, (31, 35), True),
             "left": (_select(n, range(40, 48)), 48, (40, 44), False)}
     for side, (outline, pupil, corners, _) in eyes.items():

@@ -1,0 +1,46 @@
+"""Arguments of ``mien sketch`` and ``mien animate`` (the facial sketch and its animated export)."""
+
+from __future__ import annotations
+
+
+def _photo_inputs(p) -> None:
+    p.add_argument("photo", help="photo of a face (frontal, neutral works best)")
+    p.add_argument("--landmarks", default=None,
+                   help="the photo's landmarks (.json or .pts, any built-in layout); default: "
+                        "PHOTO_STEM.face80.json next to the photo, else the automatic landmarker")
+    p.add_argument("--no-details", dest="details", action="store_false",
+                   help="only the strokes drawn from the landmarks, nothing traced from the photo")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("sketch", help="Draw a line sketch of a face photo (SVG or PNG).",
+                       description="Draw a line sketch of a face photo: strokes from the landmarks plus "
+                                   "details traced from the picture. SVG keeps the strokes as vectors.")
+    _photo_inputs(p)
+    p.add_argument("-o", "--output", default="sketch.svg", help="sketch.svg (default) or sketch.png")
+    p.add_argument("--size", type=int, default=None,
+                   help="longest side of the output in pixels (default: the photo's own size)")
+    p.add_argument("--background", default="white", choices=["white", "transparent"],
+                   help="paper colour (default white)")
+    p.set_defaults(handler="app.cli.sketch_cmd:sketch")
+
+    p = sub.add_parser("animate", help="Animate a face photo into an expression: GIF, MP4 or a frame folder.",
+                       description="Photo -> landmarks -> sketch -> expression (neutral, to the expression, "
+                                   "and back) -> frames. The output's name picks the format: .gif, .mp4, or "
+                                   "a folder (ending in /) of PNG or SVG frames.")
+    _photo_inputs(p)
+    p.add_argument("--expression", required=True,
+                   help="happy, anger, disgust, fear, sadness or surprise")
+    p.add_argument("--intensity", type=float, default=1.0, help="0 (neutral) .. 1 (full) .. 2 (default 1.0)")
+    p.add_argument("--frames", type=int, default=24, help="number of frames (default 24)")
+    p.add_argument("--fps", type=float, default=12.0, help="frames per second (default 12)")
+    p.add_argument("--size", type=int, default=512, help="width and height of the frames (default 512)")
+    p.add_argument("--style", default="sketch", choices=["sketch", "photo", "both"],
+                   help="sketch (default), the warped photo, or both (the sketch's lines over the photo)")
+    p.add_argument("--frame-format", default="png", choices=["png", "svg"],
+                   help="format of the frames written into a folder (default png)")
+    p.add_argument("--sketch", dest="sketch_svg", default=None,
+                   help="animate this SVG sketch (in the photo's pixels, e.g. from `mien sketch`) "
+                        "instead of drawing one")
+    p.add_argument("-o", "--output", required=True, help="out.gif, out.mp4, or out_dir/")
+    p.set_defaults(handler="app.cli.sketch_cmd:animate")

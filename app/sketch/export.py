@@ -1,0 +1,259 @@
+"""Writing animations: PNG or SVG frame folders, animated GIF, MP4 -- all atomic.
+
+Every writer builds its output under a temporary name next to the target and
+renames it into place only when complete, so an error (a full disk, an encoder
+failure, Ctrl-C) leaves neither a half-written file under the final name nor
+the temporary behind.  Files go through ``app.atomic.atomic_path``; folders
+through ``atomic_folder`` (a previous frame folder of the same name is replaced
+as a whole; a folder holding anything else is never touched).
+
+MP4 is H.264 (yuv420p, plays everywhere) through the ffmpeg binary that the
+``imageio-ffmpeg`` wheel bundles; where that is unavailable, OpenCV's ``mp4v``.
+GIFs are written with Pillow; frame delays are stored in hundredths of a
+second, so 12 fps plays at 12.5.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import re
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Callable, Iterable
+
+import numpy as np
+
+from app.atomic import atomic_path, write_text
+
+FRAME_NAME = "frame_{:04d}.{}"
+_FRAME_FILE = re.compile(r"frame_\d{4,}\.(png|svg)$")
+KINDS = ("png", "svg", "gif", "mp4")
+
+
+def output_kind(output: str | os.PathLike, frame_format: str = "png") -> str:
+    """What to write for an output name: ``gif``, ``mp4``, or a ``png``/``svg`` frame folder."""
+    text = str(output)
+    path = Path(text)
+    suffix = path.suffix.lower()
+    if frame_format not in ("png", "svg"):
+        raise ValueError(f"unknown frame format {frame_format!r} (png or svg)")
+    if text.endswith(("/", os.sep)) or path.is_dir() or suffix == "":
+        return frame_format
+    if suffix in (".gif", ".mp4"):
+        return suffix[1:]
+    raise ValueError(f"cannot write {output}: use a .gif or .mp4 file, or a folder (ending in /) for frames")
+
+
+def _check_folder(folder: Path, what: Path) -> None:
+    if not folder.is_dir():
+        raise OSError(f"cannot write {what}: folder {folder} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise OSError(f"cannot write {what}: folder {folder} is not writable")
+
+
+@contextlib.contextmanager
+def atomic_folder(target: str | os.PathLike):
+    """Yield an empty temporary folder next to ``target``; it becomes ``target`` on success."""
+    target = Path(str(target).rstrip("/\\") or ".")
+    parent = target.parent if str(target.parent) else Path(".")
+    _check_folder(parent, target)
+    if target.exists() and not target.is_dir():
+        raise OSError(f"cannot write frames to {target}: it exists and is not a folder")
+    if target.is_dir():
+        foreign = [p.name for p in target.iterdir() if not _FRAME_FILE.match(p.name)]
+        if foreign:
+            raise OSError(f"cannot write frames to {target}: the folder holds other files ({foreign[0]}); "
+                          "choose a new or empty folder")
+    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=parent))
+    try:
+        yield tmp
+        if target.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=parent))
+            os.replace(target, old / "previous")
+            os.replace(tmp, target)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, target)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def _tick(progress: Callable | None, i: int) -> None:
+    if progress is not None:
+        progress(i)
+
+
+def write_frame_folder(frames: Iterable, folder: str | os.PathLike, progress: Callable | None = None) -> int:
+    """Frames as ``frame_0000.png`` (BGR/BGRA arrays) or ``frame_0000.svg`` (SVG text); returns the count."""
+    import cv2
+
+    count = 0
+    with atomic_folder(folder) as tmp:
+        for i, frame in enumerate(frames):
+            if isinstance(frame, str):
+                (tmp / FRAME_NAME.format(i, "svg")).write_text(frame, encoding="utf-8")
+            else:
+                name = str(tmp / FRAME_NAME.format(i, "png"))
+                if not cv2.imwrite(name, frame):
+                    raise OSError(f"could not encode frame {i} as PNG")
+            count = i + 1
+            _tick(progress, count)
+        if count == 0:
+            raise ValueError("no frames to write")
+    return count
+
+
+def write_gif(frames: Iterable[np.ndarray], path: str | os.PathLike, fps: float,
+              progress: Callable | None = None) -> int:
+    """An endlessly looping animated GIF of BGR frames at ``fps``; returns the frame count.
+
+    Encoded with Pillow (a dependency of the pinned Matplotlib): OpenCV 5.1's GIF
+    writer quantises even a grey ramp to 20 colours with colour casts.  Grey frames
+    (a sketch) get the exact 256-grey palette; colour frames share one adaptive
+    palette taken from five frames spread over the animation (no palette flicker),
+    Floyd-Steinberg dithered.  Frames are written one by one through Pillow's
+    ``getheader``/``getdata``, because its ``save_all`` merges identical frames
+    (the held expression), and the file must have the frames asked for.
+    """
+    from PIL import GifImagePlugin, Image
+
+    images = []
+    for i, frame in enumerate(frames):
+        images.append(np.ascontiguousarray(frame[..., 2::-1]))     # BGR(A) -> RGB
+        _tick(progress, i + 1)
+    if not images:
+        raise ValueError("no frames to write")
+    delay = max(10, int(round(1000.0 / fps / 10.0)) * 10)      # GIF stores hundredths of a second
+    probe = np.stack([images[i] for i in np.linspace(0, len(images) - 1, 5).astype(int)])
+    grey = int((probe.max(-1).astype(np.int16) - probe.min(-1)).max()) <= 8
+    if grey:
+        pictures = [Image.fromarray(im).convert("L") for im in images]
+    else:
+        mosaic = Image.fromarray(np.concatenate(list(probe), axis=0))
+        palette = mosaic.quantize(colors=256, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
+        pictures = [Image.fromarray(im).quantize(palette=palette, dither=Image.Dither.FLOYDSTEINBERG)
+                    for im in images]
+    header, _ = GifImagePlugin.getheader(pictures[0], None, {"loop": 0})
+    with atomic_path(path, suffix=".gif") as tmp:
+        with open(tmp, "wb") as fh:
+            for chunk in header:
+                fh.write(chunk)
+            for picture in pictures:
+                for chunk in GifImagePlugin.getdata(picture, duration=delay, disposal=1):
+                    fh.write(chunk)
+            fh.write(b";")                                      # GIF trailer
+            fh.flush()
+            os.fsync(fh.fileno())
+    return len(images)
+
+
+def h264_available() -> bool:
+    """Whether imageio-ffmpeg's bundled ffmpeg is there to encode H.264."""
+    try:
+        import imageio_ffmpeg
+
+        return Path(imageio_ffmpeg.get_ffmpeg_exe()).is_file()
+    except Exception:  # noqa: BLE001 -- any failure to find the binary means "not available"
+        return False
+
+
+def _even(frame: np.ndarray) -> np.ndarray:
+    """Pad to even width and height (yuv420p needs them) by repeating the last row/column."""
+    h, w = frame.shape[:2]
+    return np.pad(frame, ((0, h % 2), (0, w % 2), (0, 0)), mode="edge") if (h % 2 or w % 2) else frame
+
+
+def write_mp4(frames: Iterable[np.ndarray], path: str | os.PathLike, fps: float,
+              progress: Callable | None = None, codec: str = "auto") -> tuple[int, str]:
+    """An MP4 of BGR frames; ``codec`` ``"auto"`` (H.264 if available, else mp4v), ``"h264"`` or
+    ``"mp4v"``.  Returns ``(frame count, codec used)``."""
+    if codec not in ("auto", "h264", "mp4v"):
+        raise ValueError(f"unknown codec {codec!r} (auto, h264, mp4v)")
+    use_h264 = codec == "h264" or (codec == "auto" and h264_available())
+    if codec == "h264" and not h264_available():
+        raise OSError("H.264 needs imageio-ffmpeg's bundled ffmpeg, which is not available here")
+    with atomic_path(path, suffix=".mp4") as tmp:
+        count = (_mp4_h264 if use_h264 else _mp4_opencv)(frames, tmp, fps, progress)
+    return count, ("h264" if use_h264 else "mp4v")
+
+
+def _mp4_h264(frames, tmp: Path, fps: float, progress) -> int:
+    import imageio_ffmpeg
+
+    writer = None
+    count = 0
+
+    def feed(data):
+        try:
+            writer.send(data)
+        except (BrokenPipeError, OSError, RuntimeError) as exc:   # the encoder, not the frames
+            text = str(exc).strip()
+            raise OSError(f"ffmpeg failed while writing the MP4: {text.splitlines()[0] if text else exc!r}") from None
+
+    try:
+        for i, frame in enumerate(frames):
+            rgb = np.ascontiguousarray(_even(frame[..., :3])[..., ::-1])
+            if writer is None:
+                writer = imageio_ffmpeg.write_frames(str(tmp), (rgb.shape[1], rgb.shape[0]), fps=fps,
+                                                     codec="libx264", pix_fmt_in="rgb24", pix_fmt_out="yuv420p",
+                                                     macro_block_size=2, quality=7, ffmpeg_log_level="error")
+                feed(None)
+            feed(rgb)
+            count = i + 1
+            _tick(progress, count)
+        if writer is None:
+            raise ValueError("no frames to write")
+    finally:
+        if writer is not None:
+            writer.close()
+    return count
+
+
+def _mp4_opencv(frames, tmp: Path, fps: float, progress) -> int:
+    import cv2
+
+    writer = None
+    count = 0
+    try:
+        for i, frame in enumerate(frames):
+            bgr = np.ascontiguousarray(_even(frame[..., :3]))
+            if writer is None:
+                writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*"mp4v"), float(fps),
+                                         (bgr.shape[1], bgr.shape[0]))
+                if not writer.isOpened():
+                    raise OSError("OpenCV cannot open an mp4v video writer here")
+            writer.write(bgr)
+            count = i + 1
+            _tick(progress, count)
+        if writer is None:
+            raise ValueError("no frames to write")
+    finally:
+        if writer is not None:
+            writer.release()
+    return count
+
+
+def write_svg(path: str | os.PathLike, svg_text: str) -> None:
+    """One SVG file, atomically."""
+    write_text(path, svg_text)
+
+
+def export(frames: Iterable, output: str | os.PathLike, fps: float, kind: str | None = None,
+           progress: Callable | None = None, codec: str = "auto") -> dict:
+    """Write ``frames`` (images, or SVG texts for an svg folder) to ``output``; returns what was written."""
+    kind = kind or output_kind(output)
+    if kind not in KINDS:
+        raise ValueError(f"unknown output kind {kind!r} ({', '.join(KINDS)})")
+    if not np.isfinite(fps) or fps <= 0:
+        raise ValueError(f"fps must be positive, got {fps}")
+    if kind == "gif":
+        n = write_gif(frames, output, fps, progress)
+        return {"kind": kind, "frames": n, "path": str(output)}
+    if kind == "mp4":
+        n, used = write_mp4(frames, output, fps, progress, codec)
+        return {"kind": kind, "frames": n, "path": str(output), "codec": used}
+    n = write_frame_folder(frames, output, progress)
+    return {"kind": kind, "frames": n, "path": str(output)}
