@@ -11,7 +11,7 @@ import importlib
 import platform
 import os
 
-SECTIONS: list[str] = []
+SECTIONS: list[str] = ["sketch"]
 
 
 def machine() -> dict:
