@@ -8,6 +8,7 @@ figures do not depend on the expression model.  Every figure is measured here.
 
 from __future__ import annotations
 
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -49,6 +50,7 @@ def run(quick: bool = False) -> dict:
     from app.sketch.pipeline import animation_view
     from app.sketch.simulated import transfer_expression
 
+    load_before = os.getloadavg()[0]          # other jobs on the machine inflate the timings
     photo, neutral, landmarks = _sample()
     t = time.perf_counter()
     sketch = sketch_from_photo(photo, neutral)
@@ -87,6 +89,7 @@ def run(quick: bool = False) -> dict:
                                            "bytes": gif_bytes}
     results["mp4_48_frames_512_sketch"] = {"median_s": float(np.median(mp4_times)), "n": len(mp4_times),
                                            "bytes": mp4_bytes, "codec": codec}
+    results["load_average_1min"] = {"before": load_before, "after": os.getloadavg()[0]}
     results["targets"] = {
         "frame_512_sketch_le_8ms": results["frame_512_sketch"]["median_ms"] <= 8.0,
         "gif_48_le_2s": results["gif_48_frames_512_sketch"]["median_s"] <= 2.0,

@@ -25,7 +25,7 @@ import numpy as np
 
 from app.landmarks.curves import resample_polyline, smooth_curve
 from app.sketch.stroke import INK, Stroke
-from app.sketch.trace import link_paths, trace_skeleton
+from app.sketch.trace import bridge_gaps, link_paths, trace_skeleton
 
 
 @dataclass(frozen=True)
@@ -36,12 +36,15 @@ class DetailOptions:
     threshold: float = 0.02          # DoG response (contrast-normalised image) for a line outside the skin
     skin_threshold: float = 0.05     # ... and on the skin (wrinkles must be marked)
     weak: float = 0.55               # hysteresis: a line continues down to this fraction of its threshold
+    bridge: float = 3.0              # gaps in a line bridged up to this length, pen units
     min_length: float = 9.0          # shortest kept path, pen units
     min_length_skin: float = 14.0
     smoothing: float = 1.3           # Gaussian smoothing along traced paths, pen units
     spacing: float = 2.0             # vertex spacing of detail strokes, pen units
     max_strokes: int = 260
     width: float = 1.15              # pen width of the strongest detail line, pen units
+    skin_pen: float = 0.8            # ... times this on the skin
+    skin_lighten: float = 0.12       # ... and this much lighter (0 ink .. 1 paper)
 
 
 def _contrast_normalised(gray: np.ndarray, region: np.ndarray) -> np.ndarray:
@@ -136,22 +139,23 @@ def detail_strokes(image: np.ndarray, geometry: np.ndarray, features=(), unit: f
 
     strength = np.clip(-dog / (2.5 * opt.threshold), 0.0, 1.0)
     candidates = []
-    for path in link_paths(trace_skeleton(skeleton)):
+    for path in bridge_gaps(link_paths(trace_skeleton(skeleton)), opt.bridge * unit):
         if len(path) < 3:
             continue
         length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
         ix, iy = path[:, 0].astype(int), path[:, 1].astype(int)
-        shortest = (opt.min_length_skin if skin[iy, ix].mean() > 0.5 else opt.min_length) * unit
+        on_skin = bool(skin[iy, ix].mean() > 0.5)
+        shortest = (opt.min_length_skin if on_skin else opt.min_length) * unit
         if length < shortest:
             continue
         s = strength[iy, ix]
         f = fade[iy, ix]
         score = length * float(s.mean()) * float(f.mean())
-        candidates.append((score, path, s, f, shortest))
+        candidates.append((score, path, s, f, shortest, on_skin))
     candidates.sort(key=lambda c: -c[0])
     strokes = []
-    for score, path, s, f, shortest in candidates[:opt.max_strokes]:
-        stroke = _pen_stroke(path, s, f, unit, opt)
+    for score, path, s, f, shortest, on_skin in candidates[:opt.max_strokes]:
+        stroke = _pen_stroke(path, s, f, unit, opt, on_skin)
         if stroke is not None and stroke.length() >= shortest:   # smoothing shortens staircases
             strokes.append(stroke)
     return strokes
@@ -181,8 +185,12 @@ def _hysteresis(response: np.ndarray, strong: np.ndarray, weak_ratio: float) -> 
 
 
 def _pen_stroke(path: np.ndarray, strength: np.ndarray, fade: np.ndarray, unit: float,
-                opt: DetailOptions) -> Stroke | None:
-    """Smooth, resample and dress one traced path as a tapered pen stroke."""
+                opt: DetailOptions, on_skin: bool = False) -> Stroke | None:
+    """Smooth, resample and dress one traced path as a tapered pen stroke.
+
+    Lines on the skin (folds, wrinkles) are drawn lighter and finer than outlines
+    (hair, hat, ears), so the face's own features keep the strongest lines.
+    """
     smooth = _smooth_path(path, opt.smoothing * unit)
     arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(smooth, axis=0), axis=1))])
     if arc[-1] <= 0:
@@ -195,9 +203,10 @@ def _pen_stroke(path: np.ndarray, strength: np.ndarray, fade: np.ndarray, unit: 
     f = np.interp(at, arc, fade)
     u = np.linspace(0.0, 1.0, n)
     taper = np.minimum(1.0, np.minimum(u, 1 - u) * arc[-1] / (4.0 * unit)) ** 0.7 * 0.8 + 0.2
-    widths = opt.width * unit * taper * (0.45 + 0.55 * s) * f
+    skin_pen = opt.skin_pen if on_skin else 1.0
+    widths = opt.width * unit * taper * (0.45 + 0.55 * s) * f * skin_pen
     mean_s = float(np.mean(s * f))
-    level = 0.62 - 0.5 * mean_s            # weaker lines are lighter greys
+    level = 0.62 - 0.5 * mean_s + (opt.skin_lighten if on_skin else 0.0)   # weaker lines: lighter greys
     colour = tuple(float(c + (1 - c) * level) for c in INK)
     return Stroke(points, widths, colour, name="detail")
 

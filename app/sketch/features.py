@@ -18,6 +18,7 @@ layout curve.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -120,9 +121,12 @@ def _inside(point: np.ndarray, polygon: np.ndarray) -> bool:
     return bool(np.count_nonzero(crosses & (xs > x)) % 2)
 
 
+@lru_cache(maxsize=8)
 def _rays(n: int) -> np.ndarray:
     angle = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
-    return np.column_stack([np.cos(angle), np.sin(angle)])
+    rays = np.column_stack([np.cos(angle), np.sin(angle)])
+    rays.setflags(write=False)                 # shared by every call (cached)
+    return rays
 
 
 def _ray_polygon(c: np.ndarray, u: np.ndarray, poly: np.ndarray) -> np.ndarray:

@@ -3,7 +3,9 @@
 * ``sketch`` -- the warped line drawing on white (or transparent) paper;
 * ``photo``  -- the photo warped to the geometry (piecewise affine, same mesh);
 * ``both``   -- the drawing's lines over the warped photo, lightened a little so
-  the ink reads (the sketch's fills -- irises, mouth -- are left to the photo).
+  the ink reads, laid on like pencil on a print (multiplied, so a line darkens
+  the colour under it rather than covering it); the sketch's fills -- irises,
+  mouth -- are left to the photo.
 
 A neutral photo has no mouth interior: warping its lip line open only smears the
 lips.  So in the photo styles an open mouth is painted -- the sketch's opening
@@ -21,9 +23,10 @@ from app.sketch.svg import sketch_to_svg
 from app.sketch.view import View
 
 STYLES = ("sketch", "photo", "both")
-PHOTO_LIGHTEN = 0.25               # "both": the photo mixed with this much white under the ink
+PHOTO_LIGHTEN = 0.2                # "both": the photo mixed with this much white under the ink
+INK_STRENGTH = 0.85                # "both": how dark the lines multiply the photo
 MOUTH_INSIDE = (34, 26, 48)        # BGR, dark red-brown
-TEETH = (188, 204, 222)            # BGR, warm off-white, a little in shadow
+TEETH = (182, 206, 232)            # BGR, warm off-white, a little in shadow
 
 
 def paint_mouth(image: np.ndarray, sketch, view: View) -> None:
@@ -102,7 +105,9 @@ class FrameRenderer:
         paint_mouth(photo, sketch, self.view)
         if self.style == "photo":
             return photo, sketch.with_strokes([])
-        photo = (photo.astype(np.float32) * (1 - PHOTO_LIGHTEN) + 255 * PHOTO_LIGHTEN).astype(np.uint8)
+        import cv2
+
+        photo = cv2.addWeighted(photo, 1 - PHOTO_LIGHTEN, photo, 0.0, 255 * PHOTO_LIGHTEN)
         return photo, sketch.with_strokes([s for s in sketch.strokes if not s.filled])
 
     def image(self, geometry: np.ndarray) -> np.ndarray:
@@ -110,7 +115,13 @@ class FrameRenderer:
         if self.style == "sketch":
             return render(self.binding.warp(geometry), self.view, self.background)
         photo, lines = self._photo_and_lines(geometry)
-        return render(lines, self.view, photo) if lines.strokes else photo
+        if not lines.strokes:
+            return photo
+        import cv2
+
+        ink = render(lines, self.view, "white")
+        ink = cv2.addWeighted(ink, INK_STRENGTH, ink, 0.0, 255 * (1 - INK_STRENGTH))
+        return cv2.multiply(photo, ink, scale=1 / 255)
 
     def svg(self, geometry: np.ndarray) -> str:
         """SVG frame: vector strokes (over the warped photo, embedded as PNG, for photo styles)."""

@@ -121,10 +121,10 @@ def outlines(points_list, widths_list, closed_list) -> list[list[np.ndarray]]:
                                      np.where(with_start_cap, CAP_POINTS, zero)])
     block_steps = np.tile([1, 1, -1, 1], (len(a), 1))
     order = _ranges(block_starts.ravel(), block_lengths.ravel(), block_steps.ravel())
-    polygons = np.split(table[order], np.cumsum(block_lengths.sum(1))[:-1])
-    owner = sid[a]
-    for k, poly in zip(owner.tolist(), polygons):
-        result[k].append(poly)
+    vertices = table[order]
+    bounds = np.concatenate([[0], np.cumsum(block_lengths.sum(1))]).tolist()
+    for k, lo, hi in zip(sid[a].tolist(), bounds[:-1], bounds[1:]):
+        result[k].append(vertices[lo:hi])
     dots = np.flatnonzero(ends == starts)                     # single-vertex strokes: a disc
     if len(dots):
         angle = np.linspace(0.0, 2 * np.pi, 2 * CAP_POINTS + 2, endpoint=False)

@@ -49,6 +49,14 @@ class PhotoWarp:
         self.mesh = mesh
         self.resolution = resolution
 
+    def _grid(self, gw: int, gh: int):
+        """Flattened pixel coordinates of a ``gw`` x ``gh`` grid (cached: every frame uses the same)."""
+        key = (gw, gh)
+        if getattr(self, "_grid_key", None) != key:
+            ys, xs = np.mgrid[0:gh, 0:gw].astype(np.float32)
+            self._grid_key, self._grid_xy = key, (xs.ravel(), ys.ravel())
+        return self._grid_xy
+
     def render(self, geometry: np.ndarray, view: View | None = None,
                vertices: np.ndarray | None = None) -> np.ndarray:
         """The photo warped to ``geometry`` (N, 2), seen through ``view``; BGR uint8 of the view's size.
@@ -78,11 +86,11 @@ class PhotoWarp:
         # outside every triangle (cannot happen inside the anchor box): the plain view
         ident = np.array([[1 / (view.scale * sx), 0, ((0.5 / sx) - 0.5 - view.offset[0]) / view.scale],
                           [0, 1 / (view.scale * sy), ((0.5 / sy) - 0.5 - view.offset[1]) / view.scale]])
-        maps = np.concatenate([maps, ident[None]], axis=0).astype(np.float32)
-        coef = maps[labels]                                                # (gh, gw, 2, 3)
-        ys, xs = np.mgrid[0:gh, 0:gw].astype(np.float32)
-        map_x = coef[..., 0, 0] * xs + coef[..., 0, 1] * ys + coef[..., 0, 2]
-        map_y = coef[..., 1, 0] * xs + coef[..., 1, 1] * ys + coef[..., 1, 2]
+        maps = np.concatenate([maps, ident[None]], axis=0).astype(np.float32).reshape(-1, 6)
+        coef = np.take(maps, labels.ravel(), axis=0)                       # (gh * gw, 6)
+        xs, ys = self._grid(gw, gh)
+        map_x = (coef[:, 0] * xs + coef[:, 1] * ys + coef[:, 2]).reshape(gh, gw)
+        map_y = (coef[:, 3] * xs + coef[:, 4] * ys + coef[:, 5]).reshape(gh, gw)
         if (gw, gh) != (w, h):
             map_x = cv2.resize(map_x, (w, h), interpolation=cv2.INTER_LINEAR)
             map_y = cv2.resize(map_y, (w, h), interpolation=cv2.INTER_LINEAR)

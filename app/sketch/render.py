@@ -65,7 +65,7 @@ def render(sketch: Sketch, view: View | None = None, background="white",
     fixed = view.scale * scale
     offset = np.asarray(view.offset) * scale + 0.5   # + 0.5: astype truncates, we want rounding
     points = [s.points * fixed + offset for s in strokes]
-    inked = [bool(np.any(s.widths > 0)) for s in strokes]
+    inked = [s.inked for s in strokes]
     pens = outlines([p for p, i in zip(points, inked) if i],
                     [np.maximum(s.widths * fixed, min_width * scale) for s, i in zip(strokes, inked) if i],
                     [s.closed for s, i in zip(strokes, inked) if i])

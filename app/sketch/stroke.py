@@ -63,6 +63,7 @@ class Stroke:
         object.__setattr__(self, "points", p)
         object.__setattr__(self, "widths", w)
         object.__setattr__(self, "colour", colour)
+        object.__setattr__(self, "inked", bool(w.max(initial=0.0) > 0))   # has a pen line to draw
 
     def __len__(self) -> int:
         return len(self.points)

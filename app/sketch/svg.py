@@ -62,7 +62,7 @@ def sketch_to_svg(sketch: Sketch, view: View | None = None, background="white",
     w, h = view.size
     strokes = sketch.strokes
     pts = [view.apply(s.points) for s in strokes]
-    inked = [bool(np.any(s.widths > 0)) for s in strokes]
+    inked = [s.inked for s in strokes]
     pens = iter(outlines([p for p, i in zip(pts, inked) if i],
                          [np.maximum(s.widths * view.scale, min_width) for s, i in zip(strokes, inked) if i],
                          [s.closed for s, i in zip(strokes, inked) if i]))

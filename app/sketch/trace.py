@@ -159,3 +159,59 @@ def link_paths(paths: list[np.ndarray], max_turn_deg: float = 40.0) -> list[np.n
             pieces = chain_from(i, True)
             out.append(np.vstack([pieces[0]] + [p[1:] for p in pieces[1:]]))
     return out
+
+
+def bridge_gaps(paths: list[np.ndarray], max_gap: float, min_cos: float = 0.8) -> list[np.ndarray]:
+    """Join paths whose ends face each other across a gap of at most ``max_gap`` pixels.
+
+    A traced line breaks wherever its contrast dips for a pixel or two (a glasses rim
+    crossing a highlight).  Two ends are joined when each one's outward direction
+    points at the other (cosine above ``min_cos``); closest pairs first, each end once.
+    """
+    from scipy.spatial import cKDTree
+
+    open_paths = [p for p in paths if len(p) >= 2 and not np.array_equal(p[0], p[-1])]
+    loops = [p for p in paths if not (len(p) >= 2 and not np.array_equal(p[0], p[-1]))]
+    if len(open_paths) < 2:
+        return paths
+    ends = np.array([p[0] for p in open_paths] + [p[-1] for p in open_paths], dtype=float)
+    dirs = np.array([_direction(p, True) for p in open_paths] + [_direction(p, False) for p in open_paths])
+    n = len(open_paths)
+    pairs = []
+    for i, j in cKDTree(ends).query_pairs(max_gap):
+        if i % n == j % n:
+            continue
+        gap = ends[j] - ends[i]
+        dist = float(np.linalg.norm(gap))
+        if dist == 0:
+            continue
+        u = gap / dist
+        if dirs[i] @ u >= min_cos and dirs[j] @ -u >= min_cos:
+            pairs.append((dist, i, j))
+    partner: dict[tuple[int, bool], tuple[int, bool]] = {}
+    for _, i, j in sorted(pairs):
+        a, b = (i % n, i < n), (j % n, j < n)
+        if a not in partner and b not in partner:
+            partner[a], partner[b] = b, a
+    # follow the chains (as in link_paths, but the pieces do not share their end pixel)
+    used = [False] * n
+    out = list(loops)
+
+    def chain(i: int, forward: bool) -> np.ndarray:
+        pieces = []
+        while True:
+            used[i] = True
+            pieces.append(open_paths[i] if forward else open_paths[i][::-1])
+            nxt = partner.get((i, not forward))
+            if nxt is None or used[nxt[0]]:
+                return np.vstack(pieces)
+            i, forward = nxt[0], nxt[1]
+
+    for i in range(n):
+        if used[i] or ((i, True) in partner and (i, False) in partner):
+            continue
+        out.append(chain(i, False) if (i, True) in partner else chain(i, True))
+    for i in range(n):
+        if not used[i]:
+            out.append(chain(i, True))
+    return out
