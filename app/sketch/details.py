@@ -42,9 +42,9 @@ class DetailOptions:
     smoothing: float = 1.3           # Gaussian smoothing along traced paths, pen units
     spacing: float = 2.0             # vertex spacing of detail strokes, pen units
     max_strokes: int = 260
-    width: float = 1.15              # pen width of the strongest detail line, pen units
+    width: float = 1.5               # pen width of the strongest detail line, pen units
     skin_pen: float = 0.8            # ... times this on the skin
-    skin_lighten: float = 0.12       # ... and this much lighter (0 ink .. 1 paper)
+    skin_lighten: float = 0.1        # ... and this much lighter (0 ink .. 1 paper)
 
 
 def _contrast_normalised(gray: np.ndarray, region: np.ndarray) -> np.ndarray:
@@ -206,7 +206,7 @@ def _pen_stroke(path: np.ndarray, strength: np.ndarray, fade: np.ndarray, unit: 
     skin_pen = opt.skin_pen if on_skin else 1.0
     widths = opt.width * unit * taper * (0.45 + 0.55 * s) * f * skin_pen
     mean_s = float(np.mean(s * f))
-    level = 0.62 - 0.5 * mean_s + (opt.skin_lighten if on_skin else 0.0)   # weaker lines: lighter greys
+    level = 0.52 - 0.45 * mean_s + (opt.skin_lighten if on_skin else 0.0)  # weaker lines: lighter greys
     colour = tuple(float(c + (1 - c) * level) for c in INK)
     return Stroke(points, widths, colour, name="detail")
 

@@ -245,9 +245,9 @@ def _face80_strokes(g: np.ndarray, unit: float) -> list[Stroke]:
         upper = CurveFeature(outline, closed=True, span=(0, 4 * s))
         lower = CurveFeature(outline, closed=True, span=(4 * s, 8 * s))
         up_start, up_end = (0.35, 0.75) if outer_first else (0.75, 0.35)
-        strokes.append(_stroke(upper, g, lambda k, a=up_start, b=up_end: profile(k, 1.9 * unit, a, b, 0.55),
+        strokes.append(_stroke(upper, g, lambda k, a=up_start, b=up_end: profile(k, 2.4 * unit, a, b, 0.55),
                                INK, f"{side}_upper_lid"))
-        strokes.append(_stroke(lower, g, lambda k: profile(k, 0.9 * unit, 0.3, 0.3, 0.5),
+        strokes.append(_stroke(lower, g, lambda k: profile(k, 1.2 * unit, 0.3, 0.3, 0.5),
                                _grey(0.45), f"{side}_lower_lid"))
 
     # Brows: the centre line of the closed brow outline, full at the inner third.
@@ -257,7 +257,7 @@ def _face80_strokes(g: np.ndarray, unit: float) -> list[Stroke]:
         thickness = float(np.mean([np.linalg.norm(g[a] - g[b]) for a, b in
                                    ([(16, 22), (17, 21), (18, 20)] if side == "right" else
                                     [(24, 30), (25, 29), (26, 28)])]))
-        peak = float(np.clip(0.6 * thickness, 1.6 * unit, 3.2 * unit))
+        peak = float(np.clip(0.65 * thickness, 2.0 * unit, 3.6 * unit))
         crest = 0.3 if inner_first else 0.7
         a, b = (0.5, 0.15) if inner_first else (0.15, 0.5)
         strokes.append(_stroke(CurveFeature(_select(n, rows)), g,
@@ -269,21 +269,21 @@ def _face80_strokes(g: np.ndarray, unit: float) -> list[Stroke]:
     def nose_widths(k):  # noqa: E306 -- two swells (the wings), a dip at the subnasale
         u = np.linspace(0.0, 1.0, k)
         wings = np.exp(-((u - 0.22) / 0.14) ** 2) + np.exp(-((u - 0.78) / 0.14) ** 2)
-        return unit * (0.35 + 1.3 * wings)
+        return unit * (0.5 + 1.6 * wings)
     strokes.append(_stroke(nose, g, nose_widths, _grey(0.1), "nose"))
 
     # Lips: the lip line heavy in the middle of each lip, the outer outline as light hints.
-    strokes.append(_stroke(inner_lips, g, lambda k: profile(k, 1.8 * unit, 0.3, 0.3, 0.5, closed_halves=True),
+    strokes.append(_stroke(inner_lips, g, lambda k: profile(k, 2.2 * unit, 0.3, 0.3, 0.5, closed_halves=True),
                            INK, "lip_line", closed=True))
     outer = _select(n, range(60, 72))
     strokes.append(_stroke(CurveFeature(outer, closed=True, span=(1 * s, 5 * s)), g,
-                           lambda k: profile(k, 0.9 * unit, 0.1, 0.1, 0.5), _grey(0.45), "upper_lip"))
+                           lambda k: profile(k, 1.2 * unit, 0.1, 0.1, 0.5), _grey(0.45), "upper_lip"))
     strokes.append(_stroke(CurveFeature(outer, closed=True, span=(7 * s + s // 2, 10 * s + s // 2)), g,
-                           lambda k: profile(k, 1.0 * unit, 0.1, 0.1, 0.5), _grey(0.4), "lower_lip"))
+                           lambda k: profile(k, 1.3 * unit, 0.1, 0.1, 0.5), _grey(0.4), "lower_lip"))
 
     # Jaw line, fading towards the ears.
     strokes.append(_stroke(CurveFeature(_select(n, range(0, 15))), g,
-                           lambda k: profile(k, 1.5 * unit, 0.15, 0.15, 0.5), _grey(0.12), "jaw"))
+                           lambda k: profile(k, 1.9 * unit, 0.15, 0.15, 0.5), _grey(0.12), "jaw"))
     return strokes
 
 
@@ -299,5 +299,5 @@ def feature_strokes(geometry: np.ndarray, layout: str = "face80") -> list[Stroke
     strokes = []
     for curve in lay.curves:
         feature = CurveFeature(_select(lay.n_points, curve.indices), closed=curve.closed)
-        strokes.append(_stroke(feature, g, lambda k: profile(k, 1.5 * unit), INK, curve.name, curve.closed))
+        strokes.append(_stroke(feature, g, lambda k: profile(k, 1.9 * unit), INK, curve.name, curve.closed))
     return strokes

@@ -26,7 +26,7 @@ STYLES = ("sketch", "photo", "both")
 PHOTO_LIGHTEN = 0.2                # "both": the photo mixed with this much white under the ink
 INK_STRENGTH = 0.85                # "both": how dark the lines multiply the photo
 MOUTH_INSIDE = (34, 26, 48)        # BGR, dark red-brown
-TEETH = (182, 206, 232)            # BGR, warm off-white, a little in shadow
+TEETH = (170, 208, 230)            # BGR, warm ivory (neutral whites look blue beside skin)
 
 
 def paint_mouth(image: np.ndarray, sketch, view: View) -> None:

@@ -94,4 +94,10 @@ class PhotoWarp:
         if (gw, gh) != (w, h):
             map_x = cv2.resize(map_x, (w, h), interpolation=cv2.INTER_LINEAR)
             map_y = cv2.resize(map_y, (w, h), interpolation=cv2.INTER_LINEAR)
-        return cv2.remap(self.photo, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        out = cv2.remap(self.photo, map_x, map_y, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        corners = view.invert(np.array([[0.0, 0.0], [w, h]]))
+        if corners[0].min() < -1 or corners[1, 0] > w_photo + 1 or corners[1, 1] > h_photo + 1:
+            # the view reaches beyond the photo (a small picture): plain paper there, not smeared edges
+            outside = (map_x < -1) | (map_y < -1) | (map_x > w_photo) | (map_y > h_photo)
+            out[outside] = 255
+        return out

@@ -16,6 +16,13 @@ from app.sketch.view import View
 
 _SHIFT = 4
 MIN_WIDTH = 0.75   # output pixels: thinner pens are drawn at this width so they stay visible
+# OpenCV's anti-aliased filler paints about 0.67 px beyond every polygon edge (measured: a
+# band of width w covers w + 1.35 px), and a band thinner than a pixel still covers ~1.8 px.
+# Pens are narrowed by the growth, and pens too thin for that are drawn at the thinnest
+# band in a lighter ink carrying the same amount of it, so the picture matches the SVG.
+FILL_GROWTH = 1.35
+THINNEST_BAND = 0.4
+THIN_COVERAGE = 1.77
 
 
 def _bgr(colour) -> tuple[int, int, int]:
@@ -66,17 +73,22 @@ def render(sketch: Sketch, view: View | None = None, background="white",
     offset = np.asarray(view.offset) * scale + 0.5   # + 0.5: astype truncates, we want rounding
     points = [s.points * fixed + offset for s in strokes]
     inked = [s.inked for s in strokes]
-    pens = outlines([p for p, i in zip(points, inked) if i],
-                    [np.maximum(s.widths * fixed, min_width * scale) for s, i in zip(strokes, inked) if i],
-                    [s.closed for s, i in zip(strokes, inked) if i])
-    pens_iter = iter(pens)
+    pen_px = [np.maximum(s.widths * view.scale, min_width) for s, i in zip(strokes, inked) if i]
+    band_px = [np.maximum(w - FILL_GROWTH, THINNEST_BAND) for w in pen_px]
+    # ink of each pen relative to what the narrowed band paints (1 unless the pen is very thin)
+    strength = iter([min(1.0, float(np.median(w)) / max(float(np.median(b)) + FILL_GROWTH, THIN_COVERAGE))
+                     for w, b in zip(pen_px, band_px)])
+    pens = iter(outlines([p for p, i in zip(points, inked) if i], [b * scale for b in band_px],
+                         [s.closed for s, i in zip(strokes, inked) if i]))
     for stroke, pts, has_pen in zip(strokes, points, inked):
         colour = _bgr(stroke.colour) + ((255,) if transparent else ())
         if stroke.filled and len(pts) >= 3:
             cv2.fillPoly(canvas, [pts.astype(np.int32)], colour, cv2.LINE_AA, _SHIFT)
         if has_pen:
-            for polygon in next(pens_iter):
-                cv2.fillPoly(canvas, [polygon.astype(np.int32)], colour, cv2.LINE_AA, _SHIFT)
+            k = next(strength)
+            ink = colour if k >= 1.0 else tuple(int(round(255 - (255 - c) * k)) for c in colour[:3]) + colour[3:]
+            for polygon in next(pens):
+                cv2.fillPoly(canvas, [polygon.astype(np.int32)], ink, cv2.LINE_AA, _SHIFT)
     if transparent:
         # The filler blends every channel the same way, so colours come out premultiplied.
         alpha = canvas[..., 3:4].astype(np.float32)
