@@ -314,3 +314,18 @@ def test_svg_errors_are_one_line(tmp_path):
         parse_path("M 1 2 L 3")
     with pytest.raises(ValueError, match="no strokes"):
         svg_to_sketch('<svg xmlns="http://www.w3.org/2000/svg" width="5" height="5"></svg>')
+
+
+def test_plain_svg_drawn_at_another_size_is_scaled_to_the_photo(tmp_path, photo, neutral):
+    from app.sketch.pipeline import load_or_draw_sketch
+
+    path = tmp_path / "mine.svg"
+    path.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="200" height="220">'
+                    '<path d="M 50 60 L 100 60" stroke="black" stroke-width="1.5"/></svg>')
+    mine = load_or_draw_sketch(photo, neutral, path)
+    assert mine.size == (400, 440)
+    assert np.allclose(mine.strokes[0].points, [[100, 120], [200, 120]]) and np.allclose(mine.strokes[0].widths, 3)
+    path.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="300" height="100">'
+                    '<path d="M 5 5 L 10 5" stroke="black"/></svg>')
+    with pytest.raises(ValueError, match="does not fit"):
+        load_or_draw_sketch(photo, neutral, path)

@@ -78,14 +78,29 @@ def animation_view(geometry: np.ndarray, photo_size, size: int) -> View:
 
 def load_or_draw_sketch(image: np.ndarray, neutral: np.ndarray, sketch_path: str | Path | None = None,
                         details: bool = True):
-    """The sketch to animate: an SVG file's strokes (photo pixels), or one drawn from the photo."""
+    """The sketch to animate: an SVG file's strokes, or one drawn from the photo.
+
+    An SVG drawn over the photo at another size (same aspect) is scaled to the photo's pixels.
+    """
     from app.sketch.extract import sketch_from_photo
 
-    if sketch_path:
-        from app.sketch.svg import read_svg
+    if not sketch_path:
+        return sketch_from_photo(image, neutral, details=details)
+    from app.sketch.svg import read_svg
 
-        return read_svg(sketch_path)
-    return sketch_from_photo(image, neutral, details=details)
+    sketch = read_svg(sketch_path)
+    h, w = image.shape[:2]
+    sw, sh = sketch.size
+    if (sw, sh) == (w, h):
+        return sketch
+    if abs(sw / sh - w / h) > 0.02 * (w / h):
+        raise ValueError(f"{sketch_path}: the SVG is {sw} x {sh}, which does not fit the {w} x {h} photo")
+    factor = np.array([w / sw, h / sh])
+    strokes = [s.moved_to(s.points * factor) for s in sketch.strokes]
+    import dataclasses
+
+    strokes = [dataclasses.replace(s, widths=s.widths * float(factor.mean())) for s in strokes]
+    return dataclasses.replace(sketch.with_strokes(strokes), size=(w, h))
 
 
 def render_frames(image: np.ndarray, neutral: np.ndarray, geometries, view: View, style: str = "sketch",
