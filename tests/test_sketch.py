@@ -5,25 +5,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from app.paths import assets_dir, sample_photo
+from app.paths import sample_photo
 from app.sketch.binding import SketchBinding
 from app.sketch.features import IrisFeature, disc_in_polygon, feature_strokes
 from app.sketch.mesh import build_mesh
 from app.sketch.outline import stroke_outlines
+from app.sketch.pipeline import sample_landmarks
 from app.sketch.render import render
 from app.sketch.simulated import transfer_expression
 from app.sketch.stroke import Sketch, Stroke
 from app.sketch.svg import parse_path, read_svg, sketch_to_svg, svg_to_sketch
 from app.sketch.trace import link_paths, trace_skeleton
 from app.sketch.view import View, head_box
-
-
-def sample_landmarks() -> np.ndarray:
-    from app.data.shapes_io import read_json_shape
-
-    auto = assets_dir() / "samples" / "hopper.face80.json"
-    path = auto if auto.is_file() else assets_dir() / "samples" / "hopper.hand.face80.json"
-    return read_json_shape(path, 80)[0]
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +28,7 @@ def photo():
 
 @pytest.fixture(scope="module")
 def neutral():
-    return sample_landmarks()
+    return sample_landmarks()[0]
 
 
 @pytest.fixture(scope="module")

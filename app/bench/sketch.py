@@ -17,14 +17,11 @@ import numpy as np
 
 
 def _sample():
-    import cv2
+    from app.paths import sample_photo
+    from app.sketch.pipeline import read_photo, sample_landmarks
 
-    from app.data.shapes_io import read_json_shape
-    from app.paths import assets_dir, sample_photo
-
-    auto = assets_dir() / "samples" / "hopper.face80.json"
-    path = auto if auto.is_file() else assets_dir() / "samples" / "hopper.hand.face80.json"
-    return cv2.imread(str(sample_photo())), read_json_shape(path, 80)[0], path.name
+    points, path = sample_landmarks()
+    return read_photo(sample_photo()), points, path.name
 
 
 def _times(fn, args_list) -> list[float]:

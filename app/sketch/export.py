@@ -180,60 +180,58 @@ def write_mp4(frames: Iterable[np.ndarray], path: str | os.PathLike, fps: float,
     return count, ("h264" if use_h264 else "mp4v")
 
 
+def _encode(frames, progress, prepare, open_writer, write, close) -> int:
+    """Feed prepared frames to a writer opened on the first one; returns the frame count."""
+    writer = None
+    count = 0
+    try:
+        for i, frame in enumerate(frames):
+            data = prepare(frame)
+            if writer is None:
+                writer = open_writer(data)
+            write(writer, data)
+            count = i + 1
+            _tick(progress, count)
+        if writer is None:
+            raise ValueError("no frames to write")
+    finally:
+        if writer is not None:
+            close(writer)
+    return count
+
+
 def _mp4_h264(frames, tmp: Path, fps: float, progress) -> int:
     import imageio_ffmpeg
 
-    writer = None
-    count = 0
-
-    def feed(data):
+    def feed(writer, data):
         try:
             writer.send(data)
         except (BrokenPipeError, OSError, RuntimeError) as exc:   # the encoder, not the frames
             text = str(exc).strip()
             raise OSError(f"ffmpeg failed while writing the MP4: {text.splitlines()[0] if text else exc!r}") from None
 
-    try:
-        for i, frame in enumerate(frames):
-            rgb = np.ascontiguousarray(_even(frame[..., :3])[..., ::-1])
-            if writer is None:
-                writer = imageio_ffmpeg.write_frames(str(tmp), (rgb.shape[1], rgb.shape[0]), fps=fps,
-                                                     codec="libx264", pix_fmt_in="rgb24", pix_fmt_out="yuv420p",
-                                                     macro_block_size=2, quality=7, ffmpeg_log_level="error")
-                feed(None)
-            feed(rgb)
-            count = i + 1
-            _tick(progress, count)
-        if writer is None:
-            raise ValueError("no frames to write")
-    finally:
-        if writer is not None:
-            writer.close()
-    return count
+    def start(rgb):
+        writer = imageio_ffmpeg.write_frames(str(tmp), (rgb.shape[1], rgb.shape[0]), fps=fps, codec="libx264",
+                                             pix_fmt_in="rgb24", pix_fmt_out="yuv420p", macro_block_size=2,
+                                             quality=7, ffmpeg_log_level="error")
+        feed(writer, None)
+        return writer
+
+    return _encode(frames, progress, lambda f: np.ascontiguousarray(_even(f[..., :3])[..., ::-1]),
+                   start, feed, lambda w: w.close())
 
 
 def _mp4_opencv(frames, tmp: Path, fps: float, progress) -> int:
     import cv2
 
-    writer = None
-    count = 0
-    try:
-        for i, frame in enumerate(frames):
-            bgr = np.ascontiguousarray(_even(frame[..., :3]))
-            if writer is None:
-                writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*"mp4v"), float(fps),
-                                         (bgr.shape[1], bgr.shape[0]))
-                if not writer.isOpened():
-                    raise OSError("OpenCV cannot open an mp4v video writer here")
-            writer.write(bgr)
-            count = i + 1
-            _tick(progress, count)
-        if writer is None:
-            raise ValueError("no frames to write")
-    finally:
-        if writer is not None:
-            writer.release()
-    return count
+    def start(bgr):
+        writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*"mp4v"), float(fps), (bgr.shape[1], bgr.shape[0]))
+        if not writer.isOpened():
+            raise OSError("OpenCV cannot open an mp4v video writer here")
+        return writer
+
+    return _encode(frames, progress, lambda f: np.ascontiguousarray(_even(f[..., :3])), start,
+                   lambda w, data: w.write(data), lambda w: w.release())
 
 
 def write_svg(path: str | os.PathLike, svg_text: str) -> None:

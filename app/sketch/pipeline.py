@@ -16,6 +16,17 @@ from app.sketch.view import View, head_box
 LANDMARK_SUFFIX = ".face80.json"     # a photo's landmarks may sit next to it: hopper.png -> hopper.face80.json
 
 
+def sample_landmarks() -> tuple[np.ndarray, Path]:
+    """The bundled sample's face80 landmarks: the landmarker's ``hopper.face80.json`` when it is
+    there, else the hand-marked ``hopper.hand.face80.json``; and the file they came from."""
+    from app.data.shapes_io import read_json_shape
+    from app.paths import sample_photo
+
+    auto = sidecar_landmarks(sample_photo())
+    path = auto if auto.is_file() else auto.with_name("hopper.hand" + LANDMARK_SUFFIX)
+    return read_json_shape(path, 80)[0], path
+
+
 def read_photo(path: str | Path) -> np.ndarray:
     """BGR uint8 pixels of an image file (one-line ``ValueError`` when it cannot be read)."""
     import cv2

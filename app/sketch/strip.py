@@ -19,17 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
-from app.paths import PROJECT_ROOT, assets_dir, sample_photo
+from app.paths import PROJECT_ROOT, sample_photo
+from app.sketch.pipeline import sample_landmarks
 
 LABELS = ("neutral", "happy", "surprise", "sadness")
-
-
-def sample_landmarks() -> tuple[np.ndarray, Path]:
-    from app.data.shapes_io import read_json_shape
-
-    auto = assets_dir() / "samples" / "hopper.face80.json"
-    path = auto if auto.is_file() else assets_dir() / "samples" / "hopper.hand.face80.json"
-    return read_json_shape(path, 80)[0], path
 
 
 def strip_geometries(neutral: np.ndarray, simulated: bool = False, intensity: float = 1.0) -> dict:
