@@ -66,8 +66,10 @@ def photo_landmarks(photo_path: str | Path, image: np.ndarray, landmarks_path: s
         _check_inside(points, image, path)
         return points, str(path)
     if landmarker is None:
-        from app.asm import Landmarker
-
+        try:
+            from app.asm import Landmarker
+        except ImportError as exc:
+            raise ValueError(f"automatic landmarks are not available ({exc}); pass --landmarks FILE") from None
         landmarker = Landmarker.default()
     fit = landmarker.fit(image)
     return np.asarray(fit.points, dtype=float), "landmarker"
