@@ -8,9 +8,11 @@ of edges; thresholded inside the head region, thinned to a one-pixel skeleton
 clean drawing rather than an edge map:
 
 * the scale and threshold follow the face (the pen unit of ``face_scale``),
-  with a stricter threshold on the skin, where texture is not worth a line;
-* short, faint paths are dropped, the rest simplified (Douglas-Peucker) and
-  smoothed with the project's spline;
+  with a stricter threshold on the skin, where texture is not worth a line,
+  and hysteresis (as in Canny) so a line survives where its contrast dips;
+* paths are joined where they continue each other (at junctions and across
+  gaps of a few pixels), smoothed along their length and resampled; short and
+  faint ones are dropped;
 * nothing is traced where a feature stroke already draws (eyes, lips, nose base,
   jaw line), so no double lines;
 * the pen thins and lightens with the line's contrast and fades out at the edge
