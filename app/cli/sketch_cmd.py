@@ -55,43 +55,19 @@ def sketch(args) -> int:
 
 
 def animate(args) -> int:
-    from app.sketch.export import export, output_kind
-    from app.sketch.frames import STYLES
-    from app.sketch.pipeline import (animation_view, check_label, expression_timeline,
-                                     load_or_draw_sketch, photo_landmarks, read_photo, render_frames)
+    from app.data.pairs import canonical_label
+    from app.sketch.pipeline import animate_photo
     from app.sketch.progress import ProgressBar
 
-    # Everything that can be checked cheaply is checked before any work.
-    label = check_label(args.expression)
-    if not (0.0 <= args.intensity <= 2.0):
-        raise ValueError(f"--intensity must be between 0 and 2, got {args.intensity}")
-    if args.frames < 1 or args.frames > 10000:
-        raise ValueError(f"--frames must be between 1 and 10000, got {args.frames}")
-    if not (0.0 < args.fps <= 120.0):
-        raise ValueError(f"--fps must be in (0, 120], got {args.fps}")
-    if args.style not in STYLES:
-        raise ValueError(f"unknown style {args.style!r}")
-    kind = output_kind(args.output, args.frame_format)
-    _check_output_folder(args.output)
-
-    image = read_photo(args.photo)
-    neutral, source = photo_landmarks(args.photo, image, args.landmarks)
-    view = animation_view(neutral, (image.shape[1], image.shape[0]), args.size)
+    bar = ProgressBar(args.frames, f"{canonical_label(args.expression)} {args.style}", stream=sys.stderr)
     try:
-        from app.animation import default_model
-    except ImportError as exc:
-        raise ValueError(f"the expression model is not available ({exc})") from None
-    timeline = expression_timeline(neutral, label, args.intensity, args.frames, args.fps, default_model())
-    geometries = timeline.sample(args.frames, args.fps)
-    drawing = load_or_draw_sketch(image, neutral, args.sketch_svg, details=args.details)
-    frames = render_frames(image, neutral, geometries, view, args.style, sketch=drawing,
-                           frame_format="svg" if kind == "svg" else "png")
-    bar = ProgressBar(len(geometries), f"{label} {args.style}", stream=sys.stderr)
-    try:
-        result = export(frames, args.output, args.fps, kind=kind, progress=bar)
+        result = animate_photo(args.photo, args.output, args.expression, args.intensity, args.frames, args.fps,
+                               args.size, args.style, args.frame_format, args.landmarks, args.sketch_svg,
+                               args.details, progress=bar)
     finally:
-        bar.close()
+        if bar.done:
+            bar.close()
     extra = f", {result['codec']}" if "codec" in result else ""
     print(f"wrote {args.output} ({result['frames']} frames, {args.size}x{args.size}, {args.fps:g} fps{extra}; "
-          f"landmarks: {source})")
+          f"landmarks: {result['landmarks']})")
     return 0

@@ -7,6 +7,7 @@ own.  Heavy modules are imported inside the functions.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -150,3 +151,56 @@ def check_label(label: str) -> str:
     if canon not in EXPRESSIONS:
         raise ValueError(f"unknown expression {label!r} (known: {', '.join(EXPRESSIONS)})")
     return canon
+
+
+def animate_photo(photo_path: str | Path, output: str | Path, expression: str, intensity: float = 1.0,
+                  frames: int = 24, fps: float = 12.0, size: int = 512, style: str = "sketch",
+                  frame_format: str = "png", landmarks_path: str | Path | None = None,
+                  sketch_path: str | Path | None = None, details: bool = True, model=None,
+                  progress=None) -> dict:
+    """The whole headless job: photo -> landmarks -> sketch -> expression loop -> ``output``.
+
+    ``output`` is a ``.gif``, an ``.mp4`` or a folder (PNG or SVG frames). Everything that
+    can be checked cheaply (the label, the numbers, the output's folder) is checked before
+    any work; errors are one-line ``ValueError``/``OSError``. ``model`` defaults to
+    ``app.animation.default_model()``. Returns what was written (``kind``, ``frames``, ``path``,
+    ``codec`` for MP4, ``landmarks``: where the landmarks came from).
+    """
+    from app.sketch.export import export, output_kind
+    from app.sketch.frames import STYLES
+
+    label = check_label(expression)
+    if not (0.0 <= float(intensity) <= 2.0):
+        raise ValueError(f"--intensity must be between 0 and 2, got {intensity}")
+    if not 1 <= int(frames) <= 10000:
+        raise ValueError(f"--frames must be between 1 and 10000, got {frames}")
+    if not (0.0 < float(fps) <= 120.0):
+        raise ValueError(f"--fps must be in (0, 120], got {fps}")
+    if style not in STYLES:
+        raise ValueError(f"unknown style {style!r} (known: {', '.join(STYLES)})")
+    kind = output_kind(output, frame_format)
+    target = Path(str(output).rstrip("/\\") or ".")
+    folder = target.parent if str(target.parent) else Path(".")
+    if not folder.is_dir():
+        raise OSError(f"cannot write {output}: folder {folder} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise OSError(f"cannot write {output}: folder {folder} is not writable")
+
+    image = read_photo(photo_path)
+    neutral, source = photo_landmarks(photo_path, image, landmarks_path)
+    view = animation_view(neutral, (image.shape[1], image.shape[0]), size)
+    if model is None:
+        try:
+            from app.animation import default_model
+        except ImportError as exc:
+            raise ValueError(f"the expression model is not available ({exc})") from None
+        model = default_model()
+    timeline = expression_timeline(neutral, label, intensity, frames, fps, model)
+    geometries = timeline.sample(frames, fps)
+    drawing = load_or_draw_sketch(image, neutral, sketch_path, details=details)
+    rendered = render_frames(image, neutral, geometries, view, style, sketch=drawing,
+                             frame_format="svg" if kind == "svg" else "png")
+    result = export(rendered, output, fps, kind=kind, progress=progress)
+    result["landmarks"] = source
+    result["label"] = label
+    return result
