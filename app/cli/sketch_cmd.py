@@ -2,24 +2,14 @@
 
 from __future__ import annotations
 
-import os
 import sys
 from pathlib import Path
-
-
-def _check_output_folder(output: str) -> None:
-    """Fail before any work when the output's folder is missing or read-only."""
-    target = Path(str(output).rstrip("/\\") or ".")
-    folder = target.parent if str(target.parent) else Path(".")
-    if not folder.is_dir():
-        raise OSError(f"cannot write {output}: folder {folder} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise OSError(f"cannot write {output}: folder {folder} is not writable")
 
 
 def sketch(args) -> int:
     from app.atomic import atomic_path
     from app.sketch.extract import sketch_from_photo
+    from app.sketch.export import check_output_folder
     from app.sketch.pipeline import photo_landmarks, read_photo
     from app.sketch.render import render
     from app.sketch.svg import sketch_to_svg
@@ -30,7 +20,7 @@ def sketch(args) -> int:
         raise ValueError(f"cannot write {args.output}: the sketch is written as .svg or .png")
     if args.size is not None and not 16 <= args.size <= 8192:
         raise ValueError(f"--size must be between 16 and 8192 pixels, got {args.size}")
-    _check_output_folder(args.output)
+    check_output_folder(args.output)
     image = read_photo(args.photo)
     neutral, source = photo_landmarks(args.photo, image, args.landmarks)
     drawing = sketch_from_photo(image, neutral, details=args.details)

@@ -46,19 +46,26 @@ def output_kind(output: str | os.PathLike, frame_format: str = "png") -> str:
     raise ValueError(f"cannot write {output}: use a .gif or .mp4 file, or a folder (ending in /) for frames")
 
 
-def _check_folder(folder: Path, what: Path) -> None:
+def _folder_of(output: str | os.PathLike) -> tuple[Path, Path]:
+    """``(target without a trailing slash, the folder it goes in)``."""
+    target = Path(str(output).rstrip("/\\") or ".")
+    return target, (target.parent if str(target.parent) else Path("."))
+
+
+def check_output_folder(output: str | os.PathLike) -> None:
+    """Fail before any work when the output's folder is missing or read-only."""
+    _, folder = _folder_of(output)
     if not folder.is_dir():
-        raise OSError(f"cannot write {what}: folder {folder} does not exist")
+        raise OSError(f"cannot write {output}: folder {folder} does not exist")
     if not os.access(folder, os.W_OK):
-        raise OSError(f"cannot write {what}: folder {folder} is not writable")
+        raise OSError(f"cannot write {output}: folder {folder} is not writable")
 
 
 @contextlib.contextmanager
 def atomic_folder(target: str | os.PathLike):
     """Yield an empty temporary folder next to ``target``; it becomes ``target`` on success."""
-    target = Path(str(target).rstrip("/\\") or ".")
-    parent = target.parent if str(target.parent) else Path(".")
-    _check_folder(parent, target)
+    check_output_folder(target)
+    target, parent = _folder_of(target)
     if target.exists() and not target.is_dir():
         raise OSError(f"cannot write frames to {target}: it exists and is not a folder")
     if target.is_dir():

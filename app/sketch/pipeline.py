@@ -7,7 +7,6 @@ own.  Heavy modules are imported inside the functions.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -166,7 +165,7 @@ def animate_photo(photo_path: str | Path, output: str | Path, expression: str, i
     ``app.animation.default_model()``. Returns what was written (``kind``, ``frames``, ``path``,
     ``codec`` for MP4, ``landmarks``: where the landmarks came from).
     """
-    from app.sketch.export import export, output_kind
+    from app.sketch.export import check_output_folder, export, output_kind
     from app.sketch.frames import STYLES
 
     label = check_label(expression)
@@ -179,12 +178,7 @@ def animate_photo(photo_path: str | Path, output: str | Path, expression: str, i
     if style not in STYLES:
         raise ValueError(f"unknown style {style!r} (known: {', '.join(STYLES)})")
     kind = output_kind(output, frame_format)
-    target = Path(str(output).rstrip("/\\") or ".")
-    folder = target.parent if str(target.parent) else Path(".")
-    if not folder.is_dir():
-        raise OSError(f"cannot write {output}: folder {folder} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise OSError(f"cannot write {output}: folder {folder} is not writable")
+    check_output_folder(output)
 
     image = read_photo(photo_path)
     neutral, source = photo_landmarks(photo_path, image, landmarks_path)
