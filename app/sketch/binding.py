@@ -96,7 +96,10 @@ class SketchBinding:
         g = np.asarray(geometry, dtype=float)
         moved = list(self.sketch_.strokes)
         if self._free:
-            for i, pts in zip(self._free, np.split(self.warp_points(g, vertices), self._split)):
+            warped = self.warp_points(g, vertices)
+            bounds = [0, *self._split.tolist(), len(warped)]
+            for i, lo, hi in zip(self._free, bounds[:-1], bounds[1:]):
+                pts = warped[lo:hi]
                 moved[i] = moved[i].moved_to(pts)
         cache: dict = {}                                    # splines shared by strokes of one curve
         for i, s in enumerate(moved):

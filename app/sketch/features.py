@@ -17,6 +17,7 @@ layout curve.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -77,7 +78,7 @@ class IrisFeature:
 
     def place(self, geometry: np.ndarray, cache: dict | None = None) -> np.ndarray:
         g = np.asarray(geometry, dtype=float)
-        radius = self.radius_ratio * float(np.linalg.norm(g[self.corners[0]] - g[self.corners[1]]))
+        radius = self.radius_ratio * math.dist(g[self.corners[0]], g[self.corners[1]])
         disc_centre = g[self.centre] + radius * np.asarray(self.offset)
         eye = _dense_curve(self.outline, True, SAMPLES, g, cache)
         return disc_in_polygon(disc_centre, radius, eye, self.n_rays, cache)
@@ -106,7 +107,7 @@ class TeethFeature:
         lower = np.vstack([dense[half:], dense[:1]])[::-1]          # corner to corner, like the upper
         gap = lower - upper
         dist = np.sqrt((gap ** 2).sum(1))
-        depth = self.depth * float(np.linalg.norm(g[self.corners[0]] - g[self.corners[1]]))
+        depth = self.depth * math.dist(g[self.corners[0]], g[self.corners[1]])
         edge = upper + gap * np.minimum(1.0, depth / np.maximum(dist, 1e-9))[:, None]
         return np.vstack([upper, edge[::-1][1:-1]])
 
@@ -157,7 +158,7 @@ def disc_in_polygon(centre: np.ndarray, radius: float, polygon: np.ndarray, n_ra
     c = centre
     if not _inside(c, poly):
         c = poly.mean(0)
-        if not _inside(c, poly) or np.linalg.norm(c - centre) >= radius:
+        if not _inside(c, poly) or math.dist(c, centre) >= radius:
             return np.repeat(centre[None, :], n_rays, axis=0)
     u = _rays(n_rays)
     key = (id(polygon), float(c[0]), float(c[1]), n_rays)

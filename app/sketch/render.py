@@ -8,6 +8,8 @@ picture to draw over (the warped photo).
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from app.sketch.outline import outlines
@@ -25,6 +27,7 @@ THINNEST_BAND = 0.4
 THIN_COVERAGE = 1.77
 
 
+@lru_cache(maxsize=1024)
 def _bgr(colour) -> tuple[int, int, int]:
     r, g, b = (int(round(255 * c)) for c in colour)
     return b, g, r
@@ -73,13 +76,22 @@ def render(sketch: Sketch, view: View | None = None, background="white",
     offset = np.asarray(view.offset) * scale + 0.5   # + 0.5: astype truncates, we want rounding
     points = [s.points * fixed + offset for s in strokes]
     inked = [s.inked for s in strokes]
-    pen_px = [np.maximum(s.widths * view.scale, min_width) for s, i in zip(strokes, inked) if i]
-    band_px = [np.maximum(w - FILL_GROWTH, THINNEST_BAND) for w in pen_px]
-    # ink of each pen relative to what the narrowed band paints (1 unless the pen is very thin)
-    strength = iter([min(1.0, float(np.median(w)) / max(float(np.median(b)) + FILL_GROWTH, THIN_COVERAGE))
-                     for w, b in zip(pen_px, band_px)])
-    pens = iter(outlines([p for p, i in zip(points, inked) if i], [b * scale for b in band_px],
-                         [s.closed for s, i in zip(strokes, inked) if i]))
+    pen_strokes = [s for s, i in zip(strokes, inked) if i]
+    counts = [len(s) for s in pen_strokes]
+    if pen_strokes:
+        pen_px = np.maximum(np.concatenate([s.widths for s in pen_strokes]) * view.scale, min_width)
+        band_px = np.maximum(pen_px - FILL_GROWTH, THINNEST_BAND)
+        starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        n = np.asarray(counts, dtype=float)
+        mean_pen, mean_band = np.add.reduceat(pen_px, starts) / n, np.add.reduceat(band_px, starts) / n
+        # ink of each pen relative to what the narrowed band paints (1 unless the pen is very thin)
+        strength = iter(np.minimum(1.0, mean_pen / np.maximum(mean_band + FILL_GROWTH, THIN_COVERAGE)).tolist())
+        band_px = band_px * scale
+        ends = np.cumsum(counts).tolist()
+        bands = [band_px[lo:hi] for lo, hi in zip([0] + ends[:-1], ends)]
+    else:
+        strength, bands = iter(()), []
+    pens = iter(outlines([p for p, i in zip(points, inked) if i], bands, [s.closed for s in pen_strokes]))
     for stroke, pts, has_pen in zip(strokes, points, inked):
         colour = _bgr(stroke.colour) + ((255,) if transparent else ())
         if stroke.filled and len(pts) >= 3:
