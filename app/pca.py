@@ -22,6 +22,9 @@ class PCAModel:
     min_eigenvalue : float
         Floor on kept eigenvalues, so a nearly degenerate direction cannot make
         the prior infinitely confident.
+    center : bool
+        Centre on the sample mean (usual PCA).  ``False`` keeps the origin as the mean
+        and takes the axes of the second moment about it: a zero-mean Gaussian.
 
     Attributes
     ----------
@@ -33,10 +36,11 @@ class PCAModel:
     """
 
     def __init__(self, variance: float = 0.95, max_components: int | None = None,
-                 min_eigenvalue: float = 1e-12):
+                 min_eigenvalue: float = 1e-12, center: bool = True):
         self.variance = variance
         self.max_components = max_components
         self.min_eigenvalue = min_eigenvalue
+        self.center = center
 
     def fit(self, samples: np.ndarray, weights: np.ndarray | None = None) -> "PCAModel":
         x = np.asarray(samples, dtype=float)
@@ -48,12 +52,13 @@ class PCAModel:
             raise ValueError(f"variance must be in (0, 1], got {self.variance}")
         w = np.ones(len(x)) if weights is None else np.asarray(weights, dtype=float)
         w = w / w.sum()
-        mean = w @ x
+        mean = w @ x if self.center else np.zeros(x.shape[1])
         centred = (x - mean) * np.sqrt(w)[:, None]
         # SVD of the weighted, centred data: right singular vectors are the axes.
         _, s, vt = np.linalg.svd(centred, full_matrices=False)
         n_eff = 1.0 / np.sum(w ** 2)                    # effective sample size
-        eig = s ** 2 * n_eff / max(n_eff - 1.0, 1.0)    # unbiased variance along each axis
+        dof = max(n_eff - 1.0, 1.0) if self.center else n_eff
+        eig = s ** 2 * n_eff / dof                      # unbiased variance along each axis
         total = float(eig.sum())
         if total <= 0:
             raise ValueError("PCA samples have no variance")

@@ -1,0 +1,43 @@
+"""The expression model: priors, MAP, motion propagation (Yang et al. 2011, Sects. 3-5).
+
+``default_model()`` loads the model shipped in ``assets/models/``, trained on the
+simulated expression database; ``mien model build`` rebuilds it.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+from app.animation.model import METHODS, ExpressionModel
+from app.animation.node_solver import SolverSettings
+
+DEFAULT_MODEL_FILE = "expression-face80.npz"
+# How the shipped model is built (``mien model build``): simulated people, seed, intensities.
+DEFAULT_TRAINING = {"people": 300, "seed": 0, "intensities": (0.35, 0.7, 1.0)}
+
+
+def default_model_path():
+    from app.paths import assets_dir
+
+    return assets_dir() / "models" / DEFAULT_MODEL_FILE
+
+
+@lru_cache(maxsize=1)
+def default_model() -> ExpressionModel:
+    """The shipped face80 model (trained on the simulated database only)."""
+    path = default_model_path()
+    if not path.is_file():
+        raise ValueError(f"the default expression model {path} is missing; rebuild it with `mien model build`")
+    return ExpressionModel.load(path)
+
+
+def build_default_model() -> ExpressionModel:
+    """Train the shipped model from the simulated database, exactly as documented."""
+    from app.data.simulate.generator import simulate_database
+
+    pairs = simulate_database(**DEFAULT_TRAINING)
+    return ExpressionModel(layout="face80").fit_pairs(pairs)
+
+
+__all__ = ["ExpressionModel", "SolverSettings", "METHODS", "default_model", "default_model_path",
+           "build_default_model"]

@@ -18,9 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from app.animation.naturalness import closest_natural, is_natural
+from app.animation.naturalness import PriorBounds, closest_natural, is_natural, resolve_contacts
 from app.animation.node_prior import NodePrior, fit_node_prior
-from app.animation.node_solver import SolverSettings, build_quadratic, compile_operator
+from app.animation.node_solver import SolverSettings, node_base, pattern_operator
 from app.animation.normalization import (
     align_expressions, check_face, mean_neutral_shape, node_transforms,
 )
@@ -82,10 +82,11 @@ class ExpressionModel:
     """
 
     def __init__(self, layout: str = "face80", variance: float = 0.95,
-                 settings: SolverSettings | None = None):
+                 settings: SolverSettings | None = None, motion_mean: str = "data"):
         self.layout = layout
         self.variance = variance
         self.settings = settings or SolverSettings()
+        self.motion_mean = motion_mean
 
     # -- training ------------------------------------------------------------
     @_ClassOrInstanceMethod
@@ -114,7 +115,7 @@ class ExpressionModel:
                 node_mean = fit_similarity(aligned, mean[idx]).apply(aligned)
             t = node_transforms(neutral, idx, node_mean)
             nodes[name] = fit_node_prior(name, idx, t.apply(neutral[:, idx]), t.apply(expression[:, idx]),
-                                         node_mean, labels, intensity, self.variance)
+                                         node_mean, labels, intensity, self.variance, self.motion_mean)
         self.layout_ = layout
         self.mean_neutral_ = mean
         self.nodes_ = nodes
@@ -122,6 +123,7 @@ class ExpressionModel:
         self.n_pairs_ = len(neutral)
         self.n_subjects_ = len(set(subjects)) if subjects is not None else len(neutral)
         self._cache = OrderedDict()
+        self._bases = {}
         return self
 
     def fit_pairs(self, pairs) -> "ExpressionModel":
@@ -235,8 +237,10 @@ class ExpressionModel:
             return tps_warp(x0[idx], np.array([ctrl[i] for i in idx]), x0)
         scale = float(np.linalg.norm(np.subtract(*x0[layout.eye_corner_indices()])))
         if method == "map-global":
+            # One MAP at the root node: a single solve, no propagation.
             roots = (layout.root,)
             tree = {layout.root: ()}
+            max_sweeps = 1
         else:
             roots = (layout.root,) if mode == "full" else tuple(layout.tree[layout.root])
             tree = layout.tree
@@ -265,9 +269,9 @@ class ExpressionModel:
             return compiled.solve(targets)
 
         if natural:
-            frames = self._frames(x0, tuple(self.nodes_))
-            out, _ = closest_natural(
-                solve, lambda face: is_natural(self.nodes_, frames, layout, x0, face))
+            bounds = self._prior_bounds(x0)
+            out, _ = closest_natural(lambda f: resolve_contacts(solve(f), layout),
+                                     lambda face: is_natural(bounds, layout, x0, face))
         else:
             out = solve()
         if not np.all(np.isfinite(out)):
@@ -285,10 +289,27 @@ class ExpressionModel:
                 node = self.nodes_[name]
                 local = np.nonzero(np.isin(node.indices, idx))[0]
                 coords = np.ravel(np.column_stack([2 * local, 2 * local + 1]))
-                operators[name] = compile_operator(build_quadratic(node, _KIND[method], coords, settings))
+                operators[name] = pattern_operator(self._node_base(name, _KIND[method], settings), coords,
+                                                   settings.sigma_control)
             pattern = PropagationPattern(operators, self.nodes_, schedule, idx, self.layout_.n_points)
             self._remember(key, pattern)
         return pattern
+
+    def _prior_bounds(self, x0: np.ndarray) -> PriorBounds:
+        key = ("bounds", x0.tobytes())
+        bounds = self._recall(key)
+        if bounds is None:
+            bounds = PriorBounds(self.nodes_, self._frames(x0, tuple(self.nodes_)), self.layout_.n_points)
+            self._remember(key, bounds)
+        return bounds
+
+    def _node_base(self, name: str, kind: str, settings: SolverSettings):
+        """A node's control-free solve; kept for the model's life (it does not depend on controls)."""
+        key = (name, kind, replace(settings, sigma_control=1.0))
+        base = self._bases.get(key)
+        if base is None:
+            base = self._bases[key] = node_base(self.nodes_[name], kind, settings)
+        return base
 
     def _remember(self, key, value) -> None:
         """Keep ``value`` in the least-recently-used cache of compiled solves."""
@@ -373,6 +394,7 @@ class ExpressionModel:
             model.n_pairs_ = int(meta["n_pairs"])
             model.n_subjects_ = int(meta["n_subjects"])
             model._cache = OrderedDict()
+            model._bases = {}
         return model
 
     def describe(self) -> dict:

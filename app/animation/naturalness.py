@@ -8,6 +8,11 @@ A face is *natural* when
 * it is anatomically ordered: brows above the eyes, lids and lips not crossed,
   the jaw not folded (``app.landmarks.plausibility``).
 
+Where the MAP presses closed lips or lids slightly through each other (an upper
+inner-lip point a hair below its lower partner), the two points are put where
+they touch -- their midpoint -- as real tissue would (``resolve_contacts``); the
+outer lip line, the brows and the jaw get no such help.
+
 The linear MAP meets every control, natural or not.  When its answer is not
 natural, the posterior is *tempered*: the control variance S_IC at the controls
 is scaled up by a factor found by bisection (in log scale) until the face is
@@ -19,11 +24,47 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.landmarks.plausibility import violations
+from app.landmarks import get_layout
+from app.landmarks.plausibility import face_frame, violations
+
+CONTACTS = ("inner_lips", "right_lids", "left_lids")
 
 BOUND_MARGIN = 1.25
 MAX_TEMPER = 1e4          # beyond this the controls are as weak as the neutral evidence
 TEMPER_STEPS = 8
+
+
+class PriorBounds:
+    """The prior half of the test for one neutral face, as one linear map.
+
+    For node n with frame x -> M x + t, its motion coefficients are
+    b = Phi^T ((I x M) (face - neutral)[n] - mean) (the translation cancels), so all
+    nodes' normalised coefficients b_i / sqrt(lambda_i) are ``K @ (face - neutral) - o``
+    for a stacked matrix K built once per face.
+    """
+
+    def __init__(self, nodes: dict, frames, n_points: int):
+        rows, offsets, limits = [], [], []
+        for name, node in nodes.items():
+            t = frames.forward[name]
+            a, b = float(t.a), float(t.b)
+            m = np.array([[a, -b], [b, a]])
+            scale = 1.0 / np.sqrt(node.motion.eigenvalues_)
+            phi_t = node.motion.components_.T * scale[:, None]              # (m, D)
+            k_node = (phi_t.reshape(len(scale), -1, 2) @ m).reshape(len(scale), -1)
+            full = np.zeros((len(scale), 2 * n_points))
+            cols = np.ravel(np.column_stack([2 * node.indices, 2 * node.indices + 1]))
+            full[:, cols] = k_node
+            rows.append(full)
+            offsets.append(phi_t @ node.motion.mean_)
+            limits.append(np.full(len(scale), BOUND_MARGIN * node.motion_bound))
+        self.matrix = np.vstack(rows)
+        self.offset = np.concatenate(offsets)
+        self.limit = np.concatenate(limits)
+
+    def within(self, neutral: np.ndarray, face: np.ndarray) -> bool:
+        z = self.matrix @ (face - neutral).reshape(-1) - self.offset
+        return bool(np.all(np.abs(z) <= self.limit))
 
 
 def node_extremities(nodes: dict, frames, neutral: np.ndarray, face: np.ndarray) -> dict[str, float]:
@@ -36,8 +77,26 @@ def node_extremities(nodes: dict, frames, neutral: np.ndarray, face: np.ndarray)
     return out
 
 
-def is_natural(nodes: dict, frames, layout, neutral: np.ndarray, face: np.ndarray) -> bool:
-    if any(v > BOUND_MARGIN for v in node_extremities(nodes, frames, neutral, face).values()):
+def resolve_contacts(face: np.ndarray, layout) -> np.ndarray:
+    """Opposing inner-lip and lid points that crossed are moved to where they touch."""
+    lay = get_layout(layout)
+    pairs = np.array([p for name in CONTACTS for p in lay.opposing.get(name, ())], dtype=np.intp).reshape(-1, 2)
+    if not len(pairs):
+        return face
+    frame = face_frame(face, lay)
+    crossed = frame[pairs[:, 0], 1] > frame[pairs[:, 1], 1]
+    if not np.any(crossed):
+        return face
+    out = face.copy()
+    upper, lower = pairs[crossed, 0], pairs[crossed, 1]
+    middle = 0.5 * (face[upper] + face[lower])
+    out[upper] = middle
+    out[lower] = middle
+    return out
+
+
+def is_natural(bounds: PriorBounds, layout, neutral: np.ndarray, face: np.ndarray) -> bool:
+    if not bounds.within(neutral, face):
         return False
     return not any(violations(face, layout).values())
 

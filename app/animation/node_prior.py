@@ -64,8 +64,12 @@ class NodePrior:
 
 def fit_node_prior(name: str, indices: np.ndarray, neutral_n: np.ndarray, expression_n: np.ndarray,
                    mean_neutral: np.ndarray, labels: np.ndarray, intensity: np.ndarray | None,
-                   variance: float) -> NodePrior:
-    """Learn a node's priors from node-frame neutrals and expressions (K, n, 2)."""
+                   variance: float, motion_mean: str = "data") -> NodePrior:
+    """Learn a node's priors from node-frame neutrals and expressions (K, n, 2).
+
+    ``motion_mean="zero"`` centres the motion prior on no motion instead of the
+    average training motion (see ``ExpressionModel``).
+    """
     k = len(neutral_n)
     motion = (expression_n - neutral_n).reshape(k, -1)
     shapes = expression_n.reshape(k, -1)
@@ -76,6 +80,7 @@ def fit_node_prior(name: str, indices: np.ndarray, neutral_n: np.ndarray, expres
         # Mean motion per unit intensity: a least-squares slope through the origin.
         label_motion[str(label)] = (motion[sel] * scale[sel, None]).sum(0) / np.sum(scale[sel] ** 2)
     node = NodePrior(name, np.asarray(indices, dtype=np.intp), mean_neutral,
-                     PCAModel(variance).fit(motion), PCAModel(variance).fit(shapes), label_motion)
+                     PCAModel(variance, center=motion_mean == "data").fit(motion),
+                     PCAModel(variance).fit(shapes), label_motion)
     bound = float(node.motion_extremity(motion).max())
     return NodePrior(node.name, node.indices, node.mean_neutral, node.motion, node.shape, label_motion, bound)

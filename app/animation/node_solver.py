@@ -22,14 +22,22 @@ instead, which ``solve_gradient_descent`` reproduces.
 
 Identity.  With few training people the shape subspace cannot represent a new
 person, and the paper's read-out X_E* = m_E + Phi_E b_E (Eq. 17) drifts towards
-the training faces.  With ``keep_identity`` the person's out-of-subspace residual
-rho = (I - Phi_E Phi_E^T)(x0 - m_E) is part of the person's shape model,
-X_E = m_E + Phi_E b_E + rho: the shape prior still judges everything it can see,
-and what it cannot see (this person's individuality) is carried through
-unchanged.  With no controls the read-out is then x0 exactly.
+the training faces; its prior b_E^T Lambda_E^-1 b_E also pulls every face towards
+the mean face.  With ``keep_identity``:
+
+* the person's out-of-subspace residual rho = (I - Phi_E Phi_E^T)(x0 - m_E) is
+  part of the person's shape model, X_E = m_E + Phi_E b_E + rho, so what the
+  subspace cannot see (this person's individuality) is carried through unchanged;
+* the shape prior is measured around the person's own point a0 = Phi_E^T (x0 - m_E):
+  (b_E - a0)^T Lambda_E^-1 (b_E - a0).  It keeps the shape covariance -- changes
+  along directions in which faces rarely vary are expensive -- but no longer pulls
+  the person towards the mean face.
+
+Both the paper's form and this one are available (``keep_identity=False`` / True).
 
 Every method here is linear in (c, x0), so a node is compiled once per control
-pattern into ``NodeOperator``: ``out = A_c (w * c) + A_x x0 + a``.
+pattern into ``NodeOperator``: ``out = A_c (w * c) + A_x x0 + a``; patterns are
+Woodbury updates of the node's control-free solve (``NodeBase``).
 """
 
 from __future__ import annotations
@@ -62,19 +70,22 @@ class SolverSettings:
     keep_identity : bool
         Carry the person's out-of-subspace residual (see the module docstring).
     read_out : str
-        ``"shape"`` (X_E*, Eq. 17) or ``"motion"`` (X_0 + X_rm*).
+        ``"motion"`` (X_0 + X_rm*, the default: keeps the person exactly and meets natural
+        controls most closely) or ``"shape"`` (X_E*, Eq. 17, with the identity residual
+        when ``keep_identity``).  Both are MAP quantities of the same solve; they differ
+        by the X_0 likelihood's residual, of the order of ``sigma_x0``.
     """
 
     sigma_control: float = 0.004
     sigma_estimate: float = 0.01
     sigma_x0: float = 0.01
     keep_identity: bool = True
-    read_out: str = "shape"
+    read_out: str = "motion"
 
     def __post_init__(self):
         for name in ("sigma_control", "sigma_estimate", "sigma_x0"):
             value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
+            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a positive number, got {value!r}")
         if self.read_out not in ("shape", "motion"):
             raise ValueError(f"read_out must be 'shape' or 'motion', got {self.read_out!r}")
@@ -82,17 +93,29 @@ class SolverSettings:
 
 @dataclass(frozen=True, eq=False)
 class Quadratic:
-    """E(z) = sum_i |A_i z - (P_i c + Q_i x0 + r_i)|^2_{W_i} + z^T diag(prior) z, and the read-out."""
+    """E(z) = |A_1 z - (c + q_1 x0 + r_1)|^2_W + |A_2 z - (Q_2 x0 + r_2)|^2_{w0} + z^T diag(prior) z.
 
-    hessian: np.ndarray        # H
-    grad_c: np.ndarray         # g = grad_c @ (w * c) + grad_x @ x0 + grad_0
-    grad_x: np.ndarray
+    Block 1 is the likelihood of the constraints C (weights W = S_IC^-1, the only part a
+    control pattern changes), block 2 the likelihood of X_0 (absent for some methods).
+    The gradient at z = 0 is ``g = A_1^T (w * (c + q_1 x0 + r_1)) + grad_x x0 + grad_0``
+    and the read-out ``out = out_z z + out_x x0 + out_0``.
+    """
+
+    hessian: np.ndarray        # H = A_1^T W A_1 + w0 A_2^T A_2 + diag(prior)
+    constraint_rows: np.ndarray  # A_1, (D, n_z)
+    q1: float                  # block 1 target: c + q1 * x0 + r1
+    r1: np.ndarray
+    grad_x: np.ndarray         # block 2's part of g: grad_x @ x0 + grad_0
     grad_0: np.ndarray
-    out_z: np.ndarray          # out = out_z @ z + out_x @ x0 + out_0
+    out_z: np.ndarray
     out_x: np.ndarray
     out_0: np.ndarray
     weights: np.ndarray        # w: the precision of each constraint coordinate
     blocks: tuple              # slices of z (b_rm, b_E) for the alternating descent
+
+    def gradient(self, c: np.ndarray, x0: np.ndarray) -> np.ndarray:
+        return (self.constraint_rows.T @ (self.weights * (c + self.q1 * x0 + self.r1))
+                + self.grad_x @ x0 + self.grad_0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -128,16 +151,17 @@ def build_quadratic(node: NodePrior, kind: str, control_coords: np.ndarray,
     m_r, m_e = pr.mean_, pe.mean_
     proj_e = phi_e @ phi_e.T
 
-    # Residual blocks: (A, P, Q, r, weights) with residual A z - (P c + Q x0 + r).
+    # Block 1 (constraints): A_1 z - (c + q1 x0 + r1); block 2 (X_0): A_2 z - (Q_2 x0 + r_2).
+    coupling = None
     if kind == "map":
         mr_, me_ = phi_r.shape[1], phi_e.shape[1]
         a1 = np.hstack([phi_r, np.zeros((d, me_))])
+        q1, r1 = -1.0, -m_r
         a2 = np.hstack([phi_r, -phi_e])
         if settings.keep_identity:
-            q2, r2 = -proj_e, -m_r + proj_e @ m_e
+            coupling = (a2, -proj_e, -m_r + proj_e @ m_e)
         else:
-            q2, r2 = -eye, m_e - m_r
-        blocks = [(a1, eye, -eye, -m_r, w), (a2, None, q2, r2, np.full(d, w0))]
+            coupling = (a2, -eye, m_e - m_r)
         prior = np.concatenate([1 / pr.eigenvalues_, 1 / pe.eigenvalues_])
         z_blocks = (slice(0, mr_), slice(mr_, mr_ + me_))
         if settings.read_out == "motion":
@@ -147,73 +171,116 @@ def build_quadratic(node: NodePrior, kind: str, control_coords: np.ndarray,
         else:
             out_z, out_x, out_0 = np.hstack([np.zeros((d, mr_)), phi_e]), np.zeros((d, d)), m_e
     elif kind == "no-shape-prior":
-        blocks = [(phi_r, eye, -eye, -m_r, w)]
+        a1, q1, r1 = phi_r, -1.0, -m_r
         prior = 1 / pr.eigenvalues_
         z_blocks = (slice(0, phi_r.shape[1]),)
         out_z, out_x, out_0 = phi_r, eye, m_r
     elif kind == "no-motion-prior":
         me_ = phi_e.shape[1]
-        a1 = np.hstack([eye, np.zeros((d, me_))])
+        a1, q1, r1 = np.hstack([eye, np.zeros((d, me_))]), -1.0, np.zeros(d)
         a2 = np.hstack([eye, -phi_e])
         if settings.keep_identity:
-            q2, r2 = -proj_e, proj_e @ m_e
+            coupling = (a2, -proj_e, proj_e @ m_e)
             out_z, out_x, out_0 = np.hstack([np.zeros((d, d)), phi_e]), eye - proj_e, proj_e @ m_e
         else:
-            q2, r2 = -eye, m_e
+            coupling = (a2, -eye, m_e)
             out_z, out_x, out_0 = np.hstack([np.zeros((d, d)), phi_e]), np.zeros((d, d)), m_e
-        blocks = [(a1, eye, -eye, np.zeros(d), w), (a2, None, q2, r2, np.full(d, w0))]
         prior = np.concatenate([np.full(d, FREE_MOTION_RIDGE), 1 / pe.eigenvalues_])
         z_blocks = (slice(0, d), slice(d, d + me_))
     else:  # hpca: Zhang et al. 2006, a shape subspace fitted to the constraints; no motion prior
-        blocks = [(phi_e, eye, np.zeros((d, d)), -m_e, w)]
+        a1, q1, r1 = phi_e, 0.0, -m_e
         prior = 1 / pe.eigenvalues_
         z_blocks = (slice(0, phi_e.shape[1]),)
         out_z, out_x, out_0 = phi_e, np.zeros((d, d)), m_e
 
-    n_z = blocks[0][0].shape[1]
-    hessian = np.diag(prior)
-    grad_c = np.zeros((n_z, d))
-    grad_x = np.zeros((n_z, d))
-    grad_0 = np.zeros(n_z)
-    for a, p, q, r, wb in blocks:
-        awt = a.T * wb                      # A^T W
-        hessian = hessian + awt @ a
-        if p is not None:
-            # p is the identity wherever it occurs, and W is folded into the input: g_c = A^T (w * c).
-            grad_c = grad_c + a.T
-        grad_x = grad_x + awt @ q
-        grad_0 = grad_0 + awt @ r
-    return Quadratic(hessian, grad_c, grad_x, grad_0, out_z, out_x, out_0, w, z_blocks)
+    hessian = np.diag(prior) + (a1.T * w) @ a1
+    n_z = a1.shape[1]
+    grad_x, grad_0 = np.zeros((n_z, d)), np.zeros(n_z)
+    if settings.keep_identity and kind in ("map", "no-motion-prior"):
+        # The shape prior measured around this person: (b_E - a0)^T Lambda_E^-1 (b_E - a0) with
+        # a0 = Phi_E^T (x0 - m_E), so it judges the change of shape and does not pull the
+        # person towards the mean face.
+        e_block = z_blocks[1]
+        grad_x[e_block] += phi_e.T / pe.eigenvalues_[:, None]
+        grad_0[e_block] -= (phi_e.T @ m_e) / pe.eigenvalues_
+    if coupling is not None:
+        a2, q2, r2 = coupling
+        hessian = hessian + w0 * (a2.T @ a2)
+        grad_x, grad_0 = grad_x + w0 * (a2.T @ q2), grad_0 + w0 * (a2.T @ r2)
+    return Quadratic(hessian, a1, q1, r1, grad_x, grad_0, out_z, out_x, out_0, w, z_blocks)
 
 
 def compile_operator(quad: Quadratic) -> NodeOperator:
     """Exact minimiser of the quadratic, folded with the read-out into one linear map."""
     h_inv = np.linalg.inv(quad.hessian)
     h_inv = 0.5 * (h_inv + h_inv.T)
-    return NodeOperator(a_c=quad.out_z @ h_inv @ quad.grad_c,
-                        a_x=quad.out_z @ h_inv @ quad.grad_x + quad.out_x,
-                        a_0=quad.out_z @ h_inv @ quad.grad_0 + quad.out_0,
+    left = quad.out_z @ h_inv
+    a_c = left @ quad.constraint_rows.T
+    return NodeOperator(a_c=a_c,
+                        a_x=a_c * quad.weights[None, :] * quad.q1 + left @ quad.grad_x + quad.out_x,
+                        a_0=a_c @ (quad.weights * quad.r1) + left @ quad.grad_0 + quad.out_0,
                         weights=quad.weights)
 
 
-def solve_gradient_descent(quad: Quadratic, c: np.ndarray, x0: np.ndarray, tol: float = 1e-10,
-                           max_iter: int = 200000) -> np.ndarray:
+@dataclass(frozen=True, eq=False)
+class NodeBase:
+    """A node's quadratic with no controls, ready for control patterns (Woodbury).
+
+    Controls raise the precision of some constraint coordinates from ``w_est`` to
+    ``w_ctrl``: H = H_base + U diag(delta) U^T with U the constraint rows of those
+    coordinates.  The inverse follows from H_base^-1 by the Woodbury identity, so a
+    new pattern (or a tempered control variance) costs a rank-2k update, not an inverse.
+    """
+
+    quad: Quadratic
+    hessian_inv: np.ndarray     # H_base^-1
+    left: np.ndarray            # out_z H_base^-1           (D, n_z)
+
+
+def node_base(node: NodePrior, kind: str, settings: SolverSettings) -> NodeBase:
+    quad = build_quadratic(node, kind, np.zeros(0, dtype=np.intp), settings)
+    h_inv = np.linalg.inv(quad.hessian)
+    h_inv = 0.5 * (h_inv + h_inv.T)
+    return NodeBase(quad, h_inv, quad.out_z @ h_inv)
+
+
+def pattern_operator(base: NodeBase, control_coords: np.ndarray, sigma_control: float) -> NodeOperator:
+    """The node's exact operator with controls at ``control_coords`` (Woodbury update of ``base``)."""
+    quad = base.quad
+    weights = quad.weights.copy()
+    left = base.left
+    if len(control_coords):
+        w_ctrl = 1.0 / sigma_control ** 2
+        weights[control_coords] = w_ctrl
+        u = quad.constraint_rows[control_coords].T                  # (n_z, r)
+        v = base.hessian_inv @ u                                    # H^-1 U
+        delta = w_ctrl - quad.weights[control_coords]
+        core = np.linalg.inv(np.diag(1.0 / delta) + u.T @ v)        # (delta^-1 + U^T H^-1 U)^-1
+        left = left - (left @ u) @ core @ v.T                       # out_z H^-1 for the new H
+    a_c = left @ quad.constraint_rows.T
+    return NodeOperator(a_c=a_c,
+                        a_x=a_c * weights[None, :] * quad.q1 + left @ quad.grad_x + quad.out_x,
+                        a_0=a_c @ (weights * quad.r1) + left @ quad.grad_0 + quad.out_0,
+                        weights=weights)
+
+
+def solve_gradient_descent(quad: Quadratic, c: np.ndarray, x0: np.ndarray, tol: float = 1e-9,
+                           max_iter: int = 100000) -> np.ndarray:
     """The paper's solver: alternating gradient descent over the blocks (b_rm, then b_E).
 
-    Each block takes steps of 1/L (L its largest curvature) until the energy stops
-    decreasing; blocks alternate until the coefficients change by less than ``tol``.
+    Each block takes steps of 1/L (L its largest curvature) for a few iterations, then
+    the other block; the blocks alternate until the gradient norm has fallen below
+    ``tol`` times its initial value.
     """
-    g = quad.grad_c @ (quad.weights * c) + quad.grad_x @ x0 + quad.grad_0
+    g = quad.gradient(c, x0)
     h = quad.hessian
     z = np.zeros(len(g))
     steps = [1.0 / np.linalg.eigvalsh(h[b, b]).max() for b in quad.blocks]
+    start = np.linalg.norm(g) or 1.0
     for _ in range(max_iter):
-        change = 0.0
         for block, step in zip(quad.blocks, steps):
-            for _ in range(20):
-                delta = step * (h[block] @ z - g[block])
-                z[block] -= delta
-                change = max(change, float(np.abs(delta).max()))
-        if change < tol:
+            for _ in range(10):
+                z[block] -= step * (h[block] @ z - g[block])
+        if np.linalg.norm(h @ z - g) <= tol * start:
             break
     return quad.out_z @ z + quad.out_x @ x0 + quad.out_0

@@ -28,8 +28,9 @@ from app.animation.node_solver import (
 )
 from app.geometry import Similarity
 
-DEFAULT_TOLERANCE = 1e-4
-DEFAULT_MAX_SWEEPS = 60
+DEFAULT_TOLERANCE = 1e-3      # eye-corner distances (about 0.1 mm): far below what anyone sees
+DEFAULT_MAX_SWEEPS = 100
+NOMINAL_DRAG = 0.25           # eye-corner distances: the compiled map is converged for drags this large
 
 
 @dataclass(frozen=True)
@@ -56,6 +57,8 @@ def sweep_schedule(tree: dict, roots: tuple[str, ...], control_nodes: set[str]) 
 
     up_first, up_all, down = [], [], []
     for root in roots:
+        if not set(leaves_below(root)) & control_nodes and root not in control_nodes:
+            continue        # no control reaches this tree (two-subtree mode): nothing to propagate
         lv = levels(root)
         for level in reversed(lv):
             for node in level:
@@ -130,7 +133,7 @@ class NodeStep:
     operator: NodeOperator
     weighted_a_c: np.ndarray  # A_c W, (D, D)
     local_control: np.ndarray  # positions (in ``rows``) of control coordinates
-    control_source: np.ndarray  # the rows of the initial state those coordinates take
+    control_slot: np.ndarray  # for each of those, its row among the pattern's control rows
 
 
 class PropagationPattern:
@@ -144,28 +147,27 @@ class PropagationPattern:
         self.schedule = schedule
         self.control_indices = np.asarray(control_indices, dtype=np.intp)
         self.n_points = n_points
-        k = len(self.control_indices)
         self.control_rows = np.ravel(np.column_stack([2 * self.control_indices, 2 * self.control_indices + 1]))
-        self.control_block = np.zeros((2 * k, 2 * k + 1))
-        self.control_block[:, :-1] = np.eye(2 * k)
         self.names = tuple(dict.fromkeys(schedule.first + schedule.later))
         self.steps = {}
         for name in self.names:
             idx = nodes[name].indices
             rows = np.ravel(np.column_stack([2 * idx, 2 * idx + 1]))
             local = np.nonzero(np.isin(rows, self.control_rows))[0]
-            source = self.control_block[np.searchsorted(self.control_rows, rows[local])]
+            slot = np.searchsorted(self.control_rows, rows[local])
             op = operators[name]
-            self.steps[name] = NodeStep(name, rows, op, op.a_c * op.weights[None, :], local, source)
+            self.steps[name] = NodeStep(name, rows, op, op.a_c * op.weights[None, :], local, slot)
 
 
 class CompiledPropagation:
     """The propagation for one neutral face and one control pattern, as an affine map.
 
-    The state is tracked as ``face = A @ targets + b`` (targets: the controls' (x, y)
-    flattened), and the sweeps are run once on (A, b) until neither changes by more
-    than ``tolerance`` (A is dimensionless, b in eye-corner distances).  Solving for
-    new targets is then one matrix-vector product: a drag costs microseconds.
+    The state is tracked as ``face = neutral-based constant + A @ displacements`` (the
+    controls' (dx, dy) from their neutral positions), and the sweeps run once on the
+    whole map.  They stop when an update changes the face by less than ``tolerance``
+    (eye-corner distances) for any drag up to ``NOMINAL_DRAG`` -- the paper's "until the
+    change is below a threshold", made independent of the particular drag.  Solving for
+    new targets is then one matrix-vector product: a mouse move costs microseconds.
 
     Each node's operator is moved into image coordinates once per face:
     ``J = (I x M^-1) A_c W (I x M)`` with ``M`` the node frame's 2x2 similarity, so a
@@ -177,9 +179,16 @@ class CompiledPropagation:
                  scale: float = 1.0):
         self.pattern = pattern
         n = pattern.n_points
-        state = np.zeros((2 * n, pattern.control_block.shape[1]))
-        state[:, -1] = neutral.reshape(-1)
-        state[pattern.control_rows] = pattern.control_block
+        k2 = len(pattern.control_rows)
+        flat_neutral = neutral.reshape(-1)
+        # Columns: one per control coordinate displacement, and the constant.
+        control_block = np.zeros((k2, k2 + 1))
+        control_block[:, :-1] = np.eye(k2)
+        control_block[:, -1] = flat_neutral[pattern.control_rows]
+        state = np.zeros((2 * n, k2 + 1))
+        state[:, -1] = flat_neutral
+        state[pattern.control_rows] = control_block
+        self.neutral_targets = neutral[pattern.control_indices]
         jacobians = {name: self._node_jacobian(pattern.steps[name], nodes[name].indices,
                                                frames.forward[name], neutral)
                      for name in pattern.names}
@@ -192,13 +201,14 @@ class CompiledPropagation:
                 jac, const = jacobians[name]
                 src = state[step.rows]
                 if len(step.local_control):
-                    src[step.local_control] = step.control_source
+                    src[step.local_control] = control_block[step.control_slot]
                 new = jac @ src
                 new[:, -1] += const
                 state[step.rows] = new
             self.sweeps = sweep + 1
             delta = np.abs(state - before)
-            if max(delta[:, :-1].max(initial=0.0), delta[:, -1].max() / scale) < tolerance:
+            change = delta[:, :-1].max(initial=0.0) * NOMINAL_DRAG + delta[:, -1].max() / scale
+            if change < tolerance:
                 break
         self.a = state[:, :-1].copy()
         self.b = state[:, -1].copy()
@@ -220,5 +230,5 @@ class CompiledPropagation:
 
     def solve(self, targets: np.ndarray) -> np.ndarray:
         """The face (N, 2) for control targets (K, 2) in the order of the pattern's controls."""
-        flat = np.asarray(targets, dtype=float).reshape(-1)
-        return (self.a @ flat + self.b).reshape(self.pattern.n_points, 2)
+        displacement = (np.asarray(targets, dtype=float) - self.neutral_targets).reshape(-1)
+        return (self.a @ displacement + self.b).reshape(self.pattern.n_points, 2)

@@ -9,6 +9,8 @@ anatomy, so they work for every built-in layout.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from app.landmarks.registry import get_layout
@@ -29,32 +31,45 @@ def face_frame(shape: np.ndarray, layout) -> np.ndarray:
     return (shape - 0.5 * (shape[left] + shape[right])) @ rot.T / iod
 
 
+@lru_cache(maxsize=None)
+def _plan(layout_name: str):
+    """Index arrays of the checks for one layout (built once)."""
+    lay = get_layout(layout_name)
+    sides = [(np.array(lay.components[b]), np.array(lay.components[e])) for b, e in (("RB", "RE"), ("LB", "LE"))]
+    lid_pairs = np.array([p for name, pairs in lay.opposing.items() if "lids" in name for p in pairs],
+                         dtype=np.intp).reshape(-1, 2)
+    lip_pairs = np.array([p for name, pairs in lay.opposing.items() if "lids" not in name for p in pairs],
+                         dtype=np.intp).reshape(-1, 2)
+    curve = next((c for c in lay.curves if c.name == "contour"), None)
+    contour = np.array(curve.indices) if curve is not None and len(curve.indices) >= 4 else None
+    chin_lip = ((lay.anatomy["chin"], lay.anatomy["lower_lip_bottom"])
+                if "chin" in lay.anatomy and "lower_lip_bottom" in lay.anatomy else None)
+    return lay, sides, lid_pairs, lip_pairs, contour, chin_lip
+
+
 def violations(shape: np.ndarray, layout="face80", tolerance: float = 0.01) -> dict[str, bool]:
     """Which checks ``shape`` fails (``tolerance`` in eye-corner distances, about 1 mm).
 
     The tolerance absorbs marking noise: touching lips or a closed eye are fine, a
     lid or lip more than a millimetre through its opposite is not.
     """
-    lay = get_layout(layout)
+    lay, sides, lid_pairs, lip_pairs, contour, chin_lip = _plan(get_layout(layout).name)
     f = face_frame(np.asarray(shape, dtype=float), lay)
     out = {name: False for name in CHECKS}
-    for brow, eye in (("RB", "RE"), ("LB", "LE")):
-        b = f[list(lay.components[brow])]
-        e = f[list(lay.components[eye])]
+    for brow_idx, eye_idx in sides:
         # The brow's lowest point must stay above the eye's highest point where they overlap in x.
+        b, e = f[brow_idx], f[eye_idx]
         lo, hi = max(b[:, 0].min(), e[:, 0].min()), min(b[:, 0].max(), e[:, 0].max())
         if hi > lo:
-            b_in = b[(b[:, 0] >= lo) & (b[:, 0] <= hi)]
-            e_in = e[(e[:, 0] >= lo) & (e[:, 0] <= hi)]
-            if len(b_in) and len(e_in) and b_in[:, 1].max() > e_in[:, 1].min() + tolerance:
+            b_in = b[(b[:, 0] >= lo) & (b[:, 0] <= hi), 1]
+            e_in = e[(e[:, 0] >= lo) & (e[:, 0] <= hi), 1]
+            if len(b_in) and len(e_in) and b_in.max() > e_in.min() + tolerance:
                 out["brow_crosses_eye"] = True
-    for name, pairs in lay.opposing.items():
-        upper = f[[u for u, _ in pairs]]
-        lower = f[[v for _, v in pairs]]
-        crossed = np.any(upper[:, 1] > lower[:, 1] + tolerance)
-        key = "lids_cross" if "lids" in name else "lips_cross"
-        out[key] = out[key] or bool(crossed)
-    out["contour_folds"] = _contour_folds(f, lay)
+    if len(lid_pairs):
+        out["lids_cross"] = bool(np.any(f[lid_pairs[:, 0], 1] > f[lid_pairs[:, 1], 1] + tolerance))
+    if len(lip_pairs):
+        out["lips_cross"] = bool(np.any(f[lip_pairs[:, 0], 1] > f[lip_pairs[:, 1], 1] + tolerance))
+    out["contour_folds"] = _contour_folds(f, contour, chin_lip)
     return out
 
 
@@ -77,20 +92,19 @@ def _any_segments_cross(c: np.ndarray) -> bool:
     return bool(np.any((d1 * d2 < 0) & (d3 * d4 < 0)))
 
 
-def _contour_folds(f: np.ndarray, lay) -> bool:
+def _contour_folds(f: np.ndarray, contour, chin_lip) -> bool:
     """The jaw folds when it intersects itself, turns back on itself, or rises above the lower lip."""
-    curve = next((c for c in lay.curves if c.name == "contour"), None)
-    if curve is None or len(curve.indices) < 4:
+    if contour is None:
         return False
-    c = f[list(curve.indices)]
+    c = f[contour]
     if _any_segments_cross(c):
         return True
     seg = np.diff(c, axis=0)
     # Turning back: consecutive segments pointing in opposite directions.
-    dots = (seg[:-1] * seg[1:]).sum(1) / (np.linalg.norm(seg[:-1], axis=1) * np.linalg.norm(seg[1:], axis=1) + 1e-12)
+    norms = np.linalg.norm(seg, axis=1)
+    dots = (seg[:-1] * seg[1:]).sum(1) / (norms[:-1] * norms[1:] + 1e-12)
     if np.any(dots < -0.5):
         return True
-    if "chin" in lay.anatomy and "lower_lip_bottom" in lay.anatomy:
-        if f[lay.anatomy["chin"], 1] < f[lay.anatomy["lower_lip_bottom"], 1]:
-            return True
+    if chin_lip is not None and f[chin_lip[0], 1] < f[chin_lip[1], 1]:
+        return True
     return False

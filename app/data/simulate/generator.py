@@ -24,10 +24,10 @@ from app.landmarks.plausibility import face_frame
 
 CAMERA_DISTANCE_MM = 650.0
 POSE_SD_DEG = (5.0, 4.0, 3.0)          # yaw, pitch, roll of a person's neutral photo
-POSE_CHANGE_SD_DEG = (1.2, 1.2, 1.0)   # head motion between the neutral and the expression photo
+POSE_CHANGE_SD_DEG = (1.0, 0.7, 1.0)   # head motion between the neutral and the expression photo
 ANNOTATION_SD_MM = 0.55                # marking noise per coordinate on well-defined points
 VAGUE_POINTS = np.r_[0:15, 15:31, 49:52]   # contour, brows, nose bridge: marked less precisely
-VAGUE_FACTOR = 2.0
+VAGUE_FACTOR = 1.5
 DEFAULT_INTENSITIES = (0.35, 0.7, 1.0)
 # Action units that only appear once an expression is strong enough (lips part, jaw drops).
 ONSET = {25: 0.25, 26: 0.35, 27: 0.45}

@@ -1,0 +1,67 @@
+"""``mien bench propagation``: latency of ``ExpressionModel.propagate`` while dragging.
+
+A drag is what the editor does: mouse-down picks the controls (the first call for
+that face and control pattern compiles the propagation), then every mouse move
+solves for new targets.  Figures: median and p99 over all calls, and separately
+over first calls ("cold") and moves ("move"), for 1, 5 and 15 controls in both
+propagation modes.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+
+def _faces(count: int):
+    from app.animation.normalization import align_expressions
+    from app.data.simulate.generator import simulate_database
+    from app.landmarks import get_layout
+
+    pairs = simulate_database(people=count, seed=7, intensities=(1.0,))
+    truth = align_expressions(pairs.neutral, pairs.expression, get_layout("face80"))
+    return pairs.neutral, truth
+
+
+def _percentiles(times: list[float]) -> dict:
+    ms = np.asarray(times) * 1e3
+    return {"median_ms": float(np.median(ms)), "p99_ms": float(np.percentile(ms, 99)), "calls": int(len(ms))}
+
+
+def run(quick: bool = False) -> dict:
+    from app.animation import default_model
+    from app.animation.evaluation import ranked_controls
+
+    model = default_model()
+    neutrals, truths = _faces(4 if quick else 12)
+    drags_per_case = 4 if quick else 12
+    moves = 20 if quick else 40
+    results = {}
+    for mode in ("full", "two-subtree"):
+        for n in (1, 5, 15):
+            controls = ranked_controls("face80", n)
+            all_times, cold, warm = [], [], []
+            for d in range(drags_per_case):
+                k = d % len(neutrals)
+                neutral, truth = neutrals[k], truths[k]
+                model._cache.clear()        # every drag starts from nothing compiled
+                for step in range(moves):
+                    t = (step + 1) / moves
+                    drags = {int(i): neutral[i] + t * (truth[i] - neutral[i]) for i in controls}
+                    start = time.perf_counter()
+                    model.propagate(neutral, drags, mode=mode)
+                    elapsed = time.perf_counter() - start
+                    all_times.append(elapsed)
+                    (cold if step == 0 else warm).append(elapsed)
+            results[f"{mode}/{n}_controls"] = {"all": _percentiles(all_times), "cold": _percentiles(cold),
+                                               "move": _percentiles(warm)}
+    # Presets: the six expressions on a new face (nothing compiled before).
+    times = []
+    for label in ("happy", "anger", "disgust", "fear", "sadness", "surprise"):
+        model._cache.clear()
+        start = time.perf_counter()
+        model.expression(neutrals[0], label)
+        times.append(time.perf_counter() - start)
+    results["expression_preset"] = _percentiles(times)
+    return results

@@ -1,0 +1,39 @@
+"""Arguments of ``mien model …`` and ``mien evaluate`` (the expression model)."""
+
+from __future__ import annotations
+
+
+def register(sub) -> None:
+    parser = sub.add_parser("model", help="The expression model: build the shipped model, show a model.",
+                            description="The expression model: build the shipped model, show a model.")
+    parser.set_defaults(subparser=parser)
+    model = parser.add_subparsers(dest="model_command", metavar="COMMAND")
+
+    p = model.add_parser("build", help="Train an expression model (default: the shipped one, from simulated data).")
+    p.add_argument("--pairs", default=None, help="train on this pairs archive instead of the simulated database")
+    p.add_argument("--layout", default=None, help="convert the pairs to this layout first")
+    p.add_argument("--variance", type=float, default=0.95, help="variance each PCA prior keeps (default 0.95)")
+    p.add_argument("-o", "--output", default=None,
+                   help="model file to write (default: the shipped assets/models/expression-face80.npz)")
+    p.set_defaults(handler="app.cli.model_cmd:build")
+
+    p = model.add_parser("info", help="Describe a model file (default: the shipped model).")
+    p.add_argument("path", nargs="?", default=None)
+    p.set_defaults(handler="app.cli.model_cmd:info")
+
+    p = sub.add_parser("evaluate", help="Reproduce the paper's experiments on a pairs archive.",
+                       description="Train on the training folds, drag the controls to the true expression, "
+                                   "score the other points (NME: mean distance / outer-eye-corner distance).")
+    p.add_argument("--pairs", required=True, help="test pairs archive (.npz)")
+    p.add_argument("--train-pairs", default=None,
+                   help="train on this archive and test on --pairs (no folds; layouts converted)")
+    p.add_argument("--layout", default=None, help="evaluate in this layout (pairs are converted)")
+    p.add_argument("--controls", default="paper15", help="paper15 (default), a number N, or all")
+    p.add_argument("--folds", default="subject", help="subject (leave one subject out, default) or K")
+    p.add_argument("--methods", default=None, help="comma-separated methods (default: all)")
+    p.add_argument("--json", dest="json_out", default=None, help="write the figures as JSON")
+    p.add_argument("--plot", default=None, help="write a plot (PNG)")
+    p.add_argument("--sweep-controls", action="store_true", help="error against the number of controls (Fig. 7)")
+    p.add_argument("--wild", type=int, default=0, metavar="N", help="N random unnatural drags: implausible outputs")
+    p.add_argument("--seed", type=int, default=0, help="seed of the wild drags")
+    p.set_defaults(handler="app.cli.model_cmd:evaluate")

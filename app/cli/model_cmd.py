@@ -1,0 +1,189 @@
+"""Handlers of ``mien model build|info`` and ``mien evaluate``."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from app.errors import MienError
+
+
+def _progress(label: str):
+    def report(done: int, total: int) -> None:
+        if sys.stderr.isatty() or done == total:
+            width = 30
+            filled = int(width * done / total)
+            print(f"\r{label} [{'#' * filled}{'.' * (width - filled)}] {done}/{total}", end="", file=sys.stderr)
+            if done == total:
+                print(file=sys.stderr)
+    return report
+
+
+def build(args) -> int:
+    from app.animation import DEFAULT_TRAINING, ExpressionModel, build_default_model, default_model_path
+    from app.animation.evaluation import convert_pairs
+    from app.data.pairs import PairsArchive
+
+    out = Path(args.output) if args.output else default_model_path()
+    if out.suffix.lower() != ".npz":
+        raise MienError(f"output {out} must end in .npz")
+    if not 0 < args.variance <= 1:
+        raise MienError("--variance must be in (0, 1]")
+    if args.pairs:
+        pairs = PairsArchive.load(args.pairs)
+        if args.layout:
+            pairs = convert_pairs(pairs, args.layout)
+        model = ExpressionModel(layout=pairs.layout, variance=args.variance).fit_pairs(pairs)
+        source = f"{args.pairs} ({len(pairs)} pairs, {len(pairs.subjects)} people)"
+    else:
+        if args.variance != 0.95 or args.layout:
+            raise MienError("the shipped model is built with the defaults; use --pairs to train your own")
+        model = build_default_model()
+        source = (f"the simulated database ({DEFAULT_TRAINING['people']} people, seed {DEFAULT_TRAINING['seed']}, "
+                  f"intensities {', '.join(map(str, DEFAULT_TRAINING['intensities']))})")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    model.save(out)
+    print(f"wrote {out}: {model.layout_.name} model trained on {source}")
+    return 0
+
+
+def info(args) -> int:
+    from app.animation import ExpressionModel, default_model_path
+
+    path = Path(args.path) if args.path else default_model_path()
+    d = ExpressionModel.load(path).describe()
+    print(f"{path}: layout {d['layout']}, {d['pairs']} pairs of {d['subjects']} people, "
+          f"labels {', '.join(d['labels'])}, variance kept {d['variance']:.0%}")
+    for name, node in d["nodes"].items():
+        print(f"  {name:5s} {node['points']:3d} points  motion modes {node['motion_modes']:3d}  "
+              f"shape modes {node['shape_modes']:3d}")
+    return 0
+
+
+def _methods(spec: str | None):
+    from app.animation import METHODS
+
+    if not spec:
+        return METHODS
+    methods = tuple(m.strip() for m in spec.split(",") if m.strip())
+    unknown = [m for m in methods if m not in METHODS]
+    if unknown:
+        raise MienError(f"unknown method {unknown[0]!r} (known: {', '.join(METHODS)})")
+    return methods
+
+
+def _table(summary: dict) -> str:
+    methods = summary["methods"]
+    tps = methods.get("tps", {}).get("nme_mean")
+    lines = [f"{'method':16s} {'NME mean':>9s} {'median':>9s}" + ("   x tps" if tps else "")]
+    for name, fig in methods.items():
+        row = f"{name:16s} {fig['nme_mean']:9.4f} {fig['nme_median']:9.4f}"
+        if tps:
+            row += f"   {fig['nme_mean'] / tps:5.2f}"
+        lines.append(row)
+    return "\n".join(lines)
+
+
+def evaluate(args) -> int:
+    import numpy as np
+
+    from app.animation import evaluation as ev
+    from app.atomic import write_text
+    from app.data.pairs import PairsArchive
+
+    methods = _methods(args.methods)
+    test = PairsArchive.load(args.pairs)
+    train = PairsArchive.load(args.train_pairs) if args.train_pairs else None
+    layout = args.layout or test.layout
+    test = ev.convert_pairs(test, layout)
+    controls = ev.resolve_controls(layout, args.controls)
+    folds = args.folds if args.folds == "subject" else _int(args.folds, "--folds")
+    if args.wild < 0:
+        raise MienError("--wild must be a positive number of drags")
+    report: dict = {}
+
+    def run(ctrl):
+        if train is not None:
+            return ev.train_test(train, test, methods, ctrl)
+        return ev.cross_validate(test, methods, ctrl, folds, progress=_progress("evaluating"))
+
+    result = run(controls)
+    summary = result.summary()
+    protocol = (f"trained on {args.train_pairs}" if train is not None
+                else f"{'leave-one-subject-out' if folds == 'subject' else f'{folds}-fold by subject'}")
+    print(f"{summary['n_pairs']} test pairs ({layout}), {len(controls)} controls ({args.controls}), {protocol}")
+    print(_table(summary))
+    report.update(summary)
+    report["layout"] = layout
+    report["protocol"] = protocol
+
+    if args.sweep_controls:
+        n_max = len(ev.ranked_controls(layout))
+        sweep = {"n_controls": list(range(1, n_max + 1)), "methods": {m: [] for m in methods}}
+        for n in sweep["n_controls"]:
+            s = run(ev.ranked_controls(layout, n)).summary()
+            for m in methods:
+                sweep["methods"][m].append(s["methods"][m]["nme_mean"])
+            print(f"  {n:2d} controls: " + "  ".join(f"{m} {s['methods'][m]['nme_mean']:.4f}" for m in methods))
+        report["sweep"] = sweep
+
+    if args.wild:
+        model_test_pairs = _wild_models(ev, train, test, folds)
+        wild = {"n_drags": 0, "kinds": {}, "methods": {}}
+        per_model = max(1, args.wild // len(model_test_pairs))
+        remaining = args.wild
+        for k, (model, neutrals) in enumerate(model_test_pairs):
+            n = remaining if k == len(model_test_pairs) - 1 else min(per_model, remaining)
+            if n <= 0:
+                break
+            part = ev.wild_test(model, neutrals, n, methods, seed=args.seed + k)
+            remaining -= n
+            _merge_wild(wild, part)
+        print(f"wild drags: {wild['n_drags']} ({', '.join(f'{k} {v}' for k, v in sorted(wild['kinds'].items()))})")
+        for m, fig in wild["methods"].items():
+            print(f"  {m:16s} implausible {fig['implausible']:6.1%}  (" +
+                  ", ".join(f"{c} {v:.1%}" for c, v in fig.items() if c != "implausible") + ")")
+        report["wild"] = wild
+
+    if args.json_out:
+        write_text(args.json_out, json.dumps(report, indent=1) + "\n")
+        print(f"wrote {args.json_out}")
+    if args.plot:
+        from app.animation.plots import evaluation_plot
+
+        evaluation_plot(report, args.plot)
+        print(f"wrote {args.plot}")
+    return 0
+
+
+def _int(text: str, what: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise MienError(f"{what} must be 'subject' or a number, got {text!r}") from None
+
+
+def _wild_models(ev, train, test, folds):
+    """(model, test neutrals) pairs: never a test subject in the model's training."""
+    import numpy as np
+
+    if train is not None:
+        return [(ev.fit_model(ev.convert_pairs(train, test.layout)), test.neutral)]
+    groups = ev.subject_folds(test.subject, 5 if folds == "subject" else folds)
+    out = []
+    for subjects in groups:
+        mask = np.isin(test.subject, subjects)
+        out.append((ev.fit_model(test.select(~mask)), test.neutral[mask]))
+    return out
+
+
+def _merge_wild(total: dict, part: dict) -> None:
+    n_old, n_new = total["n_drags"], part["n_drags"]
+    for kind, count in part["kinds"].items():
+        total["kinds"][kind] = total["kinds"].get(kind, 0) + count
+    for method, fig in part["methods"].items():
+        old = total["methods"].setdefault(method, {k: 0.0 for k in fig})
+        for key, value in fig.items():
+            old[key] = (old[key] * n_old + value * n_new) / (n_old + n_new)
+    total["n_drags"] = n_old + n_new
