@@ -11,7 +11,7 @@ import importlib
 import platform
 import os
 
-SECTIONS: list[str] = ["sketch"]
+SECTIONS: list[str] = ["propagation", "sketch"]
 
 
 def machine() -> dict:

@@ -51,6 +51,12 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         result = _resolve(handler)(args)
+    except BrokenPipeError:
+        # The reader went away (``mien … | head``): stop quietly, as other tools do.
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except KeyboardInterrupt:
         print("mien: interrupted", file=sys.stderr)
         return 130
