@@ -3,20 +3,24 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 from app.errors import MienError
 
 
 def _progress(label: str):
+    """A progress callback ``(done, total)`` drawing ``app.progress.ProgressBar`` on stderr."""
+    from app.progress import ProgressBar
+
+    bar = None
+
     def report(done: int, total: int) -> None:
-        if sys.stderr.isatty() or done == total:
-            width = 30
-            filled = int(width * done / total)
-            print(f"\r{label} [{'#' * filled}{'.' * (width - filled)}] {done}/{total}", end="", file=sys.stderr)
-            if done == total:
-                print(file=sys.stderr)
+        nonlocal bar
+        if bar is None:
+            bar = ProgressBar(total, label)
+        bar(done)
+        if done == total:
+            bar.close()
     return report
 
 

@@ -47,7 +47,7 @@ def sketch(args) -> int:
 def animate(args) -> int:
     from app.data.pairs import canonical_label
     from app.sketch.pipeline import animate_photo
-    from app.sketch.progress import ProgressBar
+    from app.progress import ProgressBar
 
     bar = ProgressBar(args.frames, f"{canonical_label(args.expression)} {args.style}", stream=sys.stderr)
     try:
