@@ -45,7 +45,8 @@ def test_fit_learns_every_node(model):
         for prior in (node.motion, node.shape):
             assert prior.eigenvalues_.sum() / prior.total_variance_ >= 0.95
             assert np.allclose(prior.components_.T @ prior.components_, np.eye(prior.n_components), atol=1e-8)
-        assert np.isfinite(node.motion_bound) and node.motion_bound > 0
+        assert np.all(node.motion_low <= 0) and np.all(node.motion_high >= 0)
+        assert np.all(node.motion_high - node.motion_low > 0)
     mean = model.mean_neutral()
     assert mean.shape == (80, 2) and abs(np.linalg.norm(mean[31] - mean[44]) - 1.0) < 1e-9
 

@@ -3,8 +3,10 @@
 A face is *natural* when
 
 * at every node of the tree, its motion lies within the motion prior's learned
-  range: no coefficient exceeds ``BOUND_MARGIN`` times the largest
-  ``|b_i| / sqrt(lambda_i)`` that any training motion reached at that node, and
+  range: every normalised coefficient ``b_i / sqrt(lambda_i)`` lies within
+  ``BOUND_MARGIN`` times the lowest and highest values training motions reached
+  at that node (a one-sided mode such as the jaw drop stays one-sided; models
+  learned from fewer pairs get a wider margin, ``bound_margin``), and
 * it is anatomically ordered: brows above the eyes, lids and lips not crossed,
   the jaw not folded (``app.landmarks.plausibility``).
 
@@ -30,8 +32,17 @@ from app.landmarks.plausibility import face_frame, violations
 CONTACTS = ("inner_lips", "right_lids", "left_lids")
 
 BOUND_MARGIN = 1.25
+# The extremes of n Gaussian samples grow like sqrt(2 ln n): a model learned from few
+# pairs has seen narrower ranges, so its margin widens by sqrt(ln N_REF / ln n).
+MARGIN_REFERENCE_SAMPLES = 5000
 MAX_TEMPER = 1e4          # beyond this the controls are as weak as the neutral evidence
 TEMPER_STEPS = 8
+
+
+def bound_margin(n_samples: int) -> float:
+    """How far beyond the training range a coefficient may go, for a prior learned from n samples."""
+    n = max(int(n_samples), 3)
+    return BOUND_MARGIN * max(1.0, float(np.sqrt(np.log(MARGIN_REFERENCE_SAMPLES) / np.log(n))))
 
 
 class PriorBounds:
@@ -44,7 +55,7 @@ class PriorBounds:
     """
 
     def __init__(self, nodes: dict, frames, n_points: int):
-        rows, offsets, limits = [], [], []
+        rows, offsets, lows, highs = [], [], [], []
         for name, node in nodes.items():
             t = frames.forward[name]
             a, b = float(t.a), float(t.b)
@@ -57,24 +68,17 @@ class PriorBounds:
             full[:, cols] = k_node
             rows.append(full)
             offsets.append(phi_t @ node.motion.mean_)
-            limits.append(np.full(len(scale), BOUND_MARGIN * node.motion_bound))
+            margin = bound_margin(node.motion.n_samples_)
+            lows.append(margin * node.motion_low)
+            highs.append(margin * node.motion_high)
         self.matrix = np.vstack(rows)
         self.offset = np.concatenate(offsets)
-        self.limit = np.concatenate(limits)
+        self.low = np.concatenate(lows)
+        self.high = np.concatenate(highs)
 
     def within(self, neutral: np.ndarray, face: np.ndarray) -> bool:
         z = self.matrix @ (face - neutral).reshape(-1) - self.offset
-        return bool(np.all(np.abs(z) <= self.limit))
-
-
-def node_extremities(nodes: dict, frames, neutral: np.ndarray, face: np.ndarray) -> dict[str, float]:
-    """Per node: max |b_i| / sqrt(lambda_i) of the face's motion, relative to the node's bound."""
-    out = {}
-    for name, node in nodes.items():
-        t = frames.forward[name]
-        motion = (t.apply(face[node.indices]) - t.apply(neutral[node.indices])).reshape(-1)
-        out[name] = float(node.motion_extremity(motion)) / node.motion_bound
-    return out
+        return bool(np.all((z >= self.low) & (z <= self.high)))
 
 
 def resolve_contacts(face: np.ndarray, layout) -> np.ndarray:

@@ -6,8 +6,10 @@ Each node holds, in its own normalised frame (see ``normalization.py``):
 * the expression **motion** prior P(X_rm) = G(m_rm, Phi_rm Lambda_rm Phi_rm^T) (Eq. 6);
 * the expression **shape** prior P(X_E) = G(m_E, Phi_E Lambda_E Phi_E^T) (Eq. 5);
 * per expression label, the mean motion at full intensity (for the presets);
-* the motion bound: the largest |b_i| / sqrt(lambda_i) any training motion reached
-  (what "natural" means for this node; see ``naturalness.py``).
+* the motion range: per motion mode, the lowest and highest b_i / sqrt(lambda_i) any
+  training motion reached, widened to include zero (what "natural" means for this
+  node; see ``naturalness.py``).  A Gaussian is symmetric, the range is not: the jaw
+  drops far but cannot rise through the mouth.
 
 Vectors are the node's points flattened as (x0, y0, x1, y1, ...).
 """
@@ -29,7 +31,8 @@ class NodePrior:
     motion: PCAModel
     shape: PCAModel
     label_motion: dict           # label -> (2n,) mean motion per unit intensity
-    motion_bound: float = np.inf  # max over training motions of max_i |b_i| / sqrt(lambda_i)
+    motion_low: np.ndarray | None = None   # (m,) min over training of b_i / sqrt(lambda_i), <= 0
+    motion_high: np.ndarray | None = None  # (m,) max over training of b_i / sqrt(lambda_i), >= 0
 
     @property
     def dim(self) -> int:
@@ -42,7 +45,8 @@ class NodePrior:
         arrays.update(self.shape.to_arrays(f"{prefix}shape/"))
         for label, motion in self.label_motion.items():
             arrays[f"{prefix}label/{label}"] = motion
-        arrays[f"{prefix}motion_bound"] = np.array(self.motion_bound)
+        arrays[f"{prefix}motion_low"] = self.motion_low
+        arrays[f"{prefix}motion_high"] = self.motion_high
         return arrays
 
     @classmethod
@@ -54,12 +58,12 @@ class NodePrior:
                    np.asarray(arrays[f"{prefix}mean_neutral"], dtype=float),
                    PCAModel.from_arrays(arrays, f"{prefix}motion/"),
                    PCAModel.from_arrays(arrays, f"{prefix}shape/"), labels,
-                   float(arrays[f"{prefix}motion_bound"]))
+                   np.asarray(arrays[f"{prefix}motion_low"], dtype=float),
+                   np.asarray(arrays[f"{prefix}motion_high"], dtype=float))
 
-    def motion_extremity(self, motion: np.ndarray) -> np.ndarray:
-        """max_i |b_i| / sqrt(lambda_i) of node-frame motions (..., 2n)."""
-        b = self.motion.project(motion)
-        return np.abs(b / np.sqrt(self.motion.eigenvalues_)).max(axis=-1)
+    def motion_coefficients(self, motion: np.ndarray) -> np.ndarray:
+        """b_i / sqrt(lambda_i) of node-frame motions (..., 2n)."""
+        return self.motion.project(motion) / np.sqrt(self.motion.eigenvalues_)
 
 
 def fit_node_prior(name: str, indices: np.ndarray, neutral_n: np.ndarray, expression_n: np.ndarray,
@@ -82,5 +86,6 @@ def fit_node_prior(name: str, indices: np.ndarray, neutral_n: np.ndarray, expres
     node = NodePrior(name, np.asarray(indices, dtype=np.intp), mean_neutral,
                      PCAModel(variance, center=motion_mean == "data").fit(motion),
                      PCAModel(variance).fit(shapes), label_motion)
-    bound = float(node.motion_extremity(motion).max())
-    return NodePrior(node.name, node.indices, node.mean_neutral, node.motion, node.shape, label_motion, bound)
+    z = node.motion_coefficients(motion)
+    return NodePrior(node.name, node.indices, node.mean_neutral, node.motion, node.shape, label_motion,
+                     np.minimum(z.min(0), 0.0), np.maximum(z.max(0), 0.0))

@@ -219,7 +219,9 @@ def _contour(m: dict, y_sto: float) -> np.ndarray:
             (sign * half_zy, 24.0, -50.0),
             (sign * (0.5 * (half_zy + half_go) + 2.0), 0.5 * (24.0 + y_go), -42.0),
             (sign * half_go, y_go, -34.0),
-            (sign * half_chin, y_gn - 5.0, -5.0),
+            # The mandible's lower border curves round from the angle to the chin.
+            (sign * (0.72 * half_go + 0.28 * half_chin), y_go + 0.58 * (y_gn - y_go), -22.0),
+            (sign * half_chin, y_gn - 3.0, -5.0),
             (0.0, y_gn, 8.0),
         ])
         halves.append(resample_curve(ctrl, 8))
