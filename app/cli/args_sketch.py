@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 
-def _photo_inputs(p) -> None:
-    p.add_argument("photo", help="photo of a face (frontal, neutral works best)")
+def _photo_inputs(p, optional: bool = False) -> None:
+    p.add_argument("photo", nargs="?" if optional else None,
+                   help="photo of a face (frontal, neutral works best)" + ("; not with --session" if optional else ""))
     p.add_argument("--landmarks", default=None,
                    help="the photo's landmarks (.json or .pts, any built-in layout); default: "
                         "PHOTO_STEM.face80.json next to the photo, else the automatic landmarker")
@@ -28,9 +29,12 @@ def register(sub) -> None:
                        description="Photo -> landmarks -> sketch -> expression (neutral, to the expression, "
                                    "and back) -> frames. The output's name picks the format: .gif, .mp4, or "
                                    "a folder (ending in /) of PNG or SVG frames.")
-    _photo_inputs(p)
-    p.add_argument("--expression", required=True,
-                   help="happy, anger, disgust, fear, sadness or surprise")
+    _photo_inputs(p, optional=True)
+    p.add_argument("--expression", default=None,
+                   help="happy, anger, disgust, fear, sadness or surprise (required without --session)")
+    p.add_argument("--session", default=None,
+                   help="export an editor session's timeline (S.mien.json) instead; its export settings are "
+                        "used unless --fps, --size or --style are given")
     p.add_argument("--intensity", type=float, default=1.0, help="0 (neutral) .. 1 (full) .. 2 (default 1.0)")
     p.add_argument("--frames", type=int, default=24, help="number of frames (default 24)")
     p.add_argument("--fps", type=float, default=12.0, help="frames per second (default 12)")

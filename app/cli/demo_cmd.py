@@ -76,5 +76,7 @@ def run(args) -> int:
     if not has_display():
         print("no display found (DISPLAY is not set): running the headless demo instead of the editor")
         return demo(args)
-    print("the editor is not built yet (issue 6): running the headless demo")
-    return demo(args)
+    from app.paths import sample_photo
+    from app.ui.app import main
+
+    return main(str(sample_photo()))

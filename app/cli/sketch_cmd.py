@@ -45,6 +45,12 @@ def sketch(args) -> int:
 
 
 def animate(args) -> int:
+    if getattr(args, "session", None):
+        from app.cli.ui_cmd import animate_session
+
+        return animate_session(args)
+    if args.photo is None or args.expression is None:
+        raise ValueError("mien animate needs PHOTO and --expression (or --session S.mien.json)")
     from app.data.pairs import canonical_label
     from app.sketch.pipeline import animate_photo
     from app.progress import ProgressBar

@@ -1,0 +1,70 @@
+"""Handlers of ``mien edit`` and ``mien animate --session``."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+
+def has_display() -> bool:
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def _window_size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in str(text).lower().split("x"))
+    except ValueError:
+        raise ValueError(f"--size must look like 1280x800, got {text!r}") from None
+    if not (900 <= w <= 10000 and 600 <= h <= 10000):
+        raise ValueError(f"--size must be at least 900x600, got {text}")
+    return w, h
+
+
+def edit(args) -> int:
+    width, height = _window_size(args.size)
+    if args.path is not None and not Path(args.path).exists():
+        raise ValueError(f"{args.path}: no such photo or session")
+    if not has_display():
+        raise ValueError("the editor needs a display (DISPLAY is not set); without one use "
+                         "`mien animate PHOTO --expression happy -o out.gif` or `mien demo`")
+    from app.ui.app import main
+
+    return main(args.path, width, height, offer_recovery=args.recovery)
+
+
+def _given(args, names) -> dict:
+    """The options among ``names`` whose value differs from ``mien animate``'s default (the others
+    leave the session's own export settings alone)."""
+    import argparse
+
+    from app.cli import args_sketch
+
+    sub = argparse.ArgumentParser().add_subparsers()
+    args_sketch.register(sub)
+    animate = sub.choices["animate"]
+    return {n: getattr(args, n) for n in names if getattr(args, n) != animate.get_default(n)}
+
+
+def animate_session(args) -> int:
+    """``mien animate --session S.mien.json -o out.gif``: a session's timeline, without the editor."""
+    from app.progress import ProgressBar
+    from app.ui.timeline import export_session
+
+    bar = None
+
+    def report(done, total):
+        nonlocal bar
+        if bar is None:
+            bar = ProgressBar(total, Path(args.session).name, stream=sys.stderr)
+        bar(done)
+
+    try:
+        result = export_session(args.session, args.output, frame_format=args.frame_format, report=report,
+                                **_given(args, ("fps", "size", "style")))
+    finally:
+        if bar is not None and bar.done:
+            bar.close()
+    extra = f", {result['codec']}" if "codec" in result else ""
+    print(f"wrote {result['path']} ({result['frames']} frames{extra}; session {args.session})")
+    return 0

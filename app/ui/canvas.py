@@ -1,0 +1,201 @@
+"""The canvas: the photo as a texture and the face drawn over it (Dear PyGui).
+
+Only drawing and coordinate mapping live here.  Items are created once and
+re-configured (pools of points, squares and tracks), so a mouse move costs a few
+dozen ``configure_item`` calls, not a rebuild.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from app.ui import theme
+from app.ui.canvas_view import CanvasView
+from app.ui.preview import to_rgba
+from app.ui.scene import Scene
+
+MAX_TEXTURE = 2048          # longest side of the photo texture (the display, not the data)
+POINT_RADIUS = 2.6
+CONTROL_HALF = 5.0
+PRESET_HALF = 4.0
+PICK_RADIUS = 8.0           # canvas pixels
+
+
+class Canvas:
+    def __init__(self, dpg, parent, width: int, height: int):
+        self.dpg = dpg
+        self.width, self.height = int(width), int(height)
+        self.view = CanvasView()
+        self.image_size = None
+        self._texture = None
+        self._registry = dpg.add_texture_registry()
+        # Static textures: uploaded once.  Raw and dynamic ones are re-uploaded every frame, which
+        # costs ~10 ms a frame with software OpenGL (measured under Xvfb).
+        self._blank = dpg.add_static_texture(1, 1, np.zeros(4, np.float32), parent=self._registry)
+        self.drawlist = dpg.add_drawlist(self.width, self.height, parent=parent)
+        d = self.drawlist
+        self._photo = dpg.draw_image(self._blank, (0, 0), (1, 1), parent=d)
+        self._layers = {name: dpg.add_draw_layer(parent=d)
+                        for name in ("ghost", "curves", "tracks", "points", "controls", "overlay")}
+        self._curve_items: dict[str, int] = {}
+        self._ghost_items: dict[str, int] = {}
+        self._points: list[int] = []
+        self._controls: list[tuple[int, int]] = []
+        self._tracks: list[int] = []
+        self._hover = dpg.draw_circle((0, 0), 7, color=theme.HOVER, thickness=2, parent=self._layers["overlay"],
+                                      show=False)
+        self._message = dpg.draw_text((20, 20), "", size=18, color=theme.TEXT_DIM, parent=self._layers["overlay"])
+        self._zoom = dpg.draw_text((10, self.height - 22), "", size=13, color=theme.TEXT_DIM,
+                                   parent=self._layers["overlay"])
+        self.drawn_points: np.ndarray | None = None
+
+    # -- geometry --------------------------------------------------------------
+    def rect_min(self) -> tuple[float, float]:
+        x, y = self.dpg.get_item_rect_min(self.drawlist)
+        return float(x), float(y)
+
+    def to_local(self, viewport_xy) -> tuple[float, float]:
+        x0, y0 = self.rect_min()
+        return float(viewport_xy[0]) - x0, float(viewport_xy[1]) - y0
+
+    def contains(self, local_xy) -> bool:
+        x, y = local_xy
+        return 0 <= x < self.width and 0 <= y < self.height
+
+    def to_image(self, local_xy) -> np.ndarray:
+        return self.view.to_image(local_xy)
+
+    def to_screen(self, image_xy) -> tuple[int, int]:
+        """Viewport pixels of a photo pixel (what xdotool needs to hit a landmark)."""
+        x0, y0 = self.rect_min()
+        c = self.view.to_canvas(image_xy)
+        return int(round(c[0] + x0)), int(round(c[1] + y0))
+
+    def pick_radius_image(self) -> float:
+        return PICK_RADIUS / self.view.scale
+
+    def resize(self, width: int, height: int) -> None:
+        width, height = max(int(width), 50), max(int(height), 50)
+        if (width, height) == (self.width, self.height):
+            return
+        self.width, self.height = width, height
+        self.dpg.configure_item(self.drawlist, width=width, height=height)
+        self.dpg.configure_item(self._zoom, pos=(10, height - 22))
+
+    def fit(self, box=None) -> None:
+        if self.image_size is None:
+            self.view = CanvasView()
+        elif box is None:
+            self.view = CanvasView.fit(self.image_size, (self.width, self.height))
+        else:
+            self.view = CanvasView.fit_box(box, (self.width, self.height))
+
+    # -- the photo -------------------------------------------------------------
+    def set_photo(self, image: np.ndarray | None, size=None) -> None:
+        """Show ``image`` (BGR) stretched over a photo of ``size`` = (w, h) pixels (its own by default)."""
+        dpg = self.dpg
+        old = self._texture
+        if image is None:
+            self._texture = None
+            dpg.configure_item(self._photo, texture_tag=self._blank)
+            self.image_size = tuple(size) if size is not None else None
+        else:
+            import cv2
+
+            h, w = image.shape[:2]
+            self.image_size = tuple(size) if size is not None else (w, h)
+            k = min(1.0, MAX_TEXTURE / max(w, h))
+            shown = image if k == 1.0 else cv2.resize(image, (max(1, round(w * k)), max(1, round(h * k))),
+                                                     interpolation=cv2.INTER_AREA)
+            self._texture = dpg.add_static_texture(shown.shape[1], shown.shape[0], to_rgba(shown),
+                                                   parent=self._registry)
+            dpg.configure_item(self._photo, texture_tag=self._texture)
+        if old is not None:
+            dpg.delete_item(old)
+        self.fit()
+
+    # -- drawing ---------------------------------------------------------------
+    def _polyline(self, store: dict, key: str, layer: str, points, color, thickness: float) -> None:
+        item = store.get(key)
+        if item is None:
+            item = store[key] = self.dpg.draw_polyline(points, color=color, thickness=thickness,
+                                                       parent=self._layers[layer])
+        else:
+            self.dpg.configure_item(item, points=points, show=True, color=color)
+
+    def draw(self, scene: Scene, mode: str, hovered: int | None, active: int | None, message: str = "",
+             show_points: bool = True) -> None:
+        dpg = self.dpg
+        if self.image_size is not None:
+            w, h = self.image_size
+            dpg.configure_item(self._photo, pmin=tuple(self.view.to_canvas((0, 0))),
+                               pmax=tuple(self.view.to_canvas((w, h))), show=True)
+        else:
+            dpg.configure_item(self._photo, show=False)
+        curve_colour = theme.CURVE if mode == "expression" else theme.CURVE_LANDMARKS
+        for store, lines, layer, colour, width in ((self._curve_items, scene.curves, "curves", curve_colour, 1.6),
+                                                   (self._ghost_items, scene.ghost, "ghost", theme.GHOST, 1.2)):
+            for name, line in lines.items():
+                self._polyline(store, name, layer, line.tolist(), colour, width)
+            for name, item in store.items():
+                if name not in lines:
+                    dpg.configure_item(item, show=False)
+        self._draw_points(scene.points if show_points else None)
+        self._draw_controls(scene, active)
+        self._draw_tracks(scene)
+        self.drawn_points = scene.points
+        if hovered is not None and scene.points is not None and hovered < len(scene.points):
+            dpg.configure_item(self._hover, center=tuple(scene.points[hovered]), show=True)
+        else:
+            dpg.configure_item(self._hover, show=False)
+        dpg.configure_item(self._message, text=message, pos=(20, 20))
+        dpg.configure_item(self._zoom, text=f"{self.view.scale * 100:.0f} %" if self.image_size else "")
+
+    def _draw_points(self, points) -> None:
+        dpg = self.dpg
+        n = 0 if points is None else len(points)
+        while len(self._points) < n:
+            self._points.append(dpg.draw_circle((0, 0), POINT_RADIUS, color=theme.POINT_EDGE, fill=theme.POINT,
+                                                thickness=1, parent=self._layers["points"]))
+        for i, item in enumerate(self._points):
+            if i < n:
+                dpg.configure_item(item, center=(float(points[i, 0]), float(points[i, 1])), show=True)
+            else:
+                dpg.configure_item(item, show=False)
+
+    def _draw_controls(self, scene: Scene, active: int | None) -> None:
+        dpg = self.dpg
+        marks = scene.controls
+        while len(self._controls) < len(marks):
+            layer = self._layers["controls"]
+            self._controls.append((dpg.draw_rectangle((0, 0), (1, 1), parent=layer),
+                                   dpg.draw_text((0, 0), "", size=12, color=theme.TEXT, parent=layer)))
+        for k, (rect, label) in enumerate(self._controls):
+            if k >= len(marks):
+                dpg.configure_item(rect, show=False)
+                dpg.configure_item(label, show=False)
+                continue
+            m = marks[k]
+            x, y = m.center
+            half = CONTROL_HALF if m.user else PRESET_HALF
+            if m.user:
+                edge = theme.HOVER if m.index == active else theme.CONTROL_EDGE
+                dpg.configure_item(rect, pmin=(x - half, y - half), pmax=(x + half, y + half), fill=theme.CONTROL,
+                                   color=edge, thickness=1.5, show=True)
+            else:
+                dpg.configure_item(rect, pmin=(x - half, y - half), pmax=(x + half, y + half),
+                                   fill=(0, 0, 0, 0), color=theme.PRESET_CONTROL, thickness=1.5, show=True)
+            dpg.configure_item(label, text=str(m.index) if m.user else "", pos=(x + half + 3, y - half - 12),
+                               show=m.user)
+
+    def _draw_tracks(self, scene: Scene) -> None:
+        dpg = self.dpg
+        tracks = list(scene.tracks.values())
+        while len(self._tracks) < len(tracks):
+            self._tracks.append(dpg.draw_polyline([(0, 0), (0, 0)], color=theme.TRACK, thickness=1.5,
+                                                  parent=self._layers["tracks"]))
+        for k, item in enumerate(self._tracks):
+            if k < len(tracks) and len(tracks[k]) >= 2:
+                dpg.configure_item(item, points=tracks[k].tolist(), show=True)
+            else:
+                dpg.configure_item(item, show=False)

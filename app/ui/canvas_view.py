@@ -1,0 +1,67 @@
+"""Zoom and pan of the canvas: photo pixels <-> canvas pixels, and picking a landmark.
+
+``canvas = photo * scale + offset``.  Pure values: the view keeps one and replaces
+it on wheel and pan; picking works on plain arrays, so it is tested without a screen.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+MIN_SCALE, MAX_SCALE = 0.05, 40.0
+
+
+@dataclass(frozen=True)
+class CanvasView:
+    scale: float = 1.0
+    offset: tuple[float, float] = (0.0, 0.0)
+
+    @staticmethod
+    def fit(image_size, canvas_size, margin: float = 12.0) -> "CanvasView":
+        """The whole photo centred in the canvas."""
+        w, h = (float(v) for v in image_size)
+        cw, ch = (float(v) for v in canvas_size)
+        scale = max(MIN_SCALE, min((cw - 2 * margin) / max(w, 1.0), (ch - 2 * margin) / max(h, 1.0)))
+        return CanvasView(scale, (0.5 * (cw - scale * w), 0.5 * (ch - scale * h)))
+
+    @staticmethod
+    def fit_box(box, canvas_size, margin: float = 12.0) -> "CanvasView":
+        """A region ``(x0, y0, x1, y1)`` of the photo centred in the canvas."""
+        x0, y0, x1, y1 = (float(v) for v in box)
+        view = CanvasView.fit((x1 - x0, y1 - y0), canvas_size, margin)
+        return CanvasView(view.scale, (view.offset[0] - view.scale * x0, view.offset[1] - view.scale * y0))
+
+    def to_canvas(self, points) -> np.ndarray:
+        return np.asarray(points, dtype=float) * self.scale + np.asarray(self.offset)
+
+    def to_image(self, points) -> np.ndarray:
+        return (np.asarray(points, dtype=float) - np.asarray(self.offset)) / self.scale
+
+    def zoom_at(self, factor: float, canvas_point) -> "CanvasView":
+        """Zoom by ``factor`` keeping the photo pixel under ``canvas_point`` in place."""
+        scale = float(np.clip(self.scale * factor, MIN_SCALE, MAX_SCALE))
+        c = np.asarray(canvas_point, dtype=float)
+        anchor = self.to_image(c)
+        offset = c - anchor * scale
+        return CanvasView(scale, (float(offset[0]), float(offset[1])))
+
+    def panned(self, dx: float, dy: float) -> "CanvasView":
+        return CanvasView(self.scale, (self.offset[0] + float(dx), self.offset[1] + float(dy)))
+
+
+def pick(points: np.ndarray | None, position, radius: float, prefer=()) -> int | None:
+    """The landmark nearest ``position`` within ``radius`` (same units), or None.
+
+    Points listed in ``prefer`` (the controls) win over others within the radius,
+    so a control sitting on top of another landmark stays grabbable.
+    """
+    if points is None or len(points) == 0:
+        return None
+    d = np.hypot(*(np.asarray(points, dtype=float) - np.asarray(position, dtype=float).reshape(2)).T)
+    prefer = [i for i in prefer if 0 <= i < len(points) and d[i] <= radius]
+    if prefer:
+        return int(min(prefer, key=lambda i: d[i]))
+    i = int(np.argmin(d))
+    return i if d[i] <= radius else None

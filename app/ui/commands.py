@@ -1,0 +1,311 @@
+"""What the user can do, as pure functions ``EditorState -> EditorState``.
+
+None of these touch the screen or files; the ones that change the expression take
+a ``solver`` (``app.ui.solver.ModelSolver`` or any object with the same two methods):
+
+* ``solver.propagate(neutral, controls, method) -> (N, 2)``
+* ``solver.preset_controls(neutral, label, intensity) -> {index: (x, y)}``
+
+so tests can run them with the real model or with a stand-in.  Commands that make
+no sense in the present state (no landmarks yet, an index out of range) raise
+``ValueError`` with a message for the status line.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from app.ui.state import (
+    EDITOR_METHODS, MODES, Control, EditorState, KeyframeSpec, PhotoInfo, Preset, Settings, frozen_points,
+)
+
+TRACK_STEP = 1.5          # photo pixels between recorded points of a drag track
+TRACK_MAX = 400           # points kept per track (a long scribble is thinned)
+MIN_DURATION = 0.05       # seconds; a keyframe must last a little
+MAX_DURATION = 60.0
+
+
+def _need_face(state: EditorState) -> None:
+    if not state.ready:
+        raise ValueError("no landmarks yet: open a photo first")
+
+
+def _check_index(state: EditorState, index: int) -> int:
+    index = int(index)
+    if not 0 <= index < len(state.neutral):
+        raise ValueError(f"landmark {index} does not exist (0-{len(state.neutral) - 1})")
+    return index
+
+
+def solve(state: EditorState, solver) -> EditorState:
+    """Recompute the expression for the present neutral, drags and method."""
+    if not state.ready:
+        return replace(state, face=None)
+    controls = state.control_map()
+    face = state.neutral if not controls else solver.propagate(state.neutral, controls, state.method)
+    return replace(state, face=frozen_points(face))
+
+
+# -- photo and landmarks -----------------------------------------------------
+def open_photo(photo: PhotoInfo, settings: Settings | None = None) -> EditorState:
+    """A fresh state for ``photo``; its landmarks arrive later (``place_landmarks``)."""
+    return EditorState(photo=photo, landmark_source="looking for the face", settings=settings or Settings())
+
+
+def place_landmarks(state: EditorState, landmarks, source: str, solver) -> EditorState:
+    """The landmarks were found (or placed by hand): they become the neutral face."""
+    points = frozen_points(landmarks)
+    return solve(replace(state, auto_landmarks=points, neutral=points, landmark_source=source), solver)
+
+
+def reset_landmarks(state: EditorState, solver) -> EditorState:
+    """Back to where the landmarks were first placed."""
+    _need_face(state)
+    return _neutral_changed(replace(state, neutral=state.auto_landmarks), solver)
+
+
+def set_mode(state: EditorState, mode: str) -> EditorState:
+    if mode not in MODES:
+        raise ValueError(f"unknown mode {mode!r} (known: {', '.join(MODES)})")
+    return replace(state, mode=mode)
+
+
+def _face_axis(points: np.ndarray) -> np.ndarray:
+    """Unit vector from the subject's right eye to the left one (the face's horizontal)."""
+    from app.landmarks import get_layout
+
+    layout = get_layout("face80") if len(points) == 80 else None
+    if layout is None:
+        return np.array([1.0, 0.0])
+    a, b = points[layout.eye_corner_indices()]
+    d = b - a
+    n = float(np.hypot(*d))
+    return d / n if n > 1e-9 else np.array([1.0, 0.0])
+
+
+def move_landmark(state: EditorState, index: int, position) -> EditorState:
+    """Landmark mode: put one neutral point at ``position`` (its mirror follows if mirror editing).
+
+    No propagation: this corrects the landmarker.  The expression is re-solved on
+    ``finish_landmarks`` (mouse release), not on every move.
+    """
+    _need_face(state)
+    index = _check_index(state, index)
+    points = np.array(state.neutral)
+    delta = np.asarray(position, dtype=float).reshape(2) - points[index]
+    if not np.all(np.isfinite(delta)):
+        raise ValueError("a position has a NaN or infinite coordinate")
+    points[index] += delta
+    if state.settings.mirror and len(points) == 80:
+        from app.landmarks import get_layout
+
+        twin = int(get_layout("face80").mirror[index])
+        if twin != index:
+            u = _face_axis(state.neutral)
+            points[twin] += delta - 2.0 * np.dot(delta, u) * u       # reflected across the face's midline
+    return replace(state, neutral=frozen_points(points))
+
+
+def _neutral_changed(state: EditorState, solver) -> EditorState:
+    """Re-solve the expression, the preset's drags and every keyframe for a corrected neutral."""
+    if state.preset is not None:
+        state = with_preset(state, state.preset, solver)
+    keys = tuple(_solved_keyframe(k, state.neutral, solver) for k in state.keyframes)
+    return solve(replace(state, keyframes=keys), solver)
+
+
+def finish_landmarks(state: EditorState, solver) -> EditorState:
+    _need_face(state)
+    return _neutral_changed(state, solver)
+
+
+# -- expression --------------------------------------------------------------
+def grab(state: EditorState, index: int) -> EditorState:
+    """Expression mode, mouse down on a landmark: it becomes a control where it is shown."""
+    _need_face(state)
+    index = _check_index(state, index)
+    existing = state.control(index)
+    shown = state.shown_face()
+    start = existing.position if existing else tuple(float(v) for v in shown[index])
+    track = existing.track if existing else (start,)
+    others = tuple(c for c in state.controls if c.index != index)
+    control = Control.make(index, start, track)
+    return replace(state, controls=tuple(sorted(others + (control,), key=lambda c: c.index)))
+
+
+def drag_control(state: EditorState, index: int, position, solver) -> EditorState:
+    """Move control ``index`` to ``position`` and propagate: the whole face follows."""
+    _need_face(state)
+    index = _check_index(state, index)
+    existing = state.control(index)
+    if existing is None:
+        state = grab(state, index)
+        existing = state.control(index)
+    pos = np.asarray(position, dtype=float).reshape(2)
+    track = existing.track
+    if not track or np.hypot(*(pos - np.asarray(track[-1]))) >= TRACK_STEP:
+        track = track + (tuple(pos),)
+        if len(track) > TRACK_MAX:
+            track = track[:1] + track[2::2] if len(track) > 2 else track
+    control = Control.make(index, pos, track)
+    controls = tuple(control if c.index == index else c for c in state.controls)
+    return solve(replace(state, controls=controls), solver)
+
+
+def remove_control(state: EditorState, index: int, solver) -> EditorState:
+    """Right-click: the point is no longer dragged (a preset's drag of it stays)."""
+    _need_face(state)
+    if state.control(index) is None:
+        raise ValueError(f"landmark {index} is not a control")
+    return solve(replace(state, controls=tuple(c for c in state.controls if c.index != index)), solver)
+
+
+def clear_controls(state: EditorState, solver) -> EditorState:
+    """No drags at all: no controls and no preset, the neutral face."""
+    _need_face(state)
+    return solve(replace(state, controls=(), preset=None, preset_controls=()), solver)
+
+
+def with_preset(state: EditorState, preset: Preset, solver) -> EditorState:
+    drags = solver.preset_controls(state.neutral, preset.label, preset.intensity)
+    controls = tuple(Control.make(i, p) for i, p in sorted(drags.items()))
+    return replace(state, preset=preset, preset_controls=controls)
+
+
+def apply_preset(state: EditorState, label: str, intensity: float, solver) -> EditorState:
+    """One of the six trained expressions; the user's own controls stay on top of it."""
+    _need_face(state)
+    intensity = float(intensity)
+    if not (np.isfinite(intensity) and 0.0 <= intensity <= 2.0):
+        raise ValueError(f"intensity must be between 0 and 2, got {intensity}")
+    return solve(with_preset(state, Preset(str(label), intensity), solver), solver)
+
+
+def clear_preset(state: EditorState, solver) -> EditorState:
+    _need_face(state)
+    return solve(replace(state, preset=None, preset_controls=()), solver)
+
+
+def set_method(state: EditorState, method: str, solver) -> EditorState:
+    if method not in EDITOR_METHODS:
+        raise ValueError(f"unknown method {method!r} (known: {', '.join(EDITOR_METHODS)})")
+    return solve(replace(state, method=method), solver)
+
+
+# -- timeline ----------------------------------------------------------------
+def _duration(seconds) -> float:
+    d = float(seconds)
+    if not (np.isfinite(d) and MIN_DURATION <= d <= MAX_DURATION):
+        raise ValueError(f"a keyframe lasts {MIN_DURATION:g} to {MAX_DURATION:g} s, got {seconds}")
+    return d
+
+
+def _keyframe_index(state: EditorState, k: int) -> int:
+    k = int(k)
+    if not 0 <= k < len(state.keyframes):
+        raise ValueError(f"there is no keyframe {k + 1}")
+    return k
+
+
+def _solved_keyframe(key: KeyframeSpec, neutral, solver) -> KeyframeSpec:
+    drags = {}
+    preset = key.preset
+    if preset is not None:
+        drags.update(solver.preset_controls(neutral, preset.label, preset.intensity))
+    drags.update({c.index: c.position for c in key.controls})
+    face = neutral if not drags else solver.propagate(neutral, drags, key.method)
+    return replace(key, face=frozen_points(face))
+
+
+def _next_name(state: EditorState) -> str:
+    if state.preset is not None and not state.controls:
+        base = f"{state.preset.label} {state.preset.intensity:.2g}"
+    elif not state.control_map():
+        base = "neutral"
+    else:
+        base = "pose"
+    names = {k.name for k in state.keyframes}
+    if base not in names:
+        return base
+    n = 2
+    while f"{base} {n}" in names:
+        n += 1
+    return f"{base} {n}"
+
+
+def current_keyframe(state: EditorState, name: str | None = None, duration: float = 1.0) -> KeyframeSpec:
+    _need_face(state)
+    return KeyframeSpec(name=name or _next_name(state), duration=_duration(duration), method=state.method,
+                        preset=state.preset, controls=state.controls,
+                        face=state.face if state.face is not None else state.neutral)
+
+
+def add_keyframe(state: EditorState, name: str | None = None, duration: float = 1.0) -> EditorState:
+    """Append the face on screen to the timeline (after the selected keyframe, if any)."""
+    key = current_keyframe(state, name, duration)
+    at = len(state.keyframes) if state.selected is None else state.selected + 1
+    keys = state.keyframes[:at] + (key,) + state.keyframes[at:]
+    return replace(state, keyframes=keys, selected=at)
+
+
+def update_keyframe(state: EditorState, k: int) -> EditorState:
+    """Replace keyframe ``k``'s face with the one on screen (its name and duration stay)."""
+    k = _keyframe_index(state, k)
+    old = state.keyframes[k]
+    key = current_keyframe(state, old.name, old.duration)
+    return replace(state, keyframes=state.keyframes[:k] + (key,) + state.keyframes[k + 1:], selected=k)
+
+
+def remove_keyframe(state: EditorState, k: int) -> EditorState:
+    k = _keyframe_index(state, k)
+    keys = state.keyframes[:k] + state.keyframes[k + 1:]
+    selected = None if not keys else min(k, len(keys) - 1)
+    return replace(state, keyframes=keys, selected=selected)
+
+
+def move_keyframe(state: EditorState, k: int, offset: int) -> EditorState:
+    """Reorder: keyframe ``k`` moves ``offset`` places (clamped to the ends)."""
+    k = _keyframe_index(state, k)
+    to = int(np.clip(k + int(offset), 0, len(state.keyframes) - 1))
+    keys = list(state.keyframes)
+    keys.insert(to, keys.pop(k))
+    return replace(state, keyframes=tuple(keys), selected=to)
+
+
+def set_keyframe_duration(state: EditorState, k: int, seconds: float) -> EditorState:
+    k = _keyframe_index(state, k)
+    key = replace(state.keyframes[k], duration=_duration(seconds))
+    return replace(state, keyframes=state.keyframes[:k] + (key,) + state.keyframes[k + 1:])
+
+
+def rename_keyframe(state: EditorState, k: int, name: str) -> EditorState:
+    k = _keyframe_index(state, k)
+    name = str(name).strip()
+    if not name:
+        raise ValueError("a keyframe needs a name")
+    key = replace(state.keyframes[k], name=name)
+    return replace(state, keyframes=state.keyframes[:k] + (key,) + state.keyframes[k + 1:])
+
+
+def select_keyframe(state: EditorState, k: int | None) -> EditorState:
+    return replace(state, selected=None if k is None else _keyframe_index(state, k))
+
+
+def load_keyframe(state: EditorState, k: int, solver) -> EditorState:
+    """Bring keyframe ``k`` back into the editor (its preset, controls and method) to change it."""
+    k = _keyframe_index(state, k)
+    key = state.keyframes[k]
+    state = replace(state, method=key.method, controls=key.controls, selected=k, mode="expression")
+    state = with_preset(state, key.preset, solver) if key.preset else replace(state, preset=None,
+                                                                              preset_controls=())
+    return solve(state, solver)
+
+
+def change_settings(state: EditorState, **changes) -> EditorState:
+    """Display toggles and export choices (``Settings`` checks the values)."""
+    unknown = [k for k in changes if not hasattr(state.settings, k)]
+    if unknown:
+        raise ValueError(f"unknown setting {unknown[0]!r}")
+    return replace(state, settings=replace(state.settings, **changes))

@@ -1,0 +1,86 @@
+"""The live sketch beside the photo: the photo's sketch warped to the face on screen.
+
+Drawing the sketch from the photo takes about a second, so ``draw_sketch`` runs as
+a background job; once its ``SketchAssets`` arrive, ``SketchPreview.render`` warps
+and renders one small frame per change of the face (a few milliseconds) as the
+RGBA floats a Dear PyGui texture takes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+PREVIEW_SIZE = 300
+
+
+@dataclass(frozen=True, eq=False)
+class SketchAssets:
+    """A photo's sketch bound to its neutral landmarks (everything a frame needs)."""
+
+    binding: object
+    photo: np.ndarray
+    neutral: np.ndarray
+    strokes: int
+
+
+def draw_sketch(photo: np.ndarray, neutral: np.ndarray) -> SketchAssets:
+    from app.sketch.binding import SketchBinding
+    from app.sketch.extract import sketch_from_photo
+
+    neutral = np.asarray(neutral, dtype=float)
+    sketch = sketch_from_photo(photo, neutral)
+    return SketchAssets(SketchBinding().fit(sketch, neutral), photo, neutral, len(sketch))
+
+
+def to_rgba(bgr: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """BGR(A) uint8 -> flat float32 RGBA in 0..1 (the layout of a Dear PyGui texture)."""
+    h, w = bgr.shape[:2]
+    if out is None or out.size != h * w * 4:
+        out = np.empty(h * w * 4, np.float32)
+    view = out.reshape(h, w, 4)
+    np.multiply(bgr[..., 2::-1], 1.0 / 255.0, out=view[..., :3], casting="unsafe")
+    if bgr.shape[2] == 4:
+        np.multiply(bgr[..., 3], 1.0 / 255.0, out=view[..., 3], casting="unsafe")
+    else:
+        view[..., 3] = 1.0
+    return out
+
+
+class SketchPreview:
+    """Renders the live preview; ``render(face, style)`` returns RGBA floats or None (not ready)."""
+
+    def __init__(self, size: int = PREVIEW_SIZE):
+        self.size = size
+        self.assets: SketchAssets | None = None
+        self._renderers = {}
+        self._buffer = None
+        self.last_ms = 0.0
+
+    def set_assets(self, assets: SketchAssets | None) -> None:
+        self.assets = assets
+        self._renderers = {}
+
+    def _renderer(self, style: str):
+        r = self._renderers.get(style)
+        if r is None:
+            from app.sketch.frames import FrameRenderer
+            from app.sketch.pipeline import animation_view
+
+            a = self.assets
+            h, w = a.photo.shape[:2]
+            view = animation_view(a.neutral, (w, h), self.size)
+            r = self._renderers[style] = FrameRenderer(a.binding, view, style, photo=a.photo)
+        return r
+
+    def render(self, face: np.ndarray, style: str = "sketch") -> np.ndarray | None:
+        if self.assets is None or face is None:
+            return None
+        import time
+
+        t = time.perf_counter()
+        image = self._renderer(style).image(np.asarray(face, dtype=float))
+        self._buffer = to_rgba(image, self._buffer)
+        self.last_ms = (time.perf_counter() - t) * 1000.0
+        return self._buffer

@@ -1,0 +1,80 @@
+"""What the canvas shows for a state, as plain arrays in canvas pixels.
+
+The feature curves go through ``app.landmarks.curves.smooth_curve`` (the project's
+one spline); the view turns a ``Scene`` into Dear PyGui draw calls and nothing
+else.  Building a scene is part of the "mouse move -> updated geometry" budget,
+so it is vectorised and cached per layout.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from app.ui.canvas_view import CanvasView
+from app.ui.state import EditorState
+
+SAMPLES_PER_SEGMENT = 6
+
+
+@dataclass(frozen=True)
+class ControlMark:
+    index: int
+    center: tuple[float, float]
+    user: bool             # dragged by the user (else a preset's drag)
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """Canvas-pixel geometry: ``curves`` / ``ghost`` (name -> (K, 2) polyline, closed ones
+    repeat their first point), ``points`` (N, 2), ``controls``, ``tracks`` (index -> (K, 2))."""
+
+    curves: dict
+    ghost: dict
+    points: np.ndarray | None
+    controls: tuple[ControlMark, ...]
+    tracks: dict
+    neutral_points: np.ndarray | None
+
+
+@lru_cache(maxsize=4)
+def _curves(layout_name: str):
+    from app.landmarks import get_layout
+
+    return get_layout(layout_name).curves
+
+
+def curve_polylines(face: np.ndarray, layout_name: str = "face80") -> dict:
+    """Every feature curve of ``face`` as a dense polyline (closed curves end where they start)."""
+    from app.landmarks.curves import smooth_curve
+
+    out = {}
+    for curve in _curves(layout_name):
+        line = smooth_curve(face[list(curve.indices)], closed=curve.closed, samples_per_segment=SAMPLES_PER_SEGMENT)
+        out[curve.name] = np.vstack([line, line[:1]]) if curve.closed else line
+    return out
+
+
+def build_scene(state: EditorState, view: CanvasView, face: np.ndarray | None = None) -> Scene:
+    """The scene of ``state`` (or of ``face`` instead of the state's, e.g. while playing)."""
+    face = state.shown_face() if face is None else face
+    if face is None:
+        return Scene({}, {}, None, (), {}, None)
+    s = state.settings
+    curves = {k: view.to_canvas(v) for k, v in curve_polylines(face).items()} if s.show_curves else {}
+    expression = state.mode == "expression"
+    ghost = {}
+    if s.show_ghost and expression and state.neutral is not None:
+        ghost = {k: view.to_canvas(v) for k, v in curve_polylines(state.neutral).items()}
+    marks, tracks = (), {}
+    if expression:
+        user = {c.index for c in state.controls}
+        marks = tuple(ControlMark(i, tuple(float(v) for v in view.to_canvas(p)), i in user)
+                      for i, p in sorted(state.control_map().items()))
+        if s.show_tracks:
+            tracks = {c.index: view.to_canvas(np.asarray(c.track + (c.position,)))
+                      for c in state.controls if c.track}
+    neutral = view.to_canvas(state.neutral) if state.neutral is not None else None
+    return Scene(curves, ghost, view.to_canvas(face), marks, tracks, neutral)

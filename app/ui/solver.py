@@ -1,0 +1,69 @@
+"""The expression model as the editor uses it: thread-safe, timed, warmed up.
+
+The model caches compiled solves in plain dicts, so the editor's threads (the
+view, a background export, the warm-up) take turns through one lock.  The time
+of the last solve is kept for the status bar.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import numpy as np
+
+PRESET_CONTROLS = "paper15"     # the points a preset drags (the paper's 15 controls, Sect. 5.4)
+PRESET_METHOD = "map-mp"        # presets are defined with the full model whatever the selected method
+
+
+class ModelSolver:
+    """``propagate`` and ``preset_controls`` for ``app.ui.commands``.
+
+    Parameters
+    ----------
+    model : ExpressionModel, default ``app.animation.default_model()``
+    """
+
+    def __init__(self, model=None):
+        if model is None:
+            from app.animation import default_model
+
+            model = default_model()
+        self.model = model
+        self.lock = threading.RLock()
+        self.last_ms = 0.0
+        self._preset_index = model.layout_.control_set(PRESET_CONTROLS)
+
+    def propagate(self, neutral, controls: dict, method: str) -> np.ndarray:
+        with self.lock:
+            t = time.perf_counter()
+            out = self.model.propagate(neutral, controls, method=method)
+            self.last_ms = (time.perf_counter() - t) * 1000.0
+        return out
+
+    def preset_controls(self, neutral, label: str, intensity: float) -> dict:
+        """The drags that stand for a trained expression: its face at the paper's 15 controls."""
+        with self.lock:
+            face = self.model.expression(neutral, label, float(intensity), method=PRESET_METHOD)
+        return {int(i): tuple(float(v) for v in face[i]) for i in self._preset_index}
+
+    def labels(self) -> tuple[str, ...]:
+        from app.data.pairs import EXPRESSIONS
+
+        return tuple(e for e in EXPRESSIONS if e in self.model.labels_) or tuple(self.model.labels_)
+
+    def describe(self) -> dict:
+        return self.model.describe()
+
+    def mean_face(self, width: int, height: int) -> np.ndarray:
+        """The model's mean neutral face, placed in the middle of a ``width`` x ``height`` photo."""
+        mean = self.model.mean_neutral()
+        scale = 0.22 * min(width, height * 0.9)      # outer eye corners ~ a fifth of the photo apart
+        return mean * scale + np.array([0.5 * width, 0.42 * height])
+
+    def warm_up(self, neutral, methods) -> None:
+        """Compile each method's solves for this face once, so the first drag is not slow."""
+        neutral = np.asarray(neutral, dtype=float)
+        for method in methods:
+            with self.lock:
+                self.model.propagate(neutral, {60: neutral[60] + (0.5, -0.5)}, method=method)

@@ -1,0 +1,184 @@
+"""The editor's state: immutable values, nothing that knows about the screen.
+
+Every user action is a function ``EditorState -> EditorState`` (``app.ui.commands``);
+undo keeps earlier states (``app.ui.history``); the Dear PyGui view only draws the
+present state.  Geometry lives in the photo's pixels (x right, y down), as read-only
+NumPy arrays, so a state can be shared between snapshots without copying.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+MODES = ("expression", "landmarks")
+STYLES = ("sketch", "photo", "both")
+EXPORT_FORMATS = ("gif", "mp4", "png", "svg")
+INTERPOLATIONS = ("controls", "faces")
+EDITOR_METHODS = ("map-mp", "hpca-mp", "tps", "no-shape-prior", "no-motion-prior")
+
+
+def frozen_points(points) -> np.ndarray:
+    """A read-only float copy of an (N, 2) array (shared safely between snapshots)."""
+    a = np.array(points, dtype=float)
+    if a.ndim != 2 or a.shape[1] != 2 or not np.all(np.isfinite(a)):
+        raise ValueError(f"landmarks must be a finite N x 2 array, got shape {a.shape}")
+    a.setflags(write=False)
+    return a
+
+
+def _xy(p) -> tuple[float, float]:
+    x, y = (float(v) for v in np.asarray(p, dtype=float).reshape(2))
+    if not (np.isfinite(x) and np.isfinite(y)):
+        raise ValueError("a position has a NaN or infinite coordinate")
+    return (x, y)
+
+
+@dataclass(frozen=True)
+class PhotoInfo:
+    """The photo a session edits: where it is, its SHA-256 and its size in pixels."""
+
+    path: str
+    sha256: str
+    width: int
+    height: int
+
+
+@dataclass(frozen=True)
+class Control:
+    """A dragged landmark: its target ``position`` and the ``track`` the mouse drew to get there."""
+
+    index: int
+    position: tuple[float, float]
+    track: tuple[tuple[float, float], ...] = ()
+
+    @staticmethod
+    def make(index: int, position, track=()) -> "Control":
+        return Control(int(index), _xy(position), tuple(_xy(p) for p in track))
+
+
+@dataclass(frozen=True)
+class Preset:
+    """One of the model's trained expressions at an intensity (0..2)."""
+
+    label: str
+    intensity: float
+
+
+@dataclass(frozen=True, eq=False)
+class KeyframeSpec:
+    """A face of the timeline: how it was made (preset, controls, method) and the face itself.
+
+    ``duration`` is the time in seconds from this keyframe to the next one (for the
+    last keyframe: how long it is held at the end).
+    """
+
+    name: str
+    duration: float
+    method: str
+    preset: Preset | None
+    controls: tuple[Control, ...]
+    face: np.ndarray
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What a session remembers besides the faces: display toggles and export choices."""
+
+    show_curves: bool = True
+    show_points: bool = True
+    show_ghost: bool = False
+    show_tracks: bool = True
+    mirror: bool = False
+    sketch_style: str = "sketch"
+    export_format: str = "gif"
+    export_fps: float = 12.0
+    export_size: int = 512
+    interpolation: str = "controls"
+    ease: str = "ease-in-out"
+
+    def __post_init__(self):
+        if self.sketch_style not in STYLES:
+            raise ValueError(f"unknown sketch style {self.sketch_style!r} (known: {', '.join(STYLES)})")
+        if self.export_format not in EXPORT_FORMATS:
+            raise ValueError(f"unknown export format {self.export_format!r} "
+                             f"(known: {', '.join(EXPORT_FORMATS)})")
+        if self.interpolation not in INTERPOLATIONS:
+            raise ValueError(f"unknown interpolation {self.interpolation!r} "
+                             f"(known: {', '.join(INTERPOLATIONS)})")
+        if not (np.isfinite(self.export_fps) and 0 < self.export_fps <= 120):
+            raise ValueError(f"export fps must be in (0, 120], got {self.export_fps}")
+        if not 16 <= int(self.export_size) <= 8192:
+            raise ValueError(f"export size must be 16..8192 pixels, got {self.export_size}")
+        from app.sketch.animation import easing
+
+        easing(self.ease)
+
+
+@dataclass(frozen=True, eq=False)
+class EditorState:
+    """Everything the user made, at one moment.
+
+    Attributes
+    ----------
+    photo : PhotoInfo or None
+    auto_landmarks : (N, 2) or None -- where the landmarks were first placed (for "reset")
+    landmark_source : str -- "landmarker", a file name, or "mean face"
+    neutral : (N, 2) or None -- the corrected neutral landmarks (None while still looking)
+    mode : "expression" or "landmarks"
+    method : the propagation method (``EDITOR_METHODS``)
+    preset : Preset or None; ``preset_controls`` are the drags it stands for
+    controls : the user's dragged controls (they override preset drags of the same point)
+    face : (N, 2) or None -- the propagated expression for the present controls
+    keyframes : tuple of KeyframeSpec, in play order; ``selected`` is one of them or None
+    settings : Settings
+    """
+
+    photo: PhotoInfo | None = None
+    auto_landmarks: np.ndarray | None = None
+    landmark_source: str = ""
+    neutral: np.ndarray | None = None
+    mode: str = "expression"
+    method: str = "map-mp"
+    preset: Preset | None = None
+    preset_controls: tuple[Control, ...] = ()
+    controls: tuple[Control, ...] = ()
+    face: np.ndarray | None = None
+    keyframes: tuple[KeyframeSpec, ...] = ()
+    selected: int | None = None
+    settings: Settings = field(default_factory=Settings)
+
+    def __post_init__(self):
+        if self.mode not in MODES:
+            raise ValueError(f"unknown mode {self.mode!r} (known: {', '.join(MODES)})")
+        if self.method not in EDITOR_METHODS:
+            raise ValueError(f"unknown method {self.method!r} (known: {', '.join(EDITOR_METHODS)})")
+        if self.selected is not None and not 0 <= self.selected < len(self.keyframes):
+            object.__setattr__(self, "selected", None)
+
+    @property
+    def ready(self) -> bool:
+        """Landmarks are placed: the face can be edited."""
+        return self.neutral is not None
+
+    def control_map(self) -> dict[int, tuple[float, float]]:
+        """The drags the model sees: preset drags, overridden by the user's controls."""
+        out = {c.index: c.position for c in self.preset_controls}
+        out.update({c.index: c.position for c in self.controls})
+        return out
+
+    def control(self, index: int) -> Control | None:
+        for c in self.controls:
+            if c.index == index:
+                return c
+        return None
+
+    def shown_face(self) -> np.ndarray | None:
+        """What the canvas shows: the neutral in landmark mode, else the expression."""
+        if self.mode == "landmarks" or self.face is None:
+            return self.neutral
+        return self.face
+
+    def evolve(self, **changes) -> "EditorState":
+        return replace(self, **changes)

@@ -1,0 +1,242 @@
+"""The editor behind the window (no display): gestures, undo, files, errors, autosave, export."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from app.ui import commands, recovery
+from app.ui.editor import Editor
+
+
+class NoLandmarker:
+    """Stands in for ``app.asm``: finds no face, so the tests do not depend on its model."""
+
+    def fit(self, image):
+        from app.asm import NoFaceFound
+
+        raise NoFaceFound("no face in the test")
+
+
+class FixedLandmarker:
+    def __init__(self, points):
+        self.points = points
+
+    def fit(self, image):
+        return type("Fit", (), {"points": self.points, "quality": 0.9})()
+
+
+@pytest.fixture(scope="module")
+def solver():
+    from app.ui.solver import ModelSolver
+
+    return ModelSolver()
+
+
+@pytest.fixture(autouse=True)
+def state_dir(tmp_path, monkeypatch):
+    monkeypatch.setenv("MIEN_STATE_DIR", str(tmp_path / "state"))
+    return tmp_path / "state"
+
+
+@pytest.fixture
+def photo(tmp_path):
+    """The sample photo and its hand-marked landmarks, copied (the test writes beside them)."""
+    from app.paths import sample_photo
+
+    src = sample_photo()
+    shutil.copy(src, tmp_path / "hopper.png")
+    shutil.copy(src.with_name("hopper.hand.face80.json"), tmp_path / "hopper.hand.face80.json")
+    return tmp_path / "hopper.png"
+
+
+def make_editor(solver, autosave=False, landmarker=None):
+    saver = recovery.Autosaver(delay=0.0) if autosave else None
+    return Editor(solver=solver, autosaver=saver, landmarker=landmarker or NoLandmarker(), background=False)
+
+
+@pytest.fixture
+def editor(solver, photo):
+    ed = make_editor(solver)
+    assert ed.open(photo)
+    return ed
+
+
+def test_open_places_the_stored_landmarks_and_draws_the_sketch(editor):
+    s = editor.state
+    assert s.ready and s.landmark_source == "hopper.hand.face80.json"
+    assert "no face found" in editor.status.text
+    assert editor.preview.assets is not None and editor.preview.assets.strokes > 10
+    rgba = editor.preview.render(s.face, "sketch")
+    assert rgba.shape == (300 * 300 * 4,) and 0 <= rgba.min() and rgba.max() <= 1
+    assert not editor.dirty and not editor.history.can_undo
+
+
+def test_landmarker_is_preferred_and_mean_face_is_the_fallback(solver, photo, tmp_path):
+    from app.sketch.pipeline import sample_landmarks
+
+    points = sample_landmarks()[0] + 3.0
+    ed = make_editor(solver, landmarker=FixedLandmarker(points))
+    ed.open(photo)
+    assert ed.state.landmark_source == "landmarker" and np.allclose(ed.state.neutral, points)
+    (tmp_path / "hopper.hand.face80.json").unlink()
+    ed = make_editor(solver)
+    ed.open(photo)
+    assert ed.state.landmark_source == "mean face" and ed.status.level == "warning"
+    assert "mean face" in ed.status.text and "no face found" in ed.status.text.lower()
+    lo, hi = ed.state.neutral.min(0), ed.state.neutral.max(0)
+    assert 0 < lo[0] and hi[0] < 400 and 0 < lo[1] and hi[1] < 440, "the mean face sits inside the photo"
+
+
+def test_drag_gesture_propagates_and_undo_restores_the_neutral(editor):
+    neutral = np.asarray(editor.state.neutral)
+    start = neutral[60]
+    assert editor.pointer_down(start + (1.0, 0.5), "left", radius=6)
+    for k in range(1, 25):
+        editor.pointer_move(start + (-0.6 * k, -0.4 * k))
+    editor.pointer_up()
+    s = editor.state
+    assert [c.index for c in s.controls] == [60]
+    moved = np.hypot(*(np.asarray(s.face) - neutral).T)
+    assert moved[60] > 10 and np.all(moved[[61, 62, 70, 71, 73, 79]] > 0.5)
+    assert len(editor.move_ms) == 24 and editor.dirty
+    assert len(editor.history.past) == 1, "one drag is one undo step"
+    editor.undo()
+    assert editor.state.controls == () and np.allclose(editor.state.face, neutral)
+    editor.redo()
+    assert np.allclose(editor.state.face, s.face)
+    assert not editor.pointer_down((5, 5), "left", radius=6), "empty canvas: nothing grabbed"
+
+
+def test_right_click_and_delete_remove_controls(editor):
+    n = np.asarray(editor.state.neutral)
+    for i, d in ((60, (-8, 0)), (66, (8, 0))):
+        shown = np.asarray(editor.state.face[i])
+        editor.pointer_down(shown, "left", 6)
+        editor.pointer_move(shown + d)
+        editor.pointer_up()
+    assert editor.pointer_down(editor.state.face[60], "right", 6)
+    assert [c.index for c in editor.state.controls] == [66]
+    editor.delete()
+    assert editor.state.controls == ()
+    editor.do(commands.add_keyframe)
+    editor.delete()
+    assert editor.state.keyframes == ()
+
+
+def test_landmark_drag_is_one_step_and_moves_one_point(editor):
+    n = np.asarray(editor.state.neutral)
+    editor.set_mode("landmarks")
+    editor.pointer_down(n[7], "left", 6)
+    for k in range(5):
+        editor.pointer_move(n[7] + (0, k + 1))
+    editor.pointer_up()
+    moved = np.hypot(*(np.asarray(editor.state.neutral) - n).T)
+    assert np.count_nonzero(moved > 1e-9) == 1 and moved[7] == pytest.approx(5)
+    editor.undo()
+    assert np.allclose(editor.state.neutral, n)
+
+
+def test_unreadable_photo_and_corrupt_session_are_reported_not_raised(editor, tmp_path):
+    before = editor.state
+    bad = tmp_path / "broken.png"
+    bad.write_bytes(b"not a png")
+    assert not editor.open(bad)
+    title, message = editor.alerts.popleft()
+    assert "photo" in title.lower() and "broken.png" in message and editor.status.level == "error"
+    (tmp_path / "bad.mien.json").write_text('{"format": "mien-session", "format_version": 1, "photo": 3}')
+    assert not editor.open(tmp_path / "bad.mien.json")
+    title, message = editor.alerts.popleft()
+    assert "session" in title.lower() and "'photo' must be an object" in message
+    assert editor.state is before, "a failed open keeps the work on screen"
+
+
+def test_save_and_open_round_trip(editor, solver, tmp_path):
+    editor.apply_preset("surprise", 0.9)
+    editor.do(commands.add_keyframe)
+    assert not editor.save(), "no name yet: the view asks for one"
+    assert editor.save(tmp_path / "mine")
+    assert (tmp_path / "mine.mien.json").is_file() and not editor.dirty
+    other = make_editor(solver)
+    assert other.open(tmp_path / "mine.mien.json")
+    assert other.state.preset == editor.state.preset and len(other.state.keyframes) == 1
+    assert np.allclose(other.state.face, editor.state.face, atol=1e-3)
+    assert other.photo is not None and other.preview.assets is not None
+    assert str((tmp_path / "mine.mien.json").resolve()) in recovery.recent_files()
+
+
+def test_autosave_and_recovery_after_a_crash(solver, photo, state_dir):
+    ed = make_editor(solver, autosave=True)
+    ed.open(photo)
+    ed.apply_preset("anger", 1.0)
+    assert ed.autosave(), "due at once with a zero delay"
+    saved = ed.autosaver.path
+    assert saved.is_file() and json.loads(saved.read_text())["preset"]["label"] == "anger"
+    assert recovery.find_recoverable() == [], "a running editor's autosave is not offered"
+    # the editor "crashes": its file stays under a pid that no longer runs
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                          text=True).stdout.strip()
+    crashed = saved.with_name(f"{dead}.mien.json")
+    saved.rename(crashed)
+    found = recovery.find_recoverable()
+    assert [f.path for f in found] == [crashed]
+    fresh = make_editor(solver, autosave=True)
+    assert fresh.recover(found[0])
+    assert fresh.state.preset.label == "anger" and fresh.dirty and not crashed.exists()
+    fresh.close()
+    assert fresh.autosaver.path.is_file(), "closing with unsaved work keeps the autosave"
+
+
+def test_declined_recovery_is_kept_aside(solver, photo, state_dir):
+    ed = make_editor(solver, autosave=True)
+    ed.open(photo)
+    ed.apply_preset("fear", 1.0)
+    ed.autosave()
+    ed.autosaver.path.rename(ed.autosaver.path.with_name("999999999.mien.json"))
+    item = recovery.find_recoverable()[0]
+    kept = recovery.decline(item)
+    assert kept.is_file() and kept.parent.name == "declined" and recovery.find_recoverable() == []
+
+
+def test_clean_exit_removes_the_autosave(solver, photo, tmp_path):
+    ed = make_editor(solver, autosave=True)
+    ed.open(photo)
+    ed.apply_preset("happy", 1.0)
+    ed.autosave()
+    assert ed.save(tmp_path / "done.mien.json")
+    ed.close()
+    assert not ed.autosaver.path.exists()
+
+
+def test_export_gif_from_the_timeline(editor, tmp_path):
+    from PIL import Image
+
+    editor.set_setting(export_fps=8.0, export_size=128)
+    editor.do(commands.add_keyframe, duration=0.5)
+    editor.apply_preset("happy", 1.0)
+    editor.do(commands.add_keyframe, duration=0.5)
+    assert editor.start_export(str(tmp_path / "anim.gif"))
+    editor.pump()
+    assert editor.last_export is not None, editor.status
+    gif = Image.open(tmp_path / "anim.gif")
+    assert gif.n_frames == 8 and gif.size == (128, 128)
+    first, last = np.asarray(gif.convert("L")), None
+    gif.seek(7)
+    last = np.asarray(gif.convert("L"))
+    assert np.abs(first.astype(int) - last).max() > 50, "the face changes along the animation"
+
+
+def test_failed_and_empty_exports_are_reported(editor, tmp_path):
+    assert not editor.start_export(str(tmp_path / "x.gif"))
+    assert "empty" in editor.alerts.popleft()[1]
+    editor.do(commands.add_keyframe)
+    editor.start_export(str(tmp_path / "missing" / "x.gif"))
+    editor.pump()
+    title, message = editor.alerts.popleft()
+    assert title == "Export failed" and "does not exist" in message
+    assert not (tmp_path / "missing").exists()

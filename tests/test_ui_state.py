@@ -1,0 +1,194 @@
+"""Editor state and commands without a display: drags, presets, landmarks, keyframes, undo."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from app.ui import commands
+from app.ui.canvas_view import CanvasView, pick
+from app.ui.history import History
+from app.ui.scene import build_scene
+from app.ui.state import EditorState, PhotoInfo, Settings
+
+
+@pytest.fixture(scope="module")
+def solver():
+    from app.ui.solver import ModelSolver
+
+    return ModelSolver()
+
+
+@pytest.fixture(scope="module")
+def neutral():
+    from app.sketch.pipeline import sample_landmarks
+
+    return sample_landmarks()[0]
+
+
+@pytest.fixture
+def state(solver, neutral):
+    photo = PhotoInfo("/nowhere/hopper.png", "0" * 64, 400, 440)
+    return commands.place_landmarks(commands.open_photo(photo), neutral, "test", solver)
+
+
+MOUTH = range(60, 80)
+
+
+def test_a_new_photo_waits_for_landmarks():
+    s = commands.open_photo(PhotoInfo("p.png", "x", 10, 10))
+    assert not s.ready and s.face is None
+    with pytest.raises(ValueError, match="no landmarks"):
+        commands.grab(s, 60)
+
+
+def test_drag_makes_a_control_and_the_face_follows(state, solver, neutral):
+    s = commands.grab(state, 60)
+    assert [c.index for c in s.controls] == [60]
+    target = neutral[60] + (-12.0, -8.0)
+    s = commands.drag_control(s, 60, target, solver)
+    assert s.controls[0].position == pytest.approx(tuple(target))
+    moved = np.hypot(*(np.asarray(s.face) - neutral).T)
+    assert moved[60] == pytest.approx(np.hypot(12, 8), rel=0.15)
+    others = [i for i in MOUTH if i not in (60, 72)]
+    assert np.all(moved[others] > 0.3), "the rest of the mouth follows the corner"
+    assert np.all(moved[[15, 23, 31, 44]] < moved[60] * 0.5), "the brows and eyes barely move"
+    assert len(s.controls[0].track) >= 2 and s.controls[0].track[0] == pytest.approx(tuple(neutral[60]))
+    # same as the model directly
+    direct = solver.propagate(neutral, {60: target}, "map-mp")
+    assert np.allclose(s.face, direct)
+
+
+def test_state_arrays_are_read_only(state, solver, neutral):
+    s = commands.drag_control(state, 60, neutral[60] + 5, solver)
+    with pytest.raises(ValueError):
+        s.face[0, 0] = 1.0
+    assert np.array_equal(state.neutral, neutral), "commands never change the state they are given"
+
+
+def test_remove_and_clear_controls(state, solver, neutral):
+    s = commands.drag_control(state, 60, neutral[60] + (-10, 0), solver)
+    s = commands.drag_control(s, 66, neutral[66] + (10, 0), solver)
+    s = commands.remove_control(s, 60, solver)
+    assert [c.index for c in s.controls] == [66]
+    with pytest.raises(ValueError, match="not a control"):
+        commands.remove_control(s, 60, solver)
+    s = commands.clear_controls(s, solver)
+    assert s.controls == () and np.allclose(s.face, neutral)
+
+
+def test_preset_and_user_controls_combine(state, solver, neutral):
+    s = commands.apply_preset(state, "happy", 0.8, solver)
+    assert s.preset.label == "happy" and len(s.preset_controls) == 15
+    happy = solver.model.expression(neutral, "happy", 0.8)
+    assert np.abs(np.asarray(s.face) - happy).max() < 1.0
+    s2 = commands.drag_control(s, 19, neutral[19] + (0, -6), solver)
+    assert s2.control_map()[19] == pytest.approx(tuple(neutral[19] + (0, -6)))
+    assert len(s2.control_map()) == 15, "the user's drag of a preset point replaces the preset's"
+    s3 = commands.apply_preset(s2, "happy", 1.2, solver)
+    assert s3.controls == s2.controls, "changing the intensity keeps the user's controls"
+    with pytest.raises(ValueError, match="intensity"):
+        commands.apply_preset(s, "happy", 3.0, solver)
+
+
+def test_method_switch_resolves(state, solver, neutral):
+    s = commands.drag_control(state, 60, neutral[60] + (-12, -6), solver)
+    faces = {}
+    for method in ("map-mp", "hpca-mp", "tps", "no-shape-prior", "no-motion-prior"):
+        faces[method] = np.asarray(commands.set_method(s, method, solver).face)
+    assert not np.allclose(faces["map-mp"], faces["tps"])
+    with pytest.raises(ValueError, match="unknown method"):
+        commands.set_method(s, "magic", solver)
+
+
+def test_landmark_mode_moves_one_point_and_its_mirror(state, solver, neutral):
+    s = commands.set_mode(state, "landmarks")
+    moved = commands.move_landmark(s, 60, neutral[60] + (-4, 2))
+    diff = np.hypot(*(np.asarray(moved.neutral) - neutral).T)
+    assert np.count_nonzero(diff > 1e-9) == 1, "no propagation while correcting landmarks"
+    mirrored = commands.move_landmark(commands.change_settings(s, mirror=True), 60, neutral[60] + (-4, 2))
+    d = np.asarray(mirrored.neutral) - neutral
+    assert np.count_nonzero(np.hypot(*d.T) > 1e-9) == 2
+    assert d[66, 0] > 3 and d[66, 1] > 1.5, "the other mouth corner moves out, mirrored, and down"
+    done = commands.finish_landmarks(mirrored, solver)
+    back = commands.reset_landmarks(done, solver)
+    assert np.allclose(back.neutral, neutral)
+
+
+def test_keyframes_add_reorder_durations(state, solver, neutral):
+    s = commands.add_keyframe(state)
+    s = commands.apply_preset(s, "surprise", 1.0, solver)
+    s = commands.add_keyframe(s, duration=0.5)
+    s = commands.add_keyframe(commands.clear_controls(s, solver), name="back")
+    assert [k.name for k in s.keyframes] == ["neutral", "surprise 1", "back"]
+    assert s.selected == 2
+    s = commands.move_keyframe(s, 2, -5)
+    assert [k.name for k in s.keyframes] == ["back", "neutral", "surprise 1"] and s.selected == 0
+    s = commands.set_keyframe_duration(s, 1, 2.5)
+    assert s.keyframes[1].duration == 2.5
+    with pytest.raises(ValueError, match="lasts"):
+        commands.set_keyframe_duration(s, 1, 0.0)
+    loaded = commands.load_keyframe(s, 2, solver)
+    assert loaded.preset.label == "surprise" and np.allclose(loaded.face, s.keyframes[2].face)
+    s = commands.remove_keyframe(s, 0)
+    assert len(s.keyframes) == 2 and s.selected == 0
+    with pytest.raises(ValueError, match="no keyframe"):
+        commands.update_keyframe(s, 7)
+
+
+def test_history_undo_redo_by_snapshots(state, solver, neutral):
+    h = History(state)
+    s1 = commands.grab(state, 60)
+    h = h.push(s1)
+    for k in range(5):      # one gesture: replaced, not pushed
+        h = h.replace(commands.drag_control(h.present, 60, neutral[60] + (-k, 0), solver))
+    h = h.push(commands.add_keyframe(h.present))
+    assert len(h.past) == 2
+    h = h.undo().undo()
+    assert h.present is state and not h.can_undo
+    h = h.redo()
+    assert h.present.controls[0].position == pytest.approx(tuple(neutral[60] + (-4, 0)))
+    h2 = h.push(commands.clear_controls(h.present, solver))
+    assert not h2.can_redo, "a new step drops the redo future"
+    assert len(History(state, limit=3).push(s1).push(state).push(s1).push(state).past) == 3
+
+
+def test_settings_are_checked(state):
+    with pytest.raises(ValueError, match="export fps"):
+        commands.change_settings(state, export_fps=0)
+    with pytest.raises(ValueError, match="unknown setting"):
+        commands.change_settings(state, colour="red")
+    with pytest.raises(ValueError, match="style"):
+        Settings(sketch_style="oil")
+
+
+def test_canvas_view_round_trip_zoom_and_pick():
+    view = CanvasView.fit((400, 440), (600, 500))
+    assert view.scale == pytest.approx((500 - 24) / 440)
+    p = np.array([[123.0, 321.0]])
+    assert np.allclose(view.to_image(view.to_canvas(p)), p)
+    zoomed = view.zoom_at(2.0, (300, 250))
+    assert np.allclose(zoomed.to_image((300, 250)), view.to_image((300, 250)))
+    pts = np.array([[0.0, 0.0], [10.0, 0.0], [11.0, 0.0]])
+    assert pick(pts, (10.8, 0), 3) == 2
+    assert pick(pts, (10.8, 0), 3, prefer=(1,)) == 1, "a control wins within the radius"
+    assert pick(pts, (50, 50), 3) is None
+
+
+def test_scene_draws_controls_as_squares_and_tracks(state, solver, neutral):
+    s = commands.drag_control(state, 60, neutral[60] + (-10, -5), solver)
+    s = commands.apply_preset(s, "happy", 0.5, solver)
+    view = CanvasView(2.0, (5.0, 7.0))
+    scene = build_scene(s, view)
+    assert set(scene.curves) >= {"outer_lips", "inner_lips", "left_eye", "contour"}
+    lips = scene.curves["outer_lips"]
+    assert np.allclose(lips[0], lips[-1]), "closed curves are closed"
+    user = [m for m in scene.controls if m.user]
+    assert [m.index for m in user] == [60] and len(scene.controls) == 15
+    assert user[0].center == pytest.approx(tuple(view.to_canvas(s.control_map()[60])))
+    assert 60 in scene.tracks and len(scene.tracks[60]) >= 2
+    ghost = build_scene(commands.change_settings(s, show_ghost=True), view).ghost
+    assert np.allclose(ghost["outer_lips"][0], view.to_canvas(neutral[60]))
+    landmarks = build_scene(commands.set_mode(s, "landmarks"), view)
+    assert landmarks.controls == () and np.allclose(landmarks.points, view.to_canvas(neutral))
+    assert build_scene(EditorState(), view).points is None
