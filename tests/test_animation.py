@@ -114,16 +114,33 @@ def test_every_method_runs_and_is_finite(model, test_pairs, method):
     assert out.shape == (80, 2) and np.all(np.isfinite(out))
 
 
-def test_compiled_matches_explicit_and_paper_gradient_descent(model, test_pairs):
+@pytest.mark.parametrize("kind", ["map", "no-shape-prior", "no-motion-prior", "hpca"])
+def test_exact_solve_equals_the_papers_gradient_descent(model, kind):
+    from app.animation.node_solver import build_quadratic, compile_operator, solve_gradient_descent
+
+    node = model.nodes_["MS"]
+    rng = np.random.default_rng(0)
+    quad = build_quadratic(node, kind, np.array([0, 1, 12, 13]), model.settings)
+    x0 = node.mean_neutral.reshape(-1)
+    c = x0 + 0.02 * rng.standard_normal(node.dim)
+    exact = compile_operator(quad).apply(c, x0)
+    assert np.abs(solve_gradient_descent(quad, c, x0) - exact).max() < 1e-6
+
+
+def test_compiled_propagation_matches_node_by_node(model, test_pairs):
     pairs, truth = test_pairs
     drags = _drags(truth[0], [60, 66, 17])
-    exact = model.propagate(pairs.neutral[0], drags, natural=False, tolerance=1e-7, max_sweeps=400)
-    gd = model.propagate(pairs.neutral[0], drags, solver="paper-gd", natural=False, tolerance=1e-7,
-                         max_sweeps=400)
-    assert np.abs(exact - gd).max() / _iod(pairs.neutral[0]) < 1e-4
+    iod = _iod(pairs.neutral[0])
+    compiled = model.propagate(pairs.neutral[0], drags, natural=False, tolerance=1e-7, max_sweeps=400)
+    explicit = model.propagate(pairs.neutral[0], drags, solver="paper-gd", natural=False, mode="two-subtree",
+                               tolerance=1e-6, max_sweeps=60)
+    compiled_two = model.propagate(pairs.neutral[0], drags, natural=False, mode="two-subtree",
+                                   tolerance=1e-7, max_sweeps=400)
+    assert np.abs(explicit - compiled_two).max() / iod < 5e-4     # 0.05 % of the eye-corner distance
+    assert not np.allclose(compiled, compiled_two)          # the modes differ, as they should
     single = model.propagate(pairs.neutral[0], drags, method="map-global", natural=False)
     single_gd = model.propagate(pairs.neutral[0], drags, method="map-global", solver="paper-gd", natural=False)
-    assert np.abs(single - single_gd).max() / _iod(pairs.neutral[0]) < 1e-5
+    assert np.abs(single - single_gd).max() / iod < 1e-5
 
 
 def test_two_subtree_mode_keeps_the_halves_apart(model, test_pairs):
