@@ -30,7 +30,7 @@ from app.animation.propagation import (
 )
 from app.geometry import Similarity
 from app.animation.tps import tps_warp
-from app.atomic import atomic_path
+from app.npz import open_npz, save_npz
 from app.geometry import fit_similarity
 from app.landmarks import get_layout
 
@@ -365,26 +365,16 @@ class ExpressionModel:
         arrays = {"meta": np.array(json.dumps(meta)), "mean_neutral": self.mean_neutral_}
         for node in self.nodes_.values():
             arrays.update(node.to_arrays())
-        with atomic_path(path, suffix=".npz") as tmp:
-            np.savez_compressed(tmp, **arrays)
+        save_npz(path, arrays)
 
     @classmethod
     def load(cls, path: str | Path) -> "ExpressionModel":
-        import zipfile
-
-        path = Path(path)
-        if not path.is_file():
-            raise ValueError(f"{path}: no such expression model")
-        if not zipfile.is_zipfile(path):
-            raise ValueError(f"{path}: not an expression model (.npz)")
-        with np.load(path, allow_pickle=False) as data:
-            if "meta" not in data:
-                raise ValueError(f"{path}: not an expression model (no metadata)")
+        with open_npz(path, "expression model", ("meta", "mean_neutral")) as data:
             meta = json.loads(str(data["meta"]))
             if meta.get("format") != "mien-expression-model":
-                raise ValueError(f"{path}: not an expression model")
+                raise ValueError("not an expression model")
             if int(meta.get("format_version", 0)) > FORMAT_VERSION:
-                raise ValueError(f"{path}: model format {meta['format_version']} is newer than this Mien reads")
+                raise ValueError(f"model format {meta['format_version']} is newer than this Mien reads")
             model = cls(layout=meta["layout"], variance=float(meta["variance"]),
                         settings=SolverSettings(**meta["settings"]))
             model.layout_ = get_layout(meta["layout"])

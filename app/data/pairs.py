@@ -7,14 +7,13 @@ strings, ``label (K,)`` strings, ``layout`` a string; optional ``intensity (K,)`
 
 from __future__ import annotations
 
-import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from app.atomic import atomic_path
 from app.landmarks import get_layout
+from app.npz import open_npz, save_npz
 
 FORMAT_VERSION = 1
 EXPRESSIONS = ("happy", "anger", "disgust", "fear", "sadness", "surprise")
@@ -80,32 +79,16 @@ class PairsArchive:
                       format_version=np.array(FORMAT_VERSION))
         if self.intensity is not None:
             arrays["intensity"] = self.intensity
-        with atomic_path(path, suffix=".npz") as tmp:
-            np.savez_compressed(tmp, **arrays)
+        save_npz(path, arrays)
 
     @classmethod
     def load(cls, path: str | Path) -> "PairsArchive":
-        path = Path(path)
-        if not path.is_file():
-            raise ValueError(f"{path}: no such pairs archive")
-        if not zipfile.is_zipfile(path):
-            raise ValueError(f"{path}: not a pairs archive (.npz)")
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                missing = [k for k in ("neutral", "expression", "subject", "label", "layout") if k not in data]
-                if missing:
-                    raise ValueError(f"{path}: not a pairs archive (missing {', '.join(missing)})")
-                version = int(data["format_version"]) if "format_version" in data else 1
-                if version > FORMAT_VERSION:
-                    raise ValueError(f"{path}: pairs format {version} is newer than this Mien reads")
-                return cls(data["neutral"], data["expression"], data["subject"], data["label"],
-                           str(data["layout"]), data["intensity"] if "intensity" in data else None)
-        except (OSError, EOFError, KeyError, zipfile.BadZipFile) as exc:
-            raise ValueError(f"{path}: cannot read pairs archive ({exc})") from None
-        except ValueError as exc:
-            if str(exc).startswith(str(path)):
-                raise
-            raise ValueError(f"{path}: {exc}") from None
+        with open_npz(path, "pairs archive", ("neutral", "expression", "subject", "label", "layout")) as data:
+            version = int(data["format_version"]) if "format_version" in data else 1
+            if version > FORMAT_VERSION:
+                raise ValueError(f"pairs format {version} is newer than this Mien reads")
+            return cls(data["neutral"], data["expression"], data["subject"], data["label"],
+                       str(data["layout"]), data["intensity"] if "intensity" in data else None)
 
     @staticmethod
     def concatenate(archives: list["PairsArchive"]) -> "PairsArchive":

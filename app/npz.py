@@ -1,0 +1,41 @@
+"""Reading and writing Mien's ``.npz`` files (pairs archives, models) with one-line errors."""
+
+from __future__ import annotations
+
+import contextlib
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from app.atomic import atomic_path
+
+
+def save_npz(path: str | Path, arrays: dict) -> None:
+    """Write ``arrays`` compressed, atomically (nothing half-written under the final name)."""
+    with atomic_path(path, suffix=".npz") as tmp:
+        np.savez_compressed(tmp, **arrays)
+
+
+@contextlib.contextmanager
+def open_npz(path: str | Path, what: str, required=()):
+    """Open an ``.npz`` of kind ``what``; every failure is a ``ValueError`` naming the file.
+
+    ``required`` keys must be present; pickled objects are never loaded.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{path}: no such {what}")
+    if not zipfile.is_zipfile(path):
+        raise ValueError(f"{path}: not a {what} (.npz)")
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            missing = [k for k in required if k not in data]
+            if missing:
+                raise ValueError(f"not a {what} (missing {', '.join(missing)})")
+            yield data
+    except (OSError, EOFError, KeyError, zipfile.BadZipFile) as exc:
+        raise ValueError(f"{path}: cannot read {what} ({exc})") from None
+    except ValueError as exc:
+        message = str(exc)
+        raise ValueError(message if message.startswith(str(path)) else f"{path}: {message}") from None
