@@ -24,15 +24,16 @@ def open_npz(path: str | Path, what: str, required=()):
     ``required`` keys must be present; pickled objects are never loaded.
     """
     path = Path(path)
+    article = "an" if what[:1] in "aeiou" else "a"
     if not path.is_file():
         raise ValueError(f"{path}: no such {what}")
     if not zipfile.is_zipfile(path):
-        raise ValueError(f"{path}: not a {what} (.npz)")
+        raise ValueError(f"{path}: not {article} {what} (.npz)")
     try:
         with np.load(path, allow_pickle=False) as data:
             missing = [k for k in required if k not in data]
             if missing:
-                raise ValueError(f"not a {what} (missing {', '.join(missing)})")
+                raise ValueError(f"not {article} {what} (missing {', '.join(missing)})")
             yield data
     except (OSError, EOFError, KeyError, zipfile.BadZipFile) as exc:
         raise ValueError(f"{path}: cannot read {what} ({exc})") from None
