@@ -75,7 +75,7 @@ def register_bench(sub) -> None:
 
 # Each capability registers its commands in a module of its own (``app/cli/args_<area>.py``
 # with a ``register(sub)`` function), named here; the list below is the whole CLI.
-AREA_MODULES: list[str] = ["args_model", "args_sketch", "args_ui"]
+AREA_MODULES: list[str] = ["args_asm", "args_model", "args_sketch", "args_ui"]
 
 
 def _area_registrations():

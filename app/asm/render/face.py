@@ -58,6 +58,26 @@ def _vary_geometry(points3d: np.ndarray, rng) -> np.ndarray:
     return p
 
 
+def _cast_shadow(surface: HeadSurface, l_head: np.ndarray) -> np.ndarray:
+    """Soft shadow (0 lit .. 1 dark) of the height field towards the light (horizon marching)."""
+    import cv2
+
+    z = surface.z
+    k = surface.canvas.k
+    lxy = l_head[:2]
+    if np.linalg.norm(lxy) < 1e-3:
+        return np.zeros_like(z)
+    h, w = z.shape
+    occlusion = np.zeros_like(z)
+    for t in (1.5, 3.0, 5.0, 8.0, 12.0, 18.0, 26.0):
+        # Height of the surface t mm along the light, seen from each pixel.
+        m = np.float32([[1, 0, t * lxy[0] * k], [0, 1, t * lxy[1] * k]])
+        ahead = cv2.warpAffine(z, m, (w, h), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
+                               borderMode=cv2.BORDER_REPLICATE)
+        occlusion = np.maximum(occlusion, ahead - (z + t * l_head[2]))
+    return np.clip(occlusion / 2.0, 0.0, 1.0)
+
+
 def _shade(maps: Maps, surface: HeadSurface, light: Light, rot: np.ndarray) -> np.ndarray:
     """Lambert (wrapped) + ambient with occlusion + Blinn-Phong, in linear light; returns sRGB 0..1."""
     n = surface.normals()
@@ -65,8 +85,11 @@ def _shade(maps: Maps, surface: HeadSurface, light: Light, rot: np.ndarray) -> n
     v_head = rot.T @ np.array([0.0, 0.0, 1.0])
     ndotl = n @ l_head.astype(np.float32)
     diffuse = np.clip((ndotl + light.wrap) / (1.0 + light.wrap), 0.0, 1.0)
+    diffuse *= 1.0 - light.shadow * _cast_shadow(surface, l_head)
+    # Light scatters a little under the skin: soften the diffuse term.
+    diffuse = surface.canvas.blur(diffuse, 0.7)
     relief = surface.z - surface.canvas.blur(surface.z, 5.0)
-    ao = np.clip(1.0 + 0.05 * relief, 0.45, 1.1) * maps.ao
+    ao = np.clip(1.0 + 0.07 * relief, 0.4, 1.1) * maps.ao
     half = l_head + v_head
     half /= np.linalg.norm(half)
     spec = np.clip(n @ half.astype(np.float32), 0, 1) ** light.shininess * (ndotl > 0) * maps.spec * light.specular
@@ -99,7 +122,7 @@ def render_face(rng: np.random.Generator, person=None, label: str | None = None,
     camera = sample_render_camera(rng, eye_px, centre)
     k = float(np.clip(1.1 * ppm, 0.9, 2.2))
     y_gn = p3[7, 1]
-    canvas = Canvas.covering((-140.0, 140.0), (p3[0:15, 1].min() - 165.0, y_gn + 150.0), k)
+    canvas = Canvas.covering((-125.0, 125.0), (p3[0:15, 1].min() - 160.0, max(y_gn + 15.0, p3[0, 1] + 140.0)), k)
     surface = HeadSurface.build(p3, canvas, rng)
     look = sample_look(rng, person.identity.sex)
     light = sample_light(rng)

@@ -64,11 +64,11 @@ def sample_look(rng: np.random.Generator, sex: float) -> Look:
     if age > 0.65 and rng.random() < 0.6:
         hair_idx = rng.choice([6, 7])
     hair_rgb = _jitter(rng, HAIR_RGB[hair_idx], 0.12)
-    brow_rgb = _jitter(rng, np.minimum(hair_rgb, 0.45) * rng.uniform(0.6, 1.0), 0.1)
+    brow_rgb = _jitter(rng, np.minimum(hair_rgb, 0.4) * rng.uniform(0.45, 0.95), 0.1)
     if hair_idx >= 6:
         brow_rgb = _jitter(rng, rng.uniform(0.15, 0.5) * np.ones(3), 0.05)
     male = sex > 0
-    lips_rgb = skin_rgb * np.array([1.0, 0.72, 0.74]) * rng.uniform(0.72, 0.95)
+    lips_rgb = skin_rgb * np.array([1.0, 0.7, 0.72]) * rng.uniform(0.6, 0.9)
     makeup = (not male) and rng.random() < 0.4
     if makeup and rng.random() < 0.6:
         lipstick = np.array([rng.uniform(0.5, 0.85), rng.uniform(0.1, 0.35), rng.uniform(0.15, 0.4)])
@@ -89,7 +89,7 @@ def sample_look(rng: np.random.Generator, sex: float) -> Look:
         lips=bgr(np.clip(lips_rgb, 0, 1)),
         sclera=bgr(_jitter(rng, [0.86, 0.82, 0.78], 0.05)),
         brow_density=float(rng.uniform(0.35, 1.0) * (1.15 if male else 1.0)),
-        lash_weight=float(rng.uniform(0.4, 1.0) + (0.4 if makeup else 0.0)),
+        lash_weight=float(rng.uniform(0.55, 1.0) + (0.4 if makeup else 0.0)),
         crease=bool(rng.random() < 0.85),
         hair_style=style,
         fringe=float(rng.uniform(0.0, 1.0)) if rng.random() < 0.25 else 0.0,
@@ -107,11 +107,12 @@ class Light:
     specular: float
     shininess: float
     wrap: float
+    shadow: float             # strength of cast shadows
 
 
 def sample_light(rng: np.random.Generator) -> Light:
-    azimuth = rng.normal(0.0, 40.0)
-    elevation = rng.normal(20.0, 22.0)
+    azimuth = rng.normal(0.0, 45.0)
+    elevation = rng.normal(25.0, 20.0)
     az, el = np.radians([azimuth, elevation])
     d = np.array([np.sin(az) * np.cos(el), -np.sin(el), np.cos(az) * np.cos(el)])
     if d[2] < 0.15:
@@ -119,10 +120,10 @@ def sample_light(rng: np.random.Generator) -> Light:
     d /= np.linalg.norm(d)
     temperature = rng.normal(0.0, 0.08)   # + warm, - cool
     tint = np.array([1.0 - temperature, 1.0, 1.0 + temperature])   # BGR
-    strength = rng.uniform(0.55, 1.1)
-    ambient = rng.uniform(0.18, 0.6)
+    strength = rng.uniform(0.6, 1.2)
+    ambient = rng.uniform(0.1, 0.45)
     amb_tint = tint * (1.0 + 0.05 * rng.standard_normal(3))
     return Light(direction=d, diffuse=(strength * tint).astype(np.float32),
                  ambient=(ambient * amb_tint).astype(np.float32),
                  specular=float(rng.uniform(0.0, 0.35)), shininess=float(rng.uniform(6.0, 30.0)),
-                 wrap=float(rng.uniform(0.0, 0.5)))
+                 wrap=float(rng.uniform(0.0, 0.4)), shadow=float(rng.uniform(0.5, 0.9)))

@@ -174,15 +174,15 @@ def paint_eyes(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng, light
         blend(maps.albedo, car, np.array([0.55, 0.55, 0.82], np.float32) * look.skin.max(), 0.7)
         # The upper lid shades the eyeball under it.
         under_lid = _stroke(canvas, smooth_pts(upper), rng.uniform(1.5, 3.5), 1.0) * opening
-        darken(maps.ao, rng.uniform(0.3, 0.6) * under_lid, 1.0)
+        darken(maps.ao, under_lid, rng.uniform(0.4, 0.7))
         corners = (canvas.ellipse_mask(upper[0], (2.5, 2.5), blur_mm=1.5)
                    + canvas.ellipse_mask(upper[-1], (2, 2), blur_mm=1.5)) * opening
         darken(maps.ao, 0.35 * np.clip(corners, 0, 1), 1.0)
         # Lash line, lashes, lower lid rim.
         dark = np.minimum(look.hair, look.brow) * 0.5
-        lash_t = rng.uniform(0.4, 1.3) * look.lash_weight
-        ext = upper[0] + (upper[0] - upper[1]) * rng.uniform(0.05, 0.3)
-        line = np.vstack([ext, upper[1:]])
+        lash_t = rng.uniform(0.7, 1.6) * look.lash_weight
+        # The lash line runs corner to corner along the lid's edge (the landmarks), slightly above it.
+        line = _offset_curve(upper, -0.25 * lash_t * np.array([0.0, 1, 1, 1, 0.0]), towards=centre)
         blend(maps.albedo, _stroke(canvas, line, lash_t, 0.2), dark, rng.uniform(0.6, 0.95))
         dense = smooth_curve(upper, samples_per_segment=8)[: -6]
         if look.lash_weight > 0.5:
@@ -211,7 +211,7 @@ def paint_brows(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> N
         pts = p[list(idx), :2]
         m = canvas.mask(pts, closed=True, blur_mm=rng.uniform(0.2, 0.8))
         density = look.brow_density
-        blend(maps.albedo, m, look.brow, 0.25 + 0.45 * density)
+        blend(maps.albedo, m, look.brow, 0.35 + 0.5 * density)
         inner, outer = p[inner_i, :2], p[outer_i, :2]
         axis = (outer - inner) / (np.linalg.norm(outer - inner) + 1e-9)
         up = np.array([axis[1], -axis[0]]) if axis[0] > 0 else np.array([-axis[1], axis[0]])
@@ -226,15 +226,19 @@ def paint_brows(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> N
         cand = cand[m[px[:, 1], px[:, 0]] > 0.5][:n]
         hairs = np.zeros_like(maps.ao)
         span = np.linalg.norm(outer - inner) + 1e-9
-        for q in cand:
-            s = np.clip(((q - inner) @ axis) / span, 0, 1)
-            tilt = (1 - s) ** 2 * 1.1 + 0.15
-            d = axis * np.cos(tilt) + up * np.sin(tilt)
-            length = rng.uniform(2.5, 5.5)
-            a, b = canvas.px(q - d * length * 0.3), canvas.px(q + d * length * 0.7)
-            cv2.line(hairs, (int(a[0]), int(a[1])), (int(b[0]), int(b[1])), float(rng.uniform(0.5, 1.0)), 1,
-                     cv2.LINE_AA)
-        hairs = canvas.blur(hairs, 0.15)
+        if len(cand):
+            s_along = np.clip(((cand - inner) @ axis) / span, 0, 1)[:, None]
+            tilt = (1 - s_along) ** 2 * 1.1 + 0.15
+            d = axis[None] * np.cos(tilt) + up[None] * np.sin(tilt)
+            length = rng.uniform(2.5, 5.5, (len(cand), 1))
+            segs = np.stack([canvas.px(cand - d * length * 0.3), canvas.px(cand + d * length * 0.7)], 1)
+            segs = np.round(segs).astype(np.int32)
+            half = len(segs) // 2
+            cv2.polylines(hairs, list(segs[:half]), False, 1.0, 1, cv2.LINE_AA)
+            cv2.polylines(hairs, list(segs[half:]), False, 0.6, 1, cv2.LINE_AA)
+        # Hairs stay inside the outline (slightly grown): the landmarks mark the brow's visible edge.
+        inside = canvas.mask(pts, closed=True, blur_mm=0.35)
+        hairs = canvas.blur(hairs, 0.15) * np.clip(inside * 1.6, 0, 1)
         blend(maps.albedo, np.clip(hairs, 0, 1), look.brow * 0.8, 0.4 + 0.5 * density)
         maps.spec *= 1.0 - 0.7 * m
 
@@ -242,7 +246,7 @@ def paint_brows(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> N
 def paint_nose(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> None:
     dark = look.skin * 0.18
     for base, nostril, sub, ala in ((54, 55, 56, 53), (58, 57, 56, 59)):
-        c = 0.5 * (p[base, :2] + p[nostril, :2]) + np.array([0.0, -rng.uniform(1.0, 2.5)])
+        c = 0.5 * (p[base, :2] + p[nostril, :2]) + np.array([0.0, -rng.uniform(0.6, 1.6)])
         d = p[sub, :2] - p[base, :2]
         ang = np.degrees(np.arctan2(d[1], d[0]))
         m = canvas.ellipse_mask(c, (rng.uniform(2.5, 4.5), rng.uniform(1.2, 2.2)), ang, blur_mm=0.5)
@@ -253,8 +257,10 @@ def paint_nose(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> No
         crease = np.array([p[ala, :2] + [-out * 1.0, -5.5], p[ala, :2] + [out * 1.2, -1.0],
                            p[ala, :2] + [out * 0.6, 3.0], p[base, :2] + [out * 0.2, 1.0]])
         darken(maps.ao, rng.uniform(0.2, 0.5) * _stroke(canvas, crease, 1.2, 0.7), 1.0)
-    # Columella shadow under the tip.
+    # Columella shadow under the tip, and the nose's shadow on the lip just below its base line.
     darken(maps.ao, rng.uniform(0.1, 0.35) * canvas.ellipse_mask(p[56, :2] + [0, -1.5], (3.0, 1.5), blur_mm=1.0), 1.0)
+    base_line = p[[54, 55, 56, 57, 58], :2] + np.array([0.0, 1.2])
+    darken(maps.ao, _stroke(canvas, base_line, 2.0, 0.8), rng.uniform(0.1, 0.4))
 
 
 def paint_lips(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> None:
@@ -288,10 +294,10 @@ def paint_lips(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> No
             band = canvas.mask(np.vstack([lo_inner, (lo_inner + shift)[::-1]]), closed=True, blur_mm=0.3) * cavity
             blend(maps.albedo, band, np.array([0.72, 0.8, 0.86], np.float32) * rng.uniform(0.7, 1.0))
     # Line between the lips (always: a closed mouth is one dark line).
-    line = _stroke(canvas, p[[72, 73, 74, 75, 76], :2], rng.uniform(0.5, 1.3), 0.3)
-    blend(maps.albedo, line, look.lips * 0.3, rng.uniform(0.5, 0.9))
+    line = _stroke(canvas, p[[60, 72, 73, 74, 75, 76, 66], :2], rng.uniform(0.7, 1.6), 0.35)
+    blend(maps.albedo, line, look.lips * 0.25, rng.uniform(0.6, 0.95))
     for corner in (60, 66):
-        m = canvas.ellipse_mask(p[corner, :2], (1.5, 1.2), blur_mm=0.8)
+        m = canvas.ellipse_mask(p[corner, :2], (1.0, 0.9), blur_mm=0.6)
         darken(maps.ao, 0.45 * m, 1.0)
     # Vermilion border: a faint light rim on the upper lip's edge.
     rim = _stroke(canvas, p[60:67, :2], 0.7, 0.4)

@@ -76,8 +76,8 @@ def body(rng, img: np.ndarray, p3: np.ndarray, camera: Camera, skin: np.ndarray,
     cx = project(np.array([[0.0, y_gn + 40, -45]]), camera)[0, 0]
     half_px = max(np.abs(poly[:, 0] - cx).min(), 1.0)
     side = np.clip((xs - cx) / (half_px * 1.2), -1, 1)
-    lit = 0.55 + 0.25 * np.sqrt(1 - side ** 2) + rng.uniform(-0.15, 0.15) * side
-    neck_col = skin[None, None, :] * lit[None, :, None] * rng.uniform(0.7, 0.95)
+    lit = 0.65 + 0.3 * np.sqrt(1 - side ** 2) + rng.uniform(-0.15, 0.15) * side
+    neck_col = skin[None, None, :] * lit[None, :, None] * rng.uniform(0.7, 1.05)
     # The jaw shades the neck right under it.
     shift = max(2, int(0.012 * face_w * camera.pixels_per_mm * 10))
     under = np.zeros_like(face_alpha)
@@ -186,7 +186,7 @@ def camera_effects(rng, img: np.ndarray, face_px: float) -> np.ndarray:
         small = cv2.resize(img.astype(np.float32), (max(1, int(w * f)), max(1, int(h * f))), interpolation=cv2.INTER_AREA)
         img = cv2.resize(small, (w, h), interpolation=cv2.INTER_LINEAR)
     if rng.random() < 0.8:
-        img = img + rng.uniform(0.0, 0.03) * rng.standard_normal(img.shape).astype(np.float32)
+        img = img + np.float32(rng.uniform(0.0, 0.03)) * rng.standard_normal(img.shape, dtype=np.float32)
     if rng.random() < 0.08:
         g = img.astype(np.float32) @ np.array([0.114, 0.587, 0.299], np.float32)
         img = np.repeat(g[..., None], 3, axis=2)

@@ -80,8 +80,9 @@ class HeadSurface:
         z_edge = np.where(X < 0, edge_depth(Y, right), edge_depth(Y, left)).astype(np.float32)
         y_n, y_sn = p[49, 1], p[56, 1]
         y_sto = p[72:80, 1].mean()
-        prof_y = [y_top, y_top + 25, y_top + 50, -20.0, 0.0, 25.0, y_sn, y_sto, y_gn - 12.0, y_gn]
-        prof_z = [p[0, 2], -18.0, 0.0, 9.0, 5.0, 6.0, 11.0, 11.0, 9.0, p[7, 2]]
+        # The chin rolls under towards the jaw line, so its edge is shaded as on a real face.
+        prof_y = [y_top, y_top + 25, y_top + 50, -20.0, 0.0, 25.0, y_sn, y_sto, y_gn - 18.0, y_gn - 8.0, y_gn]
+        prof_z = [p[0, 2], -18.0, 0.0, 9.0, 5.0, 6.0, 11.0, 11.0, 10.0, 6.0, p[7, 2] - 7.0]
         order = np.argsort(prof_y)
         z_front = np.interp(Y, np.asarray(prof_y)[order], np.asarray(prof_z)[order]).astype(np.float32)
         t = np.clip(np.abs(X) / np.maximum(w, 1e-3), 0.0, 1.0)
@@ -108,25 +109,26 @@ class HeadSurface:
         y_n, y_tip, y_sn = p[49, 1], p[52, 1], p[56, 1]
         ys = np.array([y_n, p[50, 1], p[51, 1], y_tip, y_sn + 1.0])
         ys = _monotone(ys + np.arange(5) * 1e-3)
-        heights = np.array([2.5, 6.0, 11.0, 19.0, 4.0]) * rng.uniform(0.8, 1.2)
-        half = np.array([6.0, 6.5, 7.5, 9.0, 6.0]) * rng.uniform(0.85, 1.2)
+        heights = np.array([3.0, 8.0, 14.0, 22.0, 5.0]) * rng.uniform(0.8, 1.25)
+        half = np.array([5.0, 5.5, 6.5, 8.5, 6.0]) * rng.uniform(0.85, 1.2)
         xc = np.interp(Y, ys, p[[49, 50, 51, 52, 56], 0])
         inside = (Y >= ys[0] - 4.0) & (Y <= ys[-1])
         h = np.interp(Y, ys, heights) * np.clip((Y - ys[0] + 4.0) / 4.0, 0, 1)
         hw = np.interp(Y, ys, half)
         u = np.clip(np.abs(X - xc) / hw, 0, 1)
-        ridge = np.where(inside, h * (1 - u ** 2) ** 2, 0.0)
+        ridge = np.where(inside, h * (1 - u ** 2) ** 1.5, 0.0)
         tip = 19.0 * heights[3] / 19.0 * _bump(X - p[52, 0], Y - (y_tip + 1.5), 6.5, 5.5)
         alae = sum(8.0 * _bump(X - p[i, 0], Y - p[i, 1], 5.5, 5.0) for i in (53, 59))
         r += np.maximum(np.maximum(ridge, tip), alae)
         # Eye sockets and brow ridge.
         for eye, brow in ((range(31, 39), range(15, 23)), (range(40, 48), range(23, 31))):
             c = p[list(eye)].mean(0)
-            r -= rng.uniform(5.0, 8.0) * _bump(X - c[0], Y - c[1] + 1.0, 15.0, 10.0)
+            r -= rng.uniform(6.0, 11.0) * _bump(X - c[0], Y - c[1] + 1.0, 14.0, 11.0)
             b = p[list(brow)].mean(0)
-            r += rng.uniform(1.5, 3.5) * _bump(X - b[0], Y - b[1] - 2.0, 18.0, 6.0)
-            # Cheekbone below and outside the eye.
-            r += rng.uniform(3.0, 6.0) * _bump(X - (c[0] * 1.15), Y - (c[1] + 24.0), 16.0, 12.0)
+            r += rng.uniform(2.0, 5.0) * _bump(X - b[0], Y - b[1] - 2.0, 18.0, 6.0)
+            # Cheekbone below and outside the eye; the temple hollow beside the brow's tail.
+            r += rng.uniform(4.0, 8.0) * _bump(X - (c[0] * 1.15), Y - (c[1] + 24.0), 16.0, 12.0)
+            r -= rng.uniform(1.0, 4.0) * _bump(X - c[0] * 1.9, Y - c[1] + 8.0, 10.0, 14.0)
         # Lips: rounded vermilion, groove of the philtrum, mentolabial sulcus, chin.
         upper = p[[60, 61, 62, 63, 64, 65, 66]]
         lower = p[[66, 67, 68, 69, 70, 71, 60]]
@@ -144,7 +146,6 @@ class HeadSurface:
             a = p[ala, :2] + np.array([s * 3.0, 2.0])
             b = p[corner, :2] + np.array([s * 5.0, 4.0])
             r -= depth * _segment_falloff(X, Y, a, b, 2.0)
-        # An open mouth is a cavity.
         return r
 
     def _with_eyeballs(self, p: np.ndarray, X: np.ndarray, Y: np.ndarray) -> np.ndarray:
@@ -207,7 +208,7 @@ def _segment_falloff(X, Y, a, b, sigma):
 
 
 def inverse_map(surface: HeadSurface, camera: Camera, shape: tuple[int, int], step: int = 4,
-                iterations: int = 7) -> tuple[np.ndarray, np.ndarray]:
+                iterations: int = 8) -> tuple[np.ndarray, np.ndarray]:
     """Canvas pixel coordinates seen at every photo pixel: maps for ``cv2.remap`` of canvas maps.
 
     Newton's method on ``F(x, y) = project(x, y, Z(x, y))`` on a grid every ``step``
@@ -229,7 +230,12 @@ def inverse_map(surface: HeadSurface, camera: Camera, shape: tuple[int, int], st
     pb = project(base, camera)
     a2 = np.column_stack([pb[1] - pb[0], pb[2] - pb[0]])
     xy = np.linalg.solve(a2, (target - pb[0]).T).T
-    eps = 0.5
+    # Projection Jacobian w.r.t. the 3-D point, once at the face: the perspective factor
+    # varies by a few per cent over a face, so Newton with it still converges quickly.
+    eps = 1.0
+    probe = np.array([[0.0, 20.0, 0.0], [eps, 20.0, 0.0], [0.0, 20.0 + eps, 0.0], [0.0, 20.0, eps]])
+    pp = project(probe, camera)
+    jac = (pp[1:] - pp[0]) / eps                        # rows: d/dx, d/dy, d/dz
     lo = np.array([canvas.x0, canvas.y0])
     hi = lo + np.array([canvas.width, canvas.height]) / canvas.k
     for _ in range(iterations):
@@ -237,13 +243,9 @@ def inverse_map(surface: HeadSurface, camera: Camera, shape: tuple[int, int], st
         px = canvas.px(xy).astype(np.float32) - 0.5
         z = cv2.remap(surface.z, px[:, 0:1], px[:, 1:2], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[:, 0]
         sl = cv2.remap(slopes, px[:, 0:1], px[:, 1:2], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)[:, 0]
-        p3 = np.column_stack([xy, z])
-        f = project(p3, camera)
-        dx = (project(p3 + [eps, 0, 0], camera) - f) / eps
-        dy = (project(p3 + [0, eps, 0], camera) - f) / eps
-        dz = (project(p3 + [0, 0, eps], camera) - f) / eps
-        jx = dx + dz * sl[:, 0:1]
-        jy = dy + dz * sl[:, 1:2]
+        f = project(np.column_stack([xy, z]), camera)
+        jx = jac[0][None] + jac[2][None] * sl[:, 0:1]
+        jy = jac[1][None] + jac[2][None] * sl[:, 1:2]
         det = jx[:, 0] * jy[:, 1] - jy[:, 0] * jx[:, 1]
         det = np.where(np.abs(det) < 1e-6, 1e-6, det)
         r = target - f

@@ -1,0 +1,207 @@
+"""Per-landmark appearance models: where, near its current position, does each landmark look right?
+
+Two local models with one interface (``suggest``: a target position and a
+confidence per landmark):
+
+* ``PatchExperts`` (default): a linear scorer per landmark and level on the
+  gradient-orientation descriptor of ``descriptors.OrientationMaps``, trained by
+  ridge regression to a Gaussian bump at the true position (positives and
+  displaced negatives from every training face), evaluated on a square grid of
+  candidate offsets -- a learned 2-D classifier in the spirit of Stasm's HAT.
+* ``ProfileModel``: Cootes' normalised derivative profiles along the curve
+  normal, matched by Mahalanobis distance (the classic ASM).
+
+Training accumulates sufficient statistics face by face (``accumulate``) and
+solves once (``finish``), so a training set never has to sit in memory.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from app.asm.descriptors import OrientationMaps, profiles
+
+
+def _grid(radius: int) -> np.ndarray:
+    r = np.arange(-radius, radius + 1)
+    gy, gx = np.meshgrid(r, r, indexing="ij")
+    return np.column_stack([gx.ravel(), gy.ravel()]).astype(float)
+
+
+class PatchExperts:
+    """Linear patch experts on orientation descriptors, one per landmark and level.
+
+    Parameters
+    ----------
+    n_levels, n_points : model size
+    radius : search radius in level pixels (candidates on a (2r+1)^2 grid)
+    cell, grid, bins : descriptor geometry (see ``OrientationMaps``)
+    sigma : width of the target bump, level pixels
+    ridge : ridge penalty relative to the mean diagonal of X^T X
+    """
+
+    kind = "patch"
+
+    def __init__(self, n_levels: int, n_points: int, radius: int = 3, cell: int = 4, grid: int = 4,
+                 bins: int = 8, sigma: float = 1.5, ridge: float = 0.02, train_offsets: int = 24):
+        self.n_levels = n_levels
+        self.n_points = n_points
+        self.radius = radius
+        self.cell = cell
+        self.grid = grid
+        self.bins = bins
+        self.sigma = sigma
+        self.ridge = ridge
+        self.train_offsets = train_offsets
+
+    @property
+    def dim(self) -> int:
+        return self.grid * self.grid * self.bins + 1
+
+    def features(self, image: np.ndarray) -> OrientationMaps:
+        return OrientationMaps(image, self.bins, self.cell, self.grid)
+
+    # -- training -----------------------------------------------------------
+    def begin(self) -> "PatchExperts":
+        d = self.dim
+        self._xtx = np.zeros((self.n_levels, self.n_points, d, d))
+        self._xty = np.zeros((self.n_levels, self.n_points, d))
+        self._count = np.zeros(self.n_levels, dtype=int)
+        return self
+
+    def accumulate(self, level: int, feats: OrientationMaps, points: np.ndarray, rng) -> None:
+        """Add one face: descriptors at the true points and at random displacements."""
+        r = self.radius + 1.5
+        k = self.train_offsets
+        off = np.vstack([np.zeros((1, 2)), rng.uniform(-r, r, (k, 2)),
+                         rng.normal(0, 1.0, (k // 3, 2))])
+        x = feats.describe(points, off).astype(np.float32)                # (P, K, D-1)
+        x = np.concatenate([x, np.ones(x.shape[:2] + (1,), np.float32)], axis=2)
+        target = np.exp(-0.5 * (off ** 2).sum(1) / self.sigma ** 2).astype(np.float32)   # (K,)
+        # One face's products in float32 (fast), summed over faces in float64 (exact enough).
+        self._xtx[level] += np.matmul(x.transpose(0, 2, 1), x)
+        self._xty[level] += np.einsum("pkd,k->pd", x, target)
+        self._count[level] += 1
+
+    def finish(self) -> "PatchExperts":
+        if np.any(self._count == 0):
+            raise ValueError("patch experts: no training faces reached some pyramid level")
+        d = self.dim
+        w = np.zeros((self.n_levels, self.n_points, d))
+        for lv in range(self.n_levels):
+            for p in range(self.n_points):
+                a = self._xtx[lv, p].copy()
+                lam = self.ridge * np.trace(a) / d
+                a[np.arange(d - 1), np.arange(d - 1)] += lam      # no penalty on the bias
+                w[lv, p] = np.linalg.solve(a, self._xty[lv, p])
+        self.weights_ = w.astype(np.float32)
+        del self._xtx, self._xty
+        return self
+
+    # -- search -------------------------------------------------------------
+    def responses(self, level: int, feats: OrientationMaps, points: np.ndarray):
+        """Scores ``(P, K)`` of the candidate offsets ``(K, 2)`` around each (rounded) point."""
+        w = self.weights_[level]
+        s, centres = feats.window_scores(points, w[:, :-1], w[:, -1], self.radius)
+        return s, _grid(self.radius), centres
+
+    def suggest(self, level: int, feats: OrientationMaps, points: np.ndarray, normals=None):
+        s, off, points = self.responses(level, feats, points)
+        best = np.argmax(s, axis=1)
+        top = s[np.arange(len(s)), best]
+        # Sub-pixel: softly weighted mean of the candidates near the best one.
+        d2 = ((off[None, :, :] - off[best][:, None, :]) ** 2).sum(-1)
+        near = d2 <= 2.0
+        wts = np.where(near, np.exp((s - top[:, None]) / 0.05), 0.0)
+        shift = (wts[..., None] * off[None]).sum(1) / wts.sum(1, keepdims=True)
+        return points + shift, top
+
+    def to_arrays(self, prefix: str) -> dict:
+        params = [self.n_levels, self.n_points, self.radius, self.cell, self.grid, self.bins, self.sigma,
+                  self.ridge, self.train_offsets]
+        return {f"{prefix}params": np.array(params, dtype=float), f"{prefix}weights": self.weights_}
+
+    @classmethod
+    def from_arrays(cls, arrays, prefix: str) -> "PatchExperts":
+        p = np.asarray(arrays[f"{prefix}params"], dtype=float)
+        m = cls(int(p[0]), int(p[1]), int(p[2]), int(p[3]), int(p[4]), int(p[5]), float(p[6]), float(p[7]), int(p[8]))
+        m.weights_ = np.asarray(arrays[f"{prefix}weights"], dtype=np.float32)
+        if m.weights_.shape != (m.n_levels, m.n_points, m.dim):
+            raise ValueError("patch expert weights do not match their parameters")
+        return m
+
+
+class ProfileModel:
+    """Cootes' profile model: mean and inverse covariance of normalised derivative profiles.
+
+    Parameters
+    ----------
+    half_length : profile samples each side of the point (profile length 2k + 1)
+    search : candidate offsets each side along the normal
+    """
+
+    kind = "profile"
+
+    def __init__(self, n_levels: int, n_points: int, half_length: int = 4, search: int = 3,
+                 regularise: float = 0.05):
+        self.n_levels = n_levels
+        self.n_points = n_points
+        self.half_length = half_length
+        self.search = search
+        self.regularise = regularise
+
+    def features(self, image: np.ndarray) -> np.ndarray:
+        return np.asarray(image, np.float32)
+
+    def begin(self) -> "ProfileModel":
+        n = 2 * self.half_length + 1
+        self._sum = np.zeros((self.n_levels, self.n_points, n))
+        self._outer = np.zeros((self.n_levels, self.n_points, n, n))
+        self._count = np.zeros(self.n_levels, dtype=int)
+        return self
+
+    def accumulate(self, level: int, image: np.ndarray, points: np.ndarray, normals: np.ndarray) -> None:
+        g = profiles(image, points, normals, self.half_length)
+        self._sum[level] += g
+        self._outer[level] += g[:, :, None] * g[:, None, :]
+        self._count[level] += 1
+
+    def finish(self) -> "ProfileModel":
+        if np.any(self._count < 2):
+            raise ValueError("profile model: too few training faces")
+        n = self._count[:, None, None]
+        mean = self._sum / n
+        cov = self._outer / n[..., None] - mean[..., :, None] * mean[..., None, :]
+        k = cov.shape[-1]
+        scale = np.trace(cov, axis1=-2, axis2=-1)[..., None, None] / k
+        cov = cov + self.regularise * scale * np.eye(k)
+        self.mean_ = mean.astype(np.float32)
+        self.icov_ = np.linalg.inv(cov).astype(np.float32)
+        del self._sum, self._outer
+        return self
+
+    def suggest(self, level: int, image: np.ndarray, points: np.ndarray, normals: np.ndarray):
+        k, ns = self.half_length, self.search
+        long = profiles(image, points, normals, k + ns)            # (P, 2(k+ns)+1) unnormalised windows below
+        raw = long * 1.0
+        windows = np.lib.stride_tricks.sliding_window_view(raw, 2 * k + 1, axis=1)   # (P, 2ns+1, 2k+1)
+        windows = windows / (np.abs(windows).sum(-1, keepdims=True) + 1e-6)
+        diff = windows - self.mean_[level][:, None, :]
+        cost = np.einsum("pki,pij,pkj->pk", diff, self.icov_[level], diff)
+        best = np.argmin(cost, axis=1)
+        shift = (best - ns).astype(float)
+        conf = 1.0 / (1.0 + cost[np.arange(len(cost)), best] / (2 * k + 1))
+        return points + shift[:, None] * normals, conf
+
+    def to_arrays(self, prefix: str) -> dict:
+        params = [self.n_levels, self.n_points, self.half_length, self.search, self.regularise]
+        return {f"{prefix}params": np.array(params, dtype=float), f"{prefix}mean": self.mean_,
+                f"{prefix}icov": self.icov_}
+
+    @classmethod
+    def from_arrays(cls, arrays, prefix: str) -> "ProfileModel":
+        p = np.asarray(arrays[f"{prefix}params"], dtype=float)
+        m = cls(int(p[0]), int(p[1]), int(p[2]), int(p[3]), float(p[4]))
+        m.mean_ = np.asarray(arrays[f"{prefix}mean"], dtype=np.float32)
+        m.icov_ = np.asarray(arrays[f"{prefix}icov"], dtype=np.float32)
+        return m

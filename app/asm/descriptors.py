@@ -1,0 +1,142 @@
+"""Local appearance descriptors sampled in the search frame.
+
+Two kinds, both computed on the warped level image:
+
+* ``OrientationMaps``: gradient magnitude split into signed orientation bins
+  (soft-assigned to the two nearest) and pooled over square cells; a landmark's
+  descriptor is the cells of a ``grid`` x ``grid`` patch around it, square-rooted
+  and L2-normalised, so contrast and brightness do not matter -- a render and a
+  photo of the same edge look alike.
+* ``profiles``: grey levels sampled along a direction (the curve normal), as
+  derivatives normalised by their absolute sum (Cootes' profiles).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class OrientationMaps:
+    """Pooled orientation channels of one level image, ready for fast patch look-ups.
+
+    A descriptor is the ``grid`` x ``grid`` cells around a point, each cell the
+    square root of its pooled orientation energies (Hellinger / RootSIFT: strong
+    edges do not drown weak ones), the whole L2-normalised.  Because the
+    normalisation is a single division, a linear score of every candidate in a
+    window can be computed from per-cell dot products (``window_scores``)
+    instead of building each descriptor.
+    """
+
+    def __init__(self, image: np.ndarray, bins: int = 8, cell: int = 4, grid: int = 4):
+        import cv2
+
+        img = cv2.GaussianBlur(np.asarray(image, np.float32), (0, 0), 0.7)
+        gx = cv2.Sobel(img, cv2.CV_32F, 1, 0, ksize=1)
+        gy = cv2.Sobel(img, cv2.CV_32F, 0, 1, ksize=1)
+        mag, ang = cv2.cartToPolar(gx, gy)                 # ang in [0, 2 pi)
+        h, w = img.shape
+        # Soft assignment: each bin takes 1 - (circular distance to the bin centre), if positive.
+        a = ang * np.float32(bins / (2 * np.pi))
+        channels = []
+        for k in range(bins):
+            d = np.abs(a - np.float32(k))
+            d = np.minimum(d, bins - d)
+            channels.append(np.maximum(1.0 - d, 0.0) * mag)
+        maps = cv2.merge(channels)
+        box = (lambda x: cv2.boxFilter(x, -1, (cell, cell), normalize=False)) if cell > 1 else (lambda x: x)
+        pooled = box(maps)
+        if pooled.ndim == 2:
+            pooled = pooled[..., None]
+        self.maps = np.sqrt(np.maximum(pooled, 0.0))
+        # Sum of squares of a cell's channels; the soft weights of a pixel sum to 1.
+        self.energy = np.maximum(box(mag), 0.0)
+        self.bins, self.cell, self.grid = bins, cell, grid
+        c = (np.arange(grid) - (grid - 1) / 2.0) * cell
+        cy, cx = np.meshgrid(c, c, indexing="ij")
+        self.cell_offsets = np.column_stack([cx.ravel(), cy.ravel()])        # (C, 2), C = grid^2
+        self.shape = (h, w)
+
+    @property
+    def dim(self) -> int:
+        return self.grid * self.grid * self.bins
+
+    def _index(self, pos: np.ndarray):
+        h, w = self.shape
+        xi = np.clip(np.rint(pos[..., 0]).astype(np.intp), 0, w - 1)
+        yi = np.clip(np.rint(pos[..., 1]).astype(np.intp), 0, h - 1)
+        return yi, xi
+
+    def describe(self, points: np.ndarray, offsets: np.ndarray | None = None) -> np.ndarray:
+        """Descriptors at ``points`` (P, 2) shifted by each of ``offsets`` (K, 2): ``(P, K, dim)``."""
+        p = np.asarray(points, dtype=float)
+        off = np.zeros((1, 2)) if offsets is None else np.asarray(offsets, dtype=float)
+        pos = p[:, None, None, :] + off[None, :, None, :] + self.cell_offsets[None, None, :, :]
+        yi, xi = self._index(pos)
+        d = self.maps[yi, xi].reshape(len(p), len(off), -1)        # (P, K, C * bins)
+        n = np.sqrt(self.energy[yi, xi].sum(-1))[..., None] + EPS
+        return d / n
+
+    def window_scores(self, points: np.ndarray, weights: np.ndarray, bias: np.ndarray,
+                      radius: int) -> tuple[np.ndarray, np.ndarray]:
+        """Linear scores ``(P, (2r+1)^2)`` of every integer offset within ``radius`` of each
+        (rounded) point, and the rounded points; equal to ``describe(...) @ w + b``."""
+        p = np.rint(np.asarray(points, dtype=float))
+        reach = int(np.ceil(np.abs(self.cell_offsets).max())) + radius
+        side = 2 * reach + 1
+        r = np.arange(-reach, reach + 1)
+        gy, gx = np.meshgrid(r, r, indexing="ij")
+        pos = p[:, None, None, :] + np.stack([gx, gy], -1)[None]
+        yi, xi = self._index(pos)
+        flat = (yi * self.shape[1] + xi).ravel()
+        region = np.take(self.maps.reshape(-1, self.bins), flat, axis=0).reshape(len(p), side * side, self.bins)
+        energy = np.take(self.energy.ravel(), flat).reshape(len(p), side, side)
+        w = weights.reshape(len(p), -1, self.bins).transpose(0, 2, 1)               # (P, bins, C)
+        per_cell = np.matmul(region, w).reshape(len(p), side, side, -1)             # (P, side, side, C)
+        n = 2 * radius + 1
+        num = np.zeros((len(p), n, n), np.float32)
+        den = np.zeros((len(p), n, n), np.float32)
+        for c, (ox, oy) in enumerate(np.rint(self.cell_offsets).astype(int)):
+            y0, x0 = reach + oy - radius, reach + ox - radius
+            num += per_cell[:, y0:y0 + n, x0:x0 + n, c]
+            den += energy[:, y0:y0 + n, x0:x0 + n]
+        scores = num / (np.sqrt(den) + EPS) + bias[:, None, None]
+        return scores.reshape(len(p), -1), p
+
+
+EPS = 1e-2
+
+
+def profiles(image: np.ndarray, points: np.ndarray, directions: np.ndarray, half_length: int) -> np.ndarray:
+    """Normalised derivative profiles: ``(P, 2 * half_length + 1)`` grey-level differences along
+    ``directions`` (unit vectors), centred on each point, each divided by its absolute sum."""
+    import cv2
+
+    t = np.arange(-half_length - 0.5, half_length + 1.0, 1.0)          # 2L + 2 samples
+    pos = points[:, None, :] + t[None, :, None] * directions[:, None, :]
+    mx = pos[..., 0].astype(np.float32)
+    my = pos[..., 1].astype(np.float32)
+    samples = cv2.remap(np.asarray(image, np.float32), mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    g = np.diff(samples, axis=1)
+    return g / (np.abs(g).sum(1, keepdims=True) + 1e-6)
+
+
+def curve_normals(shape: np.ndarray, layout) -> np.ndarray:
+    """Unit normals of every landmark from the layout's curves (vertical for points on none)."""
+    from app.landmarks import get_layout
+
+    lay = get_layout(layout)
+    p = np.asarray(shape, dtype=float)
+    tangent = np.zeros_like(p)
+    for curve in lay.curves:
+        idx = list(curve.indices)
+        n = len(idx)
+        for k, i in enumerate(idx):
+            if curve.closed:
+                prev, nxt = idx[(k - 1) % n], idx[(k + 1) % n]
+            else:
+                prev, nxt = idx[max(k - 1, 0)], idx[min(k + 1, n - 1)]
+            tangent[i] += p[nxt] - p[prev]
+    norm = np.linalg.norm(tangent, axis=1)
+    normal = np.column_stack([-tangent[:, 1], tangent[:, 0]])
+    normal[norm < 1e-9] = (0.0, 1.0)
+    return normal / np.linalg.norm(normal, axis=1, keepdims=True)

@@ -1,0 +1,84 @@
+"""Multi-resolution ASM search: local appearance proposes, the shape model disposes.
+
+At each pyramid level (coarse to fine) the face is warped into the search frame
+by the similarity of the current shape; then, until the shape stops moving or
+the level's iteration bound is reached, every landmark's appearance model
+proposes a better position and the point distribution model fits the closest
+plausible shape to the proposals (weighted by their confidence).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.asm.descriptors import curve_normals
+from app.asm.reference import ImagePyramid, ReferenceFrame
+from app.asm.shape_model import ShapeModel
+
+
+@dataclass
+class SearchTrace:
+    points: np.ndarray              # (N, 2) image pixels
+    confidence: np.ndarray          # (N,) the local model's last confidences
+    mahalanobis2: float             # of the final shape coefficients
+    iterations: list                # per level
+
+
+class AsmSearch:
+    """Parameters of one search; ``run`` does the work.
+
+    Parameters
+    ----------
+    schedule : ((level, max_iterations), ...) coarse to fine
+    tol : stop a level when the mean point movement (level pixels) falls below this
+    prior : shape prior strength (pixel^2 of proposal noise) for ``ShapeModel.fit_points``
+    """
+
+    def __init__(self, shape_model: ShapeModel, frame: ReferenceFrame, local, layout: str = "face80",
+                 schedule=((2, 5), (1, 4), (0, 3)), tol: float = 0.25, prior: float = 1.0):
+        self.shape_model = shape_model
+        self.frame = frame
+        self.local = local
+        self.layout = layout
+        self.schedule = tuple(schedule)
+        self.tol = tol
+        self.prior = prior
+
+    def _level(self, pyramid: ImagePyramid, x: np.ndarray, level: int, max_iter: int):
+        """Search one level from image-space shape ``x``; returns (shape, confidences, b, iterations)."""
+        pose = self.frame.pose(x, level)
+        image = self.frame.warp(pyramid, pose, level)
+        feats = self.local.features(image)
+        y = pose.apply(x)
+        conf = np.ones(len(y))
+        b = np.zeros(self.shape_model.pca_.n_components)
+        done = 0
+        for _ in range(max_iter):
+            normals = curve_normals(y, self.layout) if self.local.kind == "profile" else None
+            target, conf = self.local.suggest(level, feats, y, normals)
+            weights = np.clip(conf, 0.05, None)
+            y_new, b, _ = self.shape_model.fit_points(target, weights, prior=self.prior)
+            moved = float(np.linalg.norm(y_new - y, axis=1).mean())
+            y = y_new
+            done += 1
+            if moved < self.tol:
+                break
+        return pose.inverse().apply(y), np.asarray(conf, float), b, done
+
+    def run(self, pyramid: ImagePyramid, start: np.ndarray, alternatives=()) -> SearchTrace:
+        """Search from ``start``; ``alternatives`` are other starts tried at the coarsest level,
+        the one whose landmarks look best there (highest median confidence) going on."""
+        x = np.asarray(start, dtype=float)
+        iterations = []
+        conf = np.ones(len(x))
+        b = np.zeros(self.shape_model.pca_.n_components)
+        for k, (level, max_iter) in enumerate(self.schedule):
+            if k == 0 and len(alternatives):
+                tries = [self._level(pyramid, np.asarray(c, float), level, max_iter) for c in (x, *alternatives)]
+                x, conf, b, done = max(tries, key=lambda t: float(np.median(t[1])))
+            else:
+                x, conf, b, done = self._level(pyramid, x, level, max_iter)
+            iterations.append(done)
+        return SearchTrace(x, conf, float(self.shape_model.pca_.mahalanobis2(b)), iterations)

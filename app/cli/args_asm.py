@@ -1,0 +1,55 @@
+"""Arguments of ``mien landmark`` and ``mien asm train|evaluate`` (the automatic landmarker)."""
+
+from __future__ import annotations
+
+
+def register(sub) -> None:
+    p = sub.add_parser("landmark", help="Place the 80 face80 landmarks on a photo (automatic ASM landmarker).",
+                       description="Find the face(s) in a photo and place the face80 landmarks with the "
+                                   "Active Shape Model. Exit code 2 when no face is found.")
+    p.add_argument("photo", help="photo file (any format OpenCV reads: JPEG, PNG, TIFF, ...)")
+    p.add_argument("-o", "--output", default=None,
+                   help="write the landmarks: out.json (Mien shape) or out.pts (iBUG); with --all-faces "
+                        "one file per face, out_1.json, out_2.json, ...")
+    p.add_argument("--show", default=None, help="write an overlay picture of the landmarks (PNG/JPEG)")
+    p.add_argument("--all-faces", action="store_true", help="every face, largest first (default: the largest)")
+    p.add_argument("--model", default=None, help="landmarker model .npz (default: the shipped model)")
+    p.set_defaults(handler="app.cli.asm_cmd:landmark")
+
+    parser = sub.add_parser("asm", help="Train and evaluate the landmarker (Active Shape Model).",
+                            description="Train and evaluate the landmarker (Active Shape Model).")
+    parser.set_defaults(subparser=parser)
+    asm = parser.add_subparsers(dest="asm_command", metavar="COMMAND")
+
+    p = asm.add_parser("train", help="Train a landmarker on rendered simulated faces or on annotated photos.",
+                       description="--simulated renders faces of simulated people and trains on them only "
+                                   "(this rebuilds the shipped default model: "
+                                   "mien asm train --simulated -o assets/asm/face80_sim.npz); --images "
+                                   "trains on a folder of photos with same-named .pts/.json shapes.")
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--simulated", action="store_true", help="train on rendered simulated faces")
+    src.add_argument("--images", default=None, help="folder of photos with a .pts or .json shape beside each")
+    p.add_argument("--count", type=int, default=3000, help="with --simulated: faces to render (default 3000)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0); same seed, same model")
+    p.add_argument("--jobs", type=int, default=2, help="with --simulated: render processes (default 2)")
+    p.add_argument("--layout", default=None,
+                   help="with --images: layout of the shape files (default: from the point count)")
+    p.add_argument("--local", default="patch", choices=["patch", "profile"],
+                   help="appearance model: patch (orientation patch experts, default) or profile "
+                        "(Cootes' derivative profiles)")
+    p.add_argument("-o", "--output", required=True, help="model file to write (.npz)")
+    p.set_defaults(handler="app.cli.asm_cmd:train")
+
+    p = asm.add_parser("evaluate", help="Measure a landmarker on annotated photos (error, failures, speed).",
+                       description="Error on the points face80 and the annotation's layout share, divided by "
+                                   "the outer-eye-corner distance; detector failures counted; ms per face. "
+                                   "--folds K trains K models on the folder itself, each tested on photos "
+                                   "it never saw (faces of one photo, NAME_1/NAME_2, stay together).")
+    p.add_argument("--images", required=True, help="folder of photos with a .pts or .json shape beside each")
+    p.add_argument("--model", default=None, help="model .npz to test (default: the shipped model)")
+    p.add_argument("--folds", type=int, default=0,
+                   help="cross-validate a model trained on the folder with K folds grouped by photo")
+    p.add_argument("--limit", type=int, default=None, help="only the first N faces (by file name)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the fold split (default 0)")
+    p.add_argument("--json", dest="json_out", default=None, help="also write the figures as JSON")
+    p.set_defaults(handler="app.cli.asm_cmd:evaluate")

@@ -1,0 +1,135 @@
+"""Handlers of ``mien landmark`` and ``mien asm …``."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from app.errors import MienError
+
+
+def _landmarker(model: str | None):
+    from app.asm import Landmarker
+
+    return Landmarker.load(model) if model else Landmarker.default()
+
+
+def _shape_output(path: Path, k: int | None) -> Path:
+    if path.suffix.lower() not in (".json", ".pts"):
+        raise MienError(f"output {path} must end in .json or .pts")
+    return path if k is None else path.with_name(f"{path.stem}_{k}{path.suffix}")
+
+
+def landmark(args) -> int:
+    import cv2
+
+    from app.asm.image import read_image
+    from app.atomic import atomic_path
+    from app.data.shapes_io import write_json_shape, write_pts
+    from app.landmarks.draw import draw_shape
+
+    out = Path(args.output) if args.output else None
+    if out is not None:
+        _shape_output(out, None)
+    if args.show and Path(args.show).suffix.lower() not in (".png", ".jpg", ".jpeg"):
+        raise MienError(f"--show {args.show} must end in .png or .jpg")
+    image = read_image(args.photo)
+    lm = _landmarker(args.model)
+    fits = lm.fit(image, all_faces=True) if args.all_faces else [lm.fit(image)]
+    for k, fit in enumerate(fits, start=1):
+        x, y, w, h = fit.box
+        print(f"face {k}: quality {fit.quality:.2f}, box x={x:.0f} y={y:.0f} w={w:.0f} h={h:.0f}")
+        if out is not None:
+            target = _shape_output(out, k if args.all_faces else None)
+            if target.suffix.lower() == ".pts":
+                write_pts(target, fit.points)
+            else:
+                write_json_shape(target, fit.points, "face80", source="mien landmark", quality=round(fit.quality, 3))
+            print(f"wrote {target}")
+    if args.show:
+        from app.asm.image import to_grey_uint8
+
+        canvas = image
+        if canvas.ndim == 2 or canvas.dtype != "uint8" or canvas.shape[2] != 3:
+            canvas = cv2.cvtColor(to_grey_uint8(image), cv2.COLOR_GRAY2BGR)
+        thick = max(1, round(max(canvas.shape[:2]) / 500))
+        for fit in fits:
+            canvas = draw_shape(canvas, fit.points, radius=1.2 * thick, thickness=thick)
+            x, y, w, h = (int(round(v)) for v in fit.box)
+            cv2.rectangle(canvas, (x, y), (x + w, y + h), (255, 255, 255), thick)
+        with atomic_path(args.show) as tmp:
+            if not cv2.imwrite(str(tmp), canvas):
+                raise OSError(f"could not write {args.show}")
+        print(f"wrote {args.show}")
+    return 0
+
+
+def _progress(message: str) -> None:
+    print(f"  {message}", flush=True)
+
+
+def train(args) -> int:
+    import time
+
+    from app.asm import Landmarker
+
+    out = Path(args.output)
+    if out.suffix.lower() != ".npz":
+        raise MienError(f"output {out} must end in .npz")
+    if not out.parent.is_dir() and str(out.parent):
+        raise MienError(f"cannot write {out}: folder {out.parent} does not exist")
+    t0 = time.perf_counter()
+    if args.simulated:
+        from app.asm.simulated import train_simulated
+
+        if not 10 <= args.count <= 200000:
+            raise MienError("--count must be between 10 and 200000")
+        if not 1 <= args.jobs <= 64:
+            raise MienError("--jobs must be between 1 and 64")
+        print(f"rendering and training on {args.count} simulated faces (seed {args.seed}, {args.jobs} jobs)")
+        lm = train_simulated(args.count, args.seed, args.jobs, progress=_progress, local=args.local)
+    else:
+        from app.asm.evaluate import read_annotated
+
+        items, layout = read_annotated(args.images, args.layout)
+        print(f"training on {len(items)} annotated photos ({layout}) in {args.images}")
+        lm = Landmarker.train([p for p, _ in items], [s for _, s in items], layout, local=args.local,
+                              seed=args.seed, progress=_progress,
+                              info={"training": f"photos in {args.images}", "count": len(items)})
+    lm.save(out)
+    size = out.stat().st_size / 1e6
+    print(f"wrote {out} ({size:.1f} MB) in {time.perf_counter() - t0:.0f} s; start model from "
+          f"{lm.start.counts_['box']} detections ({lm.start.counts_['eyes']} with eyes)")
+    return 0
+
+
+def evaluate(args) -> int:
+    from app.asm.evaluate import cross_validate, evaluate_items, read_annotated
+
+    items, layout = read_annotated(args.images, None)
+    if args.limit is not None:
+        if args.limit < 1:
+            raise MienError("--limit must be at least 1")
+        items = items[: args.limit]
+    if args.folds:
+        if args.model:
+            raise MienError("--folds trains its own models; leave out --model")
+        if not 2 <= args.folds <= len(items):
+            raise MienError(f"--folds must be between 2 and the number of faces ({len(items)})")
+        result = cross_validate(items, layout, args.folds, seed=args.seed, progress=_progress)
+        what = f"{args.folds}-fold cross-validation on {args.images}"
+    else:
+        lm = _landmarker(args.model)
+        result = evaluate_items(lm, items, layout, progress=_progress)
+        what = f"model {args.model or 'default'} on {args.images}"
+    summary = result.summary()
+    print(what)
+    for key, value in summary.items():
+        print(f"  {key}: {value:.4f}" if isinstance(value, float) else f"  {key}: {value}")
+    if args.json_out:
+        from app.atomic import write_text
+
+        doc = {"what": what, "summary": summary, "per_point": result.per_point(), "failed": result.failed}
+        write_text(args.json_out, json.dumps(doc, indent=1) + "\n")
+        print(f"wrote {args.json_out}")
+    return 0
