@@ -12,6 +12,7 @@ import pytest
 
 from app.ui import commands, recovery
 from app.ui.editor import Editor
+from app.ui.preview import PREVIEW_SIZE
 
 
 class NoLandmarker:
@@ -73,7 +74,7 @@ def test_open_places_the_stored_landmarks_and_draws_the_sketch(editor):
     assert "no face found" in editor.status.text
     assert editor.preview.assets is not None and editor.preview.assets.strokes > 10
     rgba = editor.preview.render(s.face, "sketch")
-    assert rgba.shape == (300 * 300 * 4,) and 0 <= rgba.min() and rgba.max() <= 1
+    assert rgba.shape == (PREVIEW_SIZE * PREVIEW_SIZE * 4,) and 0 <= rgba.min() and rgba.max() <= 1
     assert not editor.dirty and not editor.history.can_undo
 
 

@@ -26,6 +26,7 @@ RIGHT_WIDTH = 324
 TIMELINE_HEIGHT = 148
 STATUS_HEIGHT = 28
 MENU_HEIGHT = 22
+PREVIEW_INTERVAL = 0.1       # seconds between sketch previews while dragging or playing
 
 
 class EditorApp:
@@ -49,6 +50,7 @@ class EditorApp:
         self.playhead: float | None = None
         self._rev = -1
         self._preview_key = None
+        self._preview_time = 0.0
         self._photo_key = None
         self._pan_from = None
         self._layout_size = None
@@ -124,10 +126,19 @@ class EditorApp:
                 dpg.add_menu_item(label="Clear all controls", callback=lambda: self.act(self.clear_controls))
                 dpg.add_menu_item(label="Reset landmarks", callback=lambda: self.act(self.reset_landmarks))
             with dpg.menu(label="View"):
+                self.view_items = {}
+                for key, label in (("show_curves", "Feature curves"), ("show_points", "Landmark points"),
+                                   ("show_ghost", "Neutral face (ghost)"), ("show_tracks", "Drag tracks")):
+                    self.view_items[key] = dpg.add_menu_item(
+                        label=label, check=True, user_data=key,
+                        callback=lambda s, a, u: self.act(self.editor.set_setting, **{u: bool(a)}))
+                dpg.add_separator()
                 dpg.add_menu_item(label="Fit face", shortcut="F", callback=lambda: self.act(self.fit_face))
                 dpg.add_menu_item(label="Fit photo", callback=lambda: self.act(self.fit_photo))
             with dpg.menu(label="Help"):
                 dpg.add_menu_item(label="Keyboard and mouse", callback=lambda: self.act(self.dialogs.show_shortcuts))
+            dpg.add_spacer(width=24)
+            self.title_text = dpg.add_text("", color=theme.TEXT_DIM)
 
     def _fill_recent(self) -> None:
         from app.ui.recovery import recent_files
@@ -262,18 +273,26 @@ class EditorApp:
             self.update_canvas()
             self.tools.sync(ed)
             self.output.sync(ed)
+            for key, item in self.view_items.items():
+                self.dpg.set_value(item, getattr(ed.state.settings, key))
             self.timeline.sync(ed, self.playhead)
-            self._update_preview()
+        self._update_preview()
         self._status()
 
     def _update_preview(self) -> None:
+        """Render the sketch of the face on screen when it changed: at most every
+        ``PREVIEW_INTERVAL`` seconds while dragging or playing (it costs several ms), at once otherwise."""
         ed = self.editor
         face = self._shown()
         face = ed.state.shown_face() if face is None else face
         key = (id(face), ed.state.settings.sketch_style, id(ed.preview.assets))
         if key == self._preview_key:
             return
-        self._preview_key = key
+        busy = ed.gesture is not None or self.playing is not None
+        now = time.perf_counter()
+        if busy and now - self._preview_time < PREVIEW_INTERVAL:
+            return
+        self._preview_key, self._preview_time = key, now
         try:
             rgba = ed.preview.render(face, ed.state.settings.sketch_style) if face is not None else None
         except ValueError as exc:
@@ -289,6 +308,9 @@ class EditorApp:
         med, p95 = summary(self.update_ms)
         start = f"start {self.first_frame_s:.2f} s" if self.first_frame_s is not None else ""
         dirty = " · unsaved" if ed.dirty else ""
+        photo = Path(ed.state.photo.path).name if ed.state.photo else "no photo"
+        session = Path(ed.session_path).name if ed.session_path else "new session"
+        dpg.set_value(self.title_text, f"Mien  ·  {photo}  ·  {session}{' *' if ed.dirty else ''}")
         dpg.set_value(self.perf_text, f"   |   solve {ed.solver.last_ms:.2f} ms · move→geometry {med:.1f} ms "
                                       f"(p95 {p95:.1f}) · {self.clock.fps:.0f} fps · {start}{dirty}")
 

@@ -40,12 +40,14 @@ class Canvas:
         self._curve_items: dict[str, int] = {}
         self._ghost_items: dict[str, int] = {}
         self._points: list[int] = []
-        self._controls: list[tuple[int, int]] = []
+        self._controls: list[int] = []
         self._tracks: list[int] = []
         self._hover = dpg.draw_circle((0, 0), 7, color=theme.HOVER, thickness=2, parent=self._layers["overlay"],
                                       show=False)
         self._message = dpg.draw_text((20, 20), "", size=18, color=theme.TEXT_DIM, parent=self._layers["overlay"])
-        self._zoom = dpg.draw_text((10, self.height - 22), "", size=13, color=theme.TEXT_DIM,
+        self._zoom_bg = dpg.draw_rectangle((0, self.height - 24), (self.width, self.height), fill=theme.BG,
+                                           color=(0, 0, 0, 0), parent=self._layers["overlay"])
+        self._zoom = dpg.draw_text((10, self.height - 20), "", size=13, color=theme.TEXT_DIM,
                                    parent=self._layers["overlay"])
         self.drawn_points: np.ndarray | None = None
 
@@ -80,7 +82,8 @@ class Canvas:
             return
         self.width, self.height = width, height
         self.dpg.configure_item(self.drawlist, width=width, height=height)
-        self.dpg.configure_item(self._zoom, pos=(10, height - 22))
+        self.dpg.configure_item(self._zoom, pos=(10, height - 20))
+        self.dpg.configure_item(self._zoom_bg, pmin=(0, height - 24), pmax=(width, height))
 
     def fit(self, box=None) -> None:
         if self.image_size is None:
@@ -149,7 +152,8 @@ class Canvas:
         else:
             dpg.configure_item(self._hover, show=False)
         dpg.configure_item(self._message, text=message, pos=(20, 20))
-        dpg.configure_item(self._zoom, text=f"{self.view.scale * 100:.0f} %" if self.image_size else "")
+        dpg.configure_item(self._zoom, text=f"{self.view.scale * 100:.0f} %   ·   wheel: zoom   ·   drag the "
+                                            "background: pan   ·   F: fit" if self.image_size else "")
 
     def _draw_points(self, points) -> None:
         dpg = self.dpg
@@ -167,13 +171,10 @@ class Canvas:
         dpg = self.dpg
         marks = scene.controls
         while len(self._controls) < len(marks):
-            layer = self._layers["controls"]
-            self._controls.append((dpg.draw_rectangle((0, 0), (1, 1), parent=layer),
-                                   dpg.draw_text((0, 0), "", size=12, color=theme.TEXT, parent=layer)))
-        for k, (rect, label) in enumerate(self._controls):
+            self._controls.append(dpg.draw_rectangle((0, 0), (1, 1), parent=self._layers["controls"]))
+        for k, rect in enumerate(self._controls):
             if k >= len(marks):
                 dpg.configure_item(rect, show=False)
-                dpg.configure_item(label, show=False)
                 continue
             m = marks[k]
             x, y = m.center
@@ -185,14 +186,12 @@ class Canvas:
             else:
                 dpg.configure_item(rect, pmin=(x - half, y - half), pmax=(x + half, y + half),
                                    fill=(0, 0, 0, 0), color=theme.PRESET_CONTROL, thickness=1.5, show=True)
-            dpg.configure_item(label, text=str(m.index) if m.user else "", pos=(x + half + 3, y - half - 12),
-                               show=m.user)
 
     def _draw_tracks(self, scene: Scene) -> None:
         dpg = self.dpg
         tracks = list(scene.tracks.values())
         while len(self._tracks) < len(tracks):
-            self._tracks.append(dpg.draw_polyline([(0, 0), (0, 0)], color=theme.TRACK, thickness=1.5,
+            self._tracks.append(dpg.draw_polyline([(0, 0), (0, 0)], color=theme.TRACK, thickness=2.0,
                                                   parent=self._layers["tracks"]))
         for k, item in enumerate(self._tracks):
             if k < len(tracks) and len(tracks[k]) >= 2:

@@ -32,14 +32,16 @@ class Dialogs:
                         tag="alert") as self.alert:
             self.alert_text = dpg.add_text("", wrap=490)
             dpg.add_spacer(height=6)
-            b = dpg.add_button(label="OK", width=90, callback=lambda: dpg.configure_item(self.alert, show=False))
+            b = dpg.add_button(label="OK", width=90, tag="alert_ok",
+                               callback=lambda: dpg.configure_item(self.alert, show=False))
             dpg.bind_item_theme(b, app.themes["accent"])
         with dpg.window(label="Recover unsaved work", modal=True, show=False, no_resize=True, width=560,
                         autosize=True, tag="recovery") as self.recovery:
             self.recovery_text = dpg.add_text("", wrap=530)
             dpg.add_spacer(height=6)
             with dpg.group(horizontal=True):
-                b = dpg.add_button(label="Recover", width=110, callback=lambda: self._recovery_answer("recover"))
+                b = dpg.add_button(label="Recover", width=110, tag="recover_button",
+                                   callback=lambda: self._recovery_answer("recover"))
                 dpg.bind_item_theme(b, app.themes["accent"])
                 dpg.add_button(label="Not now", width=110, callback=lambda: self._recovery_answer("later"))
                 dpg.add_button(label="Put aside", width=110, callback=lambda: self._recovery_answer("decline"))

@@ -159,7 +159,7 @@ class Editor:
 
     def _reset(self, state: EditorState, photo: np.ndarray | None, session_path: str | None) -> None:
         self._token += 1
-        for name in ("landmarks", "sketch"):
+        for name in ("landmarks", "sketch", "warm-up"):
             self.jobs.pop(name, None)
         self.photo = photo
         self.session_path = session_path
@@ -326,7 +326,9 @@ class Editor:
         self.autosave(now)
 
     def _job_failed(self, name: str, job: Job) -> None:
-        if name == "sketch":
+        if name == "warm-up":
+            self.say(f"Warming up the solver failed: {job.error}", "warning")
+        elif name == "sketch":
             self.say(f"The sketch preview is unavailable: {job.error}", "warning")
         else:
             self.fail(f"Finding the landmarks failed: {job.error}", "Landmarks")
@@ -345,8 +347,9 @@ class Editor:
             photo, neutral = self.photo, np.asarray(state.neutral)
             self._start("sketch", lambda job: draw_sketch(photo, neutral))
         if state.neutral is not None and self.background:
+            # compile every method's solves for this face now, so the first drag with each is fast
             neutral = np.asarray(state.neutral)
-            Job("warm-up", lambda job: self.solver.warm_up(neutral, (state.method,) + EDITOR_METHODS)).start()
+            self._start("warm-up", lambda job: self.solver.warm_up(neutral, (state.method,) + EDITOR_METHODS))
 
     # -- pointer gestures ------------------------------------------------------
     def pick(self, position, radius: float) -> int | None:

@@ -15,7 +15,7 @@ from app.ui.state import EDITOR_METHODS, EXPORT_FORMATS
 
 FORMAT_LABELS = {"gif": "GIF animation", "mp4": "MP4 video (H.264)", "png": "PNG frames (folder)",
                  "svg": "SVG frames (folder)"}
-INTERPOLATION_LABELS = {"controls": "re-solve the drags", "faces": "blend the faces"}
+INTERPOLATION_LABELS = {"controls": "re-solve", "faces": "blend"}
 METHOD_LABELS = {"map-mp": "map-mp (MAP + propagation)", "hpca-mp": "hpca-mp (hierarchical PCA)",
                  "tps": "tps (thin-plate spline)", "no-shape-prior": "no-shape-prior",
                  "no-motion-prior": "no-motion-prior"}
@@ -63,32 +63,16 @@ class ToolPanel:
             self.intensity = dpg.add_slider_float(label="Intensity", default_value=1.0, min_value=0.0,
                                                   max_value=2.0, format="%.2f", width=width - 100,
                                                   callback=lambda s, a: app.act(app.preset_intensity, a))
-            self.preset_text = dpg.add_text("", color=theme.TEXT_DIM)
             dpg.add_separator()
             _title(dpg, "SOLVER", fonts)
             self.method = dpg.add_combo([METHOD_LABELS[m] for m in EDITOR_METHODS], width=width - 24,
                                         default_value=METHOD_LABELS["map-mp"],
                                         callback=lambda s, a: app.act(app.editor.set_method,
                                                                       _key(METHOD_LABELS, a)))
-            self.solve_text = dpg.add_text("", color=theme.TEXT_DIM)
+            self.solve_text = dpg.add_text("", color=theme.TEXT_DIM, wrap=width - 24)
             with dpg.group(horizontal=True):
                 dpg.add_button(label="Clear all controls", callback=lambda: app.act(app.clear_controls))
                 dpg.add_button(label="Clear preset", callback=lambda: app.act(app.clear_preset))
-            dpg.add_separator()
-            _title(dpg, "DISPLAY", fonts)
-            with dpg.group(horizontal=True):
-                self.curves = dpg.add_checkbox(label="Curves", default_value=True,
-                                               callback=lambda s, a: app.act(app.editor.set_setting, show_curves=a))
-                self.points = dpg.add_checkbox(label="Points", default_value=True,
-                                               callback=lambda s, a: app.act(app.editor.set_setting, show_points=a))
-            with dpg.group(horizontal=True):
-                self.ghost = dpg.add_checkbox(label="Neutral ghost",
-                                              callback=lambda s, a: app.act(app.editor.set_setting, show_ghost=a))
-                self.tracks = dpg.add_checkbox(label="Tracks", default_value=True,
-                                               callback=lambda s, a: app.act(app.editor.set_setting, show_tracks=a))
-            with dpg.group(horizontal=True):
-                dpg.add_button(label="Fit face", callback=lambda: app.act(app.fit_face))
-                dpg.add_button(label="Fit photo", callback=lambda: app.act(app.fit_photo))
             dpg.add_separator()
             with dpg.collapsing_header(label="Model", default_open=False):
                 self.model_text = dpg.add_text("", wrap=width - 30, color=theme.TEXT_DIM)
@@ -96,15 +80,13 @@ class ToolPanel:
     def sync(self, editor) -> None:
         dpg, s = self.dpg, editor.state
         dpg.set_value(self.mode, s.mode.capitalize())
-        dpg.set_value(self.hint, "Drag any point: it becomes a control (a square) and the whole face follows. "
-                                 "Right-click a square to release it." if s.mode == "expression" else
+        dpg.set_value(self.hint, "Drag any point: it becomes a control and the face follows. "
+                                 "Right-click releases it." if s.mode == "expression" else
                       "Drag points onto the face to correct them; nothing else moves.")
         dpg.set_value(self.source, f"Source: {s.landmark_source}" if s.photo else "No photo")
         dpg.set_value(self.mirror, s.settings.mirror)
-        if s.preset is not None:
-            dpg.set_value(self.preset_text, f"Active: {s.preset.label} at {s.preset.intensity:.2f}")
-        else:
-            dpg.set_value(self.preset_text, "No preset active")
+        if s.preset is not None and not dpg.is_item_active(self.intensity):
+            dpg.set_value(self.intensity, s.preset.intensity)
         for label in self.labels:
             active = s.preset is not None and s.preset.label == label
             dpg.bind_item_theme(f"preset_{label}", self.app.themes["accent"] if active else 0)
@@ -112,10 +94,7 @@ class ToolPanel:
         n = len(s.controls)
         dpg.set_value(self.solve_text, f"{n} control{'s' * (n != 1)}"
                       + (f" + {len(s.preset_controls)} preset drags" if s.preset_controls else "")
-                      + f" · last solve {editor.solver.last_ms:.2f} ms")
-        for item, value in ((self.curves, s.settings.show_curves), (self.points, s.settings.show_points),
-                            (self.ghost, s.settings.show_ghost), (self.tracks, s.settings.show_tracks)):
-            dpg.set_value(item, value)
+                      + f"\nlast solve {editor.solver.last_ms:.2f} ms")
 
     def show_model(self, info: dict) -> None:
         nodes = info.get("nodes", {})
@@ -137,37 +116,44 @@ class OutputPanel:
         self.registry = dpg.add_texture_registry()
         self.texture = self._blank = dpg.add_static_texture(size, size, self._grey(size), parent=self.registry)
         with dpg.child_window(width=width, parent=parent, tag="output") as self.window:
-            _title(dpg, "SKETCH PREVIEW", fonts)
-            self.image = dpg.add_image(self.texture, width=size, height=size)
             with dpg.group(horizontal=True):
-                self.style = dpg.add_combo(["sketch", "photo", "both"], default_value="sketch", width=110,
+                _title(dpg, "SKETCH PREVIEW", fonts)
+                dpg.add_spacer(width=width - 250)
+                self.style = dpg.add_combo(["sketch", "photo", "both"], default_value="sketch", width=92,
                                            callback=lambda s, a: app.act(app.editor.set_setting, sketch_style=a))
-                self.preview_text = dpg.add_text("", color=theme.TEXT_DIM)
+            with dpg.group(horizontal=True):
+                dpg.add_spacer(width=(width - 20 - size) // 2 - 8)
+                self.image = dpg.add_image(self.texture, width=size, height=size)
+            self.preview_text = dpg.add_text("", color=theme.TEXT_DIM)
             dpg.add_separator()
-            _title(dpg, "EXPORT", fonts)
+            _title(dpg, "EXPORT THE TIMELINE", fonts)
             self.format = dpg.add_combo([FORMAT_LABELS[f] for f in EXPORT_FORMATS], width=width - 24,
                                         default_value=FORMAT_LABELS["gif"],
                                         callback=lambda s, a: app.act(app.editor.set_setting,
                                                                       export_format=_key(FORMAT_LABELS, a)))
             with dpg.group(horizontal=True):
-                self.fps = dpg.add_input_float(label="fps", default_value=12.0, width=90, step=0, format="%.1f",
+                self.fps = dpg.add_input_float(label="fps", default_value=12.0, width=70, step=0, format="%.1f",
                                                on_enter=True,
                                                callback=lambda s, a: app.act(app.editor.set_setting, export_fps=a))
-                self.size = dpg.add_input_int(label="px", default_value=512, width=90, step=0, on_enter=True,
+                self.size = dpg.add_input_int(label="px", default_value=512, width=70, step=0, on_enter=True,
                                               callback=lambda s, a: app.act(app.editor.set_setting, export_size=a))
-            self.interp = dpg.add_combo(list(INTERPOLATION_LABELS.values()), width=width - 24,
-                                        default_value=INTERPOLATION_LABELS["controls"],
-                                        callback=lambda s, a: app.act(app.editor.set_setting,
-                                                                      interpolation=_key(INTERPOLATION_LABELS, a)))
+                self.interp = dpg.add_combo(list(INTERPOLATION_LABELS.values()), width=-1,
+                                            default_value=INTERPOLATION_LABELS["controls"],
+                                            callback=lambda s, a: app.act(app.editor.set_setting,
+                                                                          interpolation=_key(INTERPOLATION_LABELS, a)))
+                with dpg.tooltip(self.interp):
+                    dpg.add_text("In-between frames: re-solve = the drags are interpolated and every frame\n"
+                                 "is solved by the model (natural in-betweens); blend = the keyframe faces\n"
+                                 "are blended point by point.")
             with dpg.group(horizontal=True):
                 self.path = dpg.add_input_text(default_value="", width=width - 70, hint="output file")
                 dpg.add_button(label="…", width=30, callback=lambda: app.act(app.dialogs.ask_export_path))
             with dpg.group(horizontal=True):
-                self.export = dpg.add_button(label="Export", width=110, callback=lambda: app.act(app.export))
+                self.export = dpg.add_button(label="Export", width=80, callback=lambda: app.act(app.export))
                 dpg.bind_item_theme(self.export, app.themes["accent"])
-                self.cancel = dpg.add_button(label="Cancel", width=80,
+                self.cancel = dpg.add_button(label="Cancel", width=64,
                                              callback=lambda: app.act(app.editor.cancel_export))
-            self.progress = dpg.add_progress_bar(default_value=0.0, width=width - 24, overlay="")
+                self.progress = dpg.add_progress_bar(default_value=0.0, width=-1, overlay="")
             self.result = dpg.add_text("", wrap=width - 24, color=theme.TEXT_DIM)
 
     def sync(self, editor) -> None:
@@ -184,7 +170,8 @@ class OutputPanel:
             dpg.set_value(self.path, str(p.with_name(p.stem + "_expression.gif")))
         assets = editor.preview.assets
         dpg.set_value(self.preview_text, "drawing the sketch…" if assets is None and editor.state.ready
-                      else (f"{assets.strokes} strokes · {editor.preview.last_ms:.1f} ms" if assets else ""))
+                      else (f"{assets.strokes} strokes, warped and drawn in {editor.preview.last_ms:.1f} ms"
+                            if assets else ""))
         job = editor.export_job
         dpg.configure_item(self.cancel, enabled=job is not None)
         if job is not None:
@@ -194,7 +181,7 @@ class OutputPanel:
             r = editor.last_export
             dpg.set_value(self.progress, 1.0)
             dpg.configure_item(self.progress, overlay="done")
-            dpg.set_value(self.result, f"{r['frames']} frames in {r['seconds']:.1f} s -> {r['path']}")
+            dpg.set_value(self.result, f"{r['frames']} frames in {r['seconds']:.1f} s: {r['path']}")
 
     @staticmethod
     def _grey(size: int) -> np.ndarray:
@@ -263,11 +250,11 @@ class TimelinePanel:
         dpg, app = self.dpg, self.app
         dpg.delete_item(self.cards, children_only=True)
         for k, key in enumerate(keys):
-            with dpg.child_window(width=168, height=62, parent=self.cards, border=True):
-                dpg.add_selectable(label=f"{k + 1}. {key.name}", default_value=(k == selected), width=150,
+            with dpg.child_window(width=160, height=58, parent=self.cards, border=True, no_scrollbar=True):
+                dpg.add_selectable(label=f"{k + 1}. {key.name}", default_value=(k == selected), width=142,
                                    callback=lambda s, a, u: app.act(app.select_keyframe, u), user_data=k)
                 dpg.add_drag_float(default_value=key.duration, min_value=0.05, max_value=60.0, speed=0.02,
-                                   format="%.2f s", width=150,
+                                   format="%.2f s", width=142,
                                    callback=lambda s, a, u: app.act(app.set_duration, u, a), user_data=k)
 
     def _draw_track(self, keys, selected, playhead) -> None:

@@ -8,11 +8,12 @@ RGBA floats a Dear PyGui texture takes.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
 
-PREVIEW_SIZE = 300
+PREVIEW_SIZE = 256
 
 
 @dataclass(frozen=True, eq=False)
@@ -49,7 +50,12 @@ def to_rgba(bgr: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
 
 
 class SketchPreview:
-    """Renders the live preview; ``render(face, style)`` returns RGBA floats or None (not ready)."""
+    """Renders the live preview; ``render(face, style)`` returns RGBA floats or None (not ready).
+
+    It runs on the interface thread, throttled by the window while dragging: a worker
+    thread was tried and made every mouse move wait for the GIL (up to the 5 ms
+    switch interval), which costs more than it saves.
+    """
 
     def __init__(self, size: int = PREVIEW_SIZE):
         self.size = size
@@ -77,8 +83,6 @@ class SketchPreview:
     def render(self, face: np.ndarray, style: str = "sketch") -> np.ndarray | None:
         if self.assets is None or face is None:
             return None
-        import time
-
         t = time.perf_counter()
         image = self._renderer(style).image(np.asarray(face, dtype=float))
         self._buffer = to_rgba(image, self._buffer)

@@ -1,5 +1,9 @@
 """The editor's look: a dark theme with one accent colour, DejaVu fonts, drawing colours.
 
+Panels are not filled: they are outlined on the viewport's clear colour.  With
+software OpenGL (Xvfb, no GPU) every filled pixel costs -- one full-window fill
+measured ~13 ms a frame -- and ImGui skips fills whose alpha is 0.
+
 DejaVu Sans ships inside Matplotlib's wheel (a pinned dependency), so the editor
 never falls back to the bitmap font when the system has no fonts installed.
 """
@@ -68,7 +72,7 @@ def install(dpg) -> dict:
             c = dpg.add_theme_color
             s = dpg.add_theme_style
             c(dpg.mvThemeCol_WindowBg, BG)
-            c(dpg.mvThemeCol_ChildBg, PANEL)
+            c(dpg.mvThemeCol_ChildBg, (0, 0, 0, 0))
             c(dpg.mvThemeCol_PopupBg, PANEL_2)
             c(dpg.mvThemeCol_MenuBarBg, PANEL)
             c(dpg.mvThemeCol_Border, BORDER)
@@ -101,7 +105,7 @@ def install(dpg) -> dict:
             s(dpg.mvStyleVar_FramePadding, 8, 4)
             s(dpg.mvStyleVar_ItemSpacing, 8, 6)
             s(dpg.mvStyleVar_WindowBorderSize, 0)
-            s(dpg.mvStyleVar_ChildBorderSize, 0)
+            s(dpg.mvStyleVar_ChildBorderSize, 1)
             s(dpg.mvStyleVar_ScrollbarSize, 10)
     dpg.bind_theme(theme)
 
@@ -113,11 +117,9 @@ def install(dpg) -> dict:
             dpg.add_theme_color(dpg.mvThemeCol_Text, (255, 255, 255, 255))
     with dpg.theme() as canvas:
         with dpg.theme_component(dpg.mvAll):
-            dpg.add_theme_color(dpg.mvThemeCol_ChildBg, CANVAS_BG)
             dpg.add_theme_style(dpg.mvStyleVar_WindowPadding, 0, 0)
     with dpg.theme() as status:
         with dpg.theme_component(dpg.mvAll):
-            dpg.add_theme_color(dpg.mvThemeCol_ChildBg, (26, 27, 30, 255))
             dpg.add_theme_style(dpg.mvStyleVar_WindowPadding, 10, 4)
-            dpg.add_theme_style(dpg.mvStyleVar_ChildRounding, 0)
+            dpg.add_theme_style(dpg.mvStyleVar_ChildBorderSize, 0)
     return {"fonts": fonts, "accent": accent, "canvas": canvas, "status": status}
