@@ -98,6 +98,14 @@ def drag(app, report):
     yield from run_xdo([("key", "ctrl+shift+z")], pause=0.3)
     yield from wait_frames(3)
     report["after_redo_controls"] = [c.index for c in ed.state.controls]
+    yield from run_xdo([("key", "Delete")], pause=0.3)
+    yield from wait_frames(3)
+    report["after_delete_controls"] = [c.index for c in ed.state.controls]
+    # the mouse wheel zooms about the pointer
+    scale = app.canvas.view.scale
+    yield from run_xdo([("click", 4), ("click", 4)], pause=0.2)
+    yield from wait_frames(3)
+    report["zoom"] = app.canvas.view.scale / scale
 
 
 def session(app, report):
@@ -115,10 +123,26 @@ def session(app, report):
     yield from run_xdo([("key", "k")], pause=0.3)
     yield from wait_frames(2)
     report["keyframes"] = [k.name for k in ed.state.keyframes]
+    # Space plays the timeline on the canvas; Space again stops
+    yield from run_xdo([("key", "space"), ("sleep", 0.6)], pause=0.1)
+    report["playing"] = app.playing is not None and app.playhead is not None and app.playhead > 0
+    report["play_shows_other_face"] = bool(app.canvas.drawn_points is not None and not np.allclose(
+        app.canvas.to_image(app.canvas.drawn_points), ed.state.shown_face(), atol=1e-3))
+    yield from run_xdo([("key", "space")], pause=0.3)
+    yield from wait_frames(2)
+    report["stopped"] = app.playing is None
     path = _dir() / "work.mien.json"
     app.act(app.save_as, str(path))
-    saved = ed.state
     report["saved"] = path.is_file()
+    # change something and save it with Ctrl+S (the session now has a name)
+    app.act(app.set_duration, 1, 0.7)
+    report["dirty_before_ctrl_s"] = ed.dirty
+    yield from run_xdo([("key", "ctrl+s")], pause=0.3)
+    yield from wait_frames(2)
+    report["dirty_after_ctrl_s"] = ed.dirty
+    report["status_after_ctrl_s"] = ed.status.text
+    report["saved_duration"] = json.loads(path.read_text())["keyframes"][1]["duration"]
+    saved = ed.state
     app.act(ed.apply_preset, "anger", 1.0)
     app.act(app.open_path, str(path))
     yield from wait_until(lambda: not ed.jobs and ed.preview.assets is not None, 30, "the session to load")

@@ -63,6 +63,8 @@ def test_drag_a_mouth_corner_with_the_mouse(display, tmp_path_factory):
     assert r["after_undo_controls"] == [] and r["after_undo_max_px"] < 1e-6, "Ctrl+Z restores the neutral"
     assert r["undo_mouth_diff"] < r["mouth_region_diff"] / 4
     assert r["after_redo_controls"] == [60], "Ctrl+Shift+Z redoes"
+    assert r["after_delete_controls"] == [], "Delete removes the last control"
+    assert r["zoom"] > 1.2, "the wheel zooms in"
     assert len(r["move_ms"]) >= 5
 
 
@@ -71,14 +73,16 @@ def test_preset_keyframes_save_reload_and_export(display, tmp_path_factory):
     r = run("session", display, tmp_path_factory.mktemp("state-session"), folder)
     assert r["preset"] == "happy", "the Happy button was clicked"
     assert r["keyframes"] == ["happy 1", "neutral"], "K added two keyframes"
-    assert r["saved"] and r["reloaded_keyframes"] == r["keyframes"]
+    assert r["playing"] and r["play_shows_other_face"] and r["stopped"], "Space plays and stops the timeline"
+    assert r["saved"] and r["dirty_before_ctrl_s"] and not r["dirty_after_ctrl_s"] and r["saved_duration"] == 0.7
+    assert r["reloaded_keyframes"] == r["keyframes"]
     assert r["reloaded_face_diff"] < 1e-3 and r["reloaded_preset"] is None and not r["reloaded_dirty"]
     e = r["export"]
-    assert e["kind"] == "gif" and e["frames"] == 16 and r["progress"] == pytest.approx(1.0)
+    assert e["kind"] == "gif" and e["frames"] == 14 and r["progress"] == pytest.approx(1.0)
     from PIL import Image
 
     gif = Image.open(folder / "timeline.gif")
-    assert gif.n_frames == 16 and gif.size == (160, 160)
+    assert gif.n_frames == 14 and gif.size == (160, 160), "(0.7 s + 1 s) at 8 fps"
     assert r["export_fps"] > 3, "the window kept rendering during the export"
 
 

@@ -11,7 +11,7 @@ import importlib
 import platform
 import os
 
-SECTIONS: list[str] = ["propagation", "sketch"]
+SECTIONS: list[str] = ["propagation", "sketch", "editor"]
 
 
 def machine() -> dict:

@@ -26,7 +26,7 @@ RIGHT_WIDTH = 324
 TIMELINE_HEIGHT = 148
 STATUS_HEIGHT = 28
 MENU_HEIGHT = 22
-PREVIEW_INTERVAL = 0.1       # seconds between sketch previews while dragging or playing
+PREVIEW_INTERVAL = 0.25      # seconds between sketch previews while dragging or playing (each costs ~8 ms)
 
 
 class EditorApp:
@@ -49,10 +49,12 @@ class EditorApp:
         self.playing = None          # (faces, fps, start time) while the timeline plays
         self.playhead: float | None = None
         self._rev = -1
+        self._canvas_rev = -1
         self._preview_key = None
         self._preview_time = 0.0
         self._photo_key = None
         self._pan_from = None
+        self._mods: set[str] = set()
         self._layout_size = None
         self.errors: list[str] = []  # unexpected exceptions caught in callbacks (tests read these)
         self._build()
@@ -96,6 +98,7 @@ class EditorApp:
             dpg.add_mouse_release_handler(callback=lambda s, a: self.on_mouse_up(a))
             dpg.add_mouse_wheel_handler(callback=lambda s, a: self.on_wheel(a))
             dpg.add_key_press_handler(callback=lambda s, a: self.on_key(a))
+            dpg.add_key_release_handler(callback=lambda s, a: self.on_key_up(a))
         self.tools.show_model(self.editor.solver.describe())
         dpg.setup_dearpygui()
         dpg.show_viewport()
@@ -167,7 +170,7 @@ class EditorApp:
         self.canvas.resize(canvas_w, top_h)
         self.timeline.resize(vw - 2 * pad - 20)
         self._fit_default()
-        self._rev = -1
+        self._rev = self._canvas_rev = -1
 
     # -- the loop ----------------------------------------------------------------
     def run(self, script=None, max_seconds: float | None = None) -> None:
@@ -225,7 +228,7 @@ class EditorApp:
         except Exception as exc:  # noqa: BLE001
             self._unexpected(exc)
         finally:
-            self._rev = -1
+            self._rev = self._canvas_rev = -1
 
     def _unexpected(self, exc: BaseException) -> None:
         text = f"{type(exc).__name__}: {exc}"
@@ -265,17 +268,23 @@ class EditorApp:
         else:
             message = ""
         self.canvas.draw(scene, state.mode, ed.hovered, ed.active_control, message, state.settings.show_points)
+        self._canvas_rev = ed.revision
 
     def refresh(self) -> None:
+        """State -> widgets.  While a drag runs only the canvas follows (the panels catch up on release)."""
         ed = self.editor
-        if ed.revision != self._rev or self.playing is not None:
-            self._rev = ed.revision
+        playing = self.playing is not None
+        if self._canvas_rev != ed.revision or playing:
             self.update_canvas()
+        if (ed.revision != self._rev and ed.gesture is None) or playing:
+            self._rev = ed.revision
             self.tools.sync(ed)
             self.output.sync(ed)
             for key, item in self.view_items.items():
                 self.dpg.set_value(item, getattr(ed.state.settings, key))
             self.timeline.sync(ed, self.playhead)
+        elif ed.export_job is not None:
+            self.output.sync(ed)
         self._update_preview()
         self._status()
 
@@ -342,16 +351,19 @@ class EditorApp:
         local = self._mouse_local()
         ed = self.editor
         if ed.gesture is not None:
+            # the measured path: mouse position -> command -> propagation -> canvas items updated
             t = time.perf_counter()
-            self.act(ed.pointer_move, self.canvas.to_image(local))
-            self.act(self.update_canvas)
+            try:
+                ed.pointer_move(self.canvas.to_image(local))
+                self.update_canvas()
+            except Exception as exc:  # noqa: BLE001
+                self._unexpected(exc)
             self.update_ms.append((time.perf_counter() - t) * 1000.0)
-            self._rev = -1
         elif self._pan_from is not None:
             dx, dy = local[0] - self._pan_from[0], local[1] - self._pan_from[1]
             self.canvas.view = self.canvas.view.panned(dx, dy)
             self._pan_from = local
-            self._rev = -1
+            self._canvas_rev = -1
         elif self.canvas.contains(local) and self.dpg.is_item_hovered(self.canvas.drawlist):
             self.act(ed.hover, self.canvas.to_image(local), self.canvas.pick_radius_image())
 
@@ -364,16 +376,33 @@ class EditorApp:
         if self._modal_open() or not self.dpg.is_item_hovered(self.canvas.drawlist):
             return
         self.canvas.view = self.canvas.view.zoom_at(1.15 ** float(delta), self._mouse_local())
-        self._rev = -1
+        self._canvas_rev = -1
 
     def _typing(self) -> bool:
         dpg = self.dpg
         return any(dpg.is_item_active(i) for i in (self.output.path, self.output.fps, self.output.size))
 
-    def on_key(self, key) -> None:
+    def _modifier(self, key) -> str | None:
         dpg = self.dpg
-        ctrl = dpg.is_key_down(dpg.mvKey_LControl) or dpg.is_key_down(dpg.mvKey_RControl)
-        shift = dpg.is_key_down(dpg.mvKey_LShift) or dpg.is_key_down(dpg.mvKey_RShift)
+        if key in (dpg.mvKey_LControl, dpg.mvKey_RControl):
+            return "ctrl"
+        if key in (dpg.mvKey_LShift, dpg.mvKey_RShift):
+            return "shift"
+        return None
+
+    def on_key_up(self, key) -> None:
+        self._mods.discard(self._modifier(key))
+
+    def on_key(self, key) -> None:
+        # Modifiers are tracked from the ordered press/release callbacks: asking is_key_down() when
+        # the callback runs (after the frame) can already see Ctrl released in a fast Ctrl+S.
+        dpg = self.dpg
+        mod = self._modifier(key)
+        if mod is not None:
+            self._mods.add(mod)
+            return
+        ctrl = "ctrl" in self._mods
+        shift = "shift" in self._mods
         if self._modal_open():
             return
         ed = self.editor
@@ -431,11 +460,11 @@ class EditorApp:
             return
         self.canvas.fit(head_box(np.asarray(state.neutral), (state.photo.width, state.photo.height),
                                  aspect=self.canvas.width / self.canvas.height))
-        self._rev = -1
+        self._canvas_rev = -1
 
     def fit_photo(self) -> None:
         self.canvas.fit()
-        self._rev = -1
+        self._canvas_rev = -1
 
     def apply_preset(self, label: str) -> None:
         self.editor.apply_preset(label, float(self.dpg.get_value(self.tools.intensity)))
@@ -532,7 +561,7 @@ class EditorApp:
     def stop_play(self) -> None:
         if self.playing is not None:
             self.playing, self.playhead = None, None
-            self._rev = -1
+            self._rev = self._canvas_rev = -1
             self._preview_key = None
 
     def _advance_play(self) -> None:

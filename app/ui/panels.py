@@ -261,8 +261,12 @@ class TimelinePanel:
         from app.ui.timeline import duration, keyframe_times
 
         dpg = self.dpg
-        dpg.delete_item(self.track, children_only=True)
         width = dpg.get_item_configuration(self.track)["width"]
+        memo = (keys, selected, playhead, width)
+        if memo == getattr(self, "_track_memo", None):
+            return
+        self._track_memo = memo
+        dpg.delete_item(self.track, children_only=True)
         h = self.TRACK_HEIGHT
         dpg.draw_rectangle((0, 0), (width, h), fill=theme.PANEL_2, color=theme.BORDER, parent=self.track)
         total = duration(keys)

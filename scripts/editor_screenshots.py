@@ -1,0 +1,138 @@
+"""The README's editor screenshots, taken from the real window under a private Xvfb.
+
+    .venv/bin/python scripts/editor_screenshots.py [--out docs/img]
+
+Each picture is one scripted session in its own process, driven by xdotool
+(real mouse drags and key presses), on the bundled sample photo:
+
+* ``editor_expression.png`` -- both mouth corners and a brow dragged; controls as
+  squares with their tracks, the neutral face as a ghost, the live sketch;
+* ``editor_landmarks.png``  -- landmark mode, zoomed on the eyes, mirror editing on;
+* ``editor_timeline.png``   -- four keyframes on the timeline, one selected, an
+  export under way.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+import numpy as np  # noqa: E402
+
+from app.ui.scripted import (  # noqa: E402
+    drag_commands, item_centre, run_xdo, scenario_main, screenshot, wait_frames, wait_idle, wait_until,
+)
+
+
+def _drag(app, index, dx, dy, steps=16):
+    start = app.screen_point(index)
+    yield from run_xdo(drag_commands(start, (start[0] + dx, start[1] + dy), steps=steps), pause=0.03)
+    yield from wait_frames(3)
+
+
+def expression(app, report):
+    ed = app.editor
+    yield from wait_idle(app)
+    app.act(ed.set_setting, show_ghost=True)
+    yield from _drag(app, 60, -14, -12)          # subject's right mouth corner: out and up
+    yield from _drag(app, 66, 14, -12)           # left corner
+    yield from _drag(app, 19, 0, -9)             # right inner brow up
+    yield from run_xdo([("mousemove", *app.screen_point(66))], pause=0.3)     # hover ring on a control
+    yield from wait_until(lambda: app._preview_key is not None, 10, "the preview")
+    yield from wait_frames(10)
+    yield from screenshot(app, Path(os.environ["MIEN_SCENARIO_DIR"]) / "editor_expression.png")
+
+
+def landmarks(app, report):
+    ed, dpg = app.editor, app.dpg
+    yield from wait_idle(app)
+    app.act(ed.set_mode, "landmarks")
+    app.act(ed.set_setting, mirror=True)
+    state = ed.state
+    eyes = np.asarray(state.neutral)[15:49]
+    lo, hi = eyes.min(0) - 18, eyes.max(0) + 18
+    app.canvas.fit((lo[0], lo[1], hi[0], hi[1]))
+    app._canvas_rev = -1
+    yield from wait_frames(3)
+    start = app.screen_point(44)
+    yield from run_xdo([("mousemove", *start), ("sleep", 0.2), ("mousedown", 1), ("sleep", 0.2),
+                        ("mousemove", start[0] + 6, start[1] + 3), ("sleep", 0.1),
+                        ("mousemove", start[0] + 10, start[1] + 5), ("sleep", 0.4)], pause=0.05)
+    yield from wait_frames(5)
+    yield from screenshot(app, Path(os.environ["MIEN_SCENARIO_DIR"]) / "editor_landmarks.png")
+    yield from run_xdo([("mouseup", 1)])
+    yield from wait_frames(2)
+
+
+def timeline(app, report):
+    from app.ui import commands
+
+    ed, dpg = app.editor, app.dpg
+    yield from wait_idle(app)
+    canvas = item_centre(dpg, app.canvas.drawlist)
+    yield from run_xdo([("mousemove", canvas[0] + 250, canvas[1] - 200), ("key", "k")], pause=0.3)
+    for label, intensity in (("happy", 1.0), ("surprise", 0.9)):
+        x, y = item_centre(dpg, f"preset_{label}")
+        dpg.set_value(app.tools.intensity, intensity)
+        yield from run_xdo([("mousemove", x, y), ("click", 1), ("sleep", 0.2),
+                            ("mousemove", canvas[0] + 250, canvas[1] - 200), ("key", "k")], pause=0.3)
+    app.act(app.clear_controls)
+    yield from run_xdo([("key", "k")], pause=0.3)
+    app.act(app.select_keyframe, 2)
+    app.act(app.load_keyframe)
+    yield from wait_frames(3)
+    app.act(ed.set_setting, export_size=512, export_fps=12.0)
+    out = Path(os.environ["MIEN_SCENARIO_DIR"]) / "timeline_export.gif"
+    dpg.set_value(app.output.path, str(out))
+    yield from run_xdo([("mousemove", *item_centre(dpg, app.output.export)), ("click", 1)], pause=0.1)
+    yield from wait_until(lambda: ed.export_job is None or ed.export_job.fraction > 0.45, 60, "the export")
+    yield from screenshot(app, Path(os.environ["MIEN_SCENARIO_DIR"]) / "editor_timeline.png")
+    yield from wait_until(lambda: ed.export_job is None, 60, "the export to finish")
+
+
+SCENARIOS = {f.__name__: f for f in (expression, landmarks, timeline)}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default=str(ROOT / "docs" / "img"))
+    parser.add_argument("--scenario", nargs=2, metavar=("NAME", "REPORT"), help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.scenario:
+        return scenario_main(SCENARIOS, args.scenario)
+    from app.atomic import atomic_path
+    from app.ui.xvfb import Xvfb, missing_tools
+
+    if missing_tools(("Xvfb", "xdotool")):
+        print("needs Xvfb and xdotool (apt-get install xvfb xauth xdotool)", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="mien-shots-") as tmp, Xvfb() as display:
+        for name in SCENARIOS:
+            # each session leaves unsaved work behind: a state folder of its own, or the next would
+            # open with the recovery dialog
+            server_env = dict(os.environ, DISPLAY=display, MIEN_STATE_DIR=str(Path(tmp) / f"state-{name}"),
+                              MIEN_SCENARIO_DIR=tmp)
+            report = Path(tmp) / f"{name}.json"
+            done = subprocess.run([sys.executable, __file__, "--scenario", name, str(report)], env=server_env,
+                                  cwd=ROOT, timeout=180)
+            shot = Path(tmp) / f"editor_{name}.png"
+            if done.returncode != 0 or not shot.is_file():
+                print(f"{name}: failed ({report.read_text() if report.is_file() else 'no report'})", file=sys.stderr)
+                return 1
+            with atomic_path(out / shot.name) as target:
+                target.write_bytes(shot.read_bytes())
+            print(f"wrote {out / shot.name}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
