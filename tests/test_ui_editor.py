@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import shutil
 import subprocess
+from pathlib import Path
 import sys
 
 import numpy as np
@@ -241,3 +242,34 @@ def test_failed_and_empty_exports_are_reported(editor, tmp_path):
     title, message = editor.alerts.popleft()
     assert title == "Export failed" and "does not exist" in message
     assert not (tmp_path / "missing").exists()
+
+
+def test_opening_over_unsaved_work_keeps_a_copy(editor, photo, state_dir):
+    editor.apply_preset("sadness", 1.0)
+    assert editor.dirty
+    editor.open(photo)
+    title, message = editor.alerts.popleft()
+    kept = list((state_dir / "recovery" / "replaced").glob("*.mien.json"))
+    assert title == "Unsaved work kept" and len(kept) == 1 and str(kept[0]) in message
+    assert json.loads(kept[0].read_text())["preset"]["label"] == "sadness"
+    editor.open(photo)                       # nothing unsaved now: nothing more kept
+    assert len(list(kept[0].parent.iterdir())) == 1 and not editor.alerts
+
+
+def test_a_session_whose_photo_is_missing_opens_and_relinks(editor, solver, photo, tmp_path):
+    editor.apply_preset("happy", 0.6)
+    editor.do(commands.add_keyframe)
+    assert editor.save(tmp_path / "s.mien.json")
+    moved = shutil.move(photo, tmp_path / "moved.png")
+    other = make_editor(solver)
+    assert other.open(tmp_path / "s.mien.json")
+    title, message = other.alerts.popleft()
+    assert "not found" in message and other.photo is None and other.state.ready
+    assert other.preview.assets is None
+    other.start_export(str(tmp_path / "x.gif"))
+    other.pump()
+    assert "photo is missing" in other.alerts.popleft()[1] and not (tmp_path / "x.gif").exists()
+    assert other.open(moved)
+    assert other.photo is not None and other.state.photo.path == str(Path(moved).resolve())
+    assert other.state.preset.label == "happy" and len(other.state.keyframes) == 1, "the work stays"
+    assert other.preview.assets is not None and "Relinked" in other.status.text

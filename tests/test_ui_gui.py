@@ -90,7 +90,7 @@ def test_errors_are_shown_and_survived(display, tmp_path_factory):
     folder = tmp_path_factory.mktemp("errors")
     r = run("errors", display, tmp_path_factory.mktemp("state-errors"), folder)
     seen = r["seen"]
-    assert "session" in seen["session"]["title"].lower() and "'path' must be str" in seen["session"]["text"]
+    assert "session" in seen["session"]["title"].lower() and "'path' must be text" in seen["session"]["text"]
     assert "photo" in seen["photo"]["title"].lower() and "not an image" in seen["photo"]["text"]
     assert seen["export"]["title"] == "Export failed" and "does not exist" in seen["export"]["text"]
     assert r["still_ready"], "the work on screen survives every failed open"

@@ -171,6 +171,25 @@ class Editor:
         self._saved = state
         self.revision += 1
 
+    def _keep_unsaved(self) -> str:
+        """Opening something else over unsaved work: a copy goes to ``recovery/replaced/`` first.
+
+        Returns a note for the status line ("" when there was nothing to keep)."""
+        if not self.dirty:
+            return ""
+        from app.atomic import write_text
+        from app.ui.recovery import recovery_dir
+        from app.ui.session import format_session
+
+        stem = Path(self.state.photo.path).stem if self.state.photo else "session"
+        target = recovery_dir() / "replaced" / f"{time.strftime('%Y%m%d-%H%M%S')}-{stem}.mien.json"
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            write_text(target, format_session(self.state, target))
+        except OSError as exc:
+            return f" (could not keep the unsaved work: {exc})"
+        return f" (the unsaved work before is kept in {target})"
+
     def open_photo(self, path: str | Path) -> bool:
         try:
             image, info = read_photo_file(path)
@@ -178,10 +197,27 @@ class Editor:
             self.fail(f"Cannot open the photo: {exc}", "Cannot open the photo")
             return False
         self._remember(path)
+        if self.state.ready and self.photo is None:
+            return self._relink(image, info)
+        kept = self._keep_unsaved()
         keep = self.state.settings
         self._reset(commands.open_photo(info, keep), image, None)
+        if kept:
+            self.alerts.append(("Unsaved work kept", kept.strip(" ()")))
         self.say(f"Looking for the face in {Path(path).name}…")
         self._start("landmarks", lambda job, image=image, path=info.path: self._find_landmarks(image, path))
+        return True
+
+    def _relink(self, image, info: PhotoInfo) -> bool:
+        """The session's photo was missing: this one takes its place, the work stays."""
+        old = self.state.photo
+        self._set(self.history.push(self.state.evolve(photo=info)))
+        self.photo = image
+        self.revision += 1
+        note = "" if old is None or (old.width, old.height) == (info.width, info.height) else \
+            f" -- it is {info.width} x {info.height}, the session's was {old.width} x {old.height}: check the landmarks"
+        self.say(f"Relinked the photo {Path(info.path).name}{note}", "warning" if note else "info")
+        self._restart_sketch()
         return True
 
     def _find_landmarks(self, image, path):
@@ -205,7 +241,10 @@ class Editor:
             self.fail(f"Cannot open the session: {exc}", "Cannot open the session")
             return False
         self._remember(path)
+        kept = self._keep_unsaved()
         self._reset(state, photo, str(Path(path).resolve()))
+        if kept:
+            self.alerts.append(("Unsaved work kept", kept.strip(" ()")))
         if loaded.warnings:
             self.fail("; ".join(loaded.warnings), "Session opened with warnings")
             self.status = Status(f"Opened {Path(path).name}: " + "; ".join(loaded.warnings), "warning")

@@ -143,7 +143,8 @@ class _Reader:
         if kind is float and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
         if not isinstance(value, kind) or (kind in (int, float) and isinstance(value, bool)):
-            self.fail(f"'{key}' must be {getattr(kind, '__name__', kind)}")
+            names = {str: "text", int: "an integer", float: "a number", dict: "an object", list: "a list"}
+            self.fail(f"'{key}' must be {names.get(kind, kind.__name__)}")
         return value
 
     def points(self, value, what: str, n: int | None = 80) -> np.ndarray:
