@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 
 from app.ui.scripted import (  # noqa: E402
-    drag_commands, item_centre, run_xdo, scenario_main, screenshot, wait_frames, wait_idle, wait_until,
+    click_commands, drag_commands, item_centre, run_xdo, scenario_main, screenshot, wait_frames, wait_idle, wait_until,
 )
 
 
@@ -81,8 +81,8 @@ def timeline(app, report):
     for label, intensity in (("happy", 1.0), ("surprise", 0.9)):
         x, y = item_centre(dpg, f"preset_{label}")
         dpg.set_value(app.tools.intensity, intensity)
-        yield from run_xdo([("mousemove", x, y), ("click", 1), ("sleep", 0.2),
-                            ("mousemove", canvas[0] + 250, canvas[1] - 200), ("key", "k")], pause=0.3)
+        yield from run_xdo(click_commands(x, y) + [("mousemove", canvas[0] + 250, canvas[1] - 200),
+                                                   ("key", "k")], pause=0.3)
     app.act(app.clear_controls)
     yield from run_xdo([("key", "k")], pause=0.3)
     app.act(app.select_keyframe, 2)
@@ -91,7 +91,7 @@ def timeline(app, report):
     app.act(ed.set_setting, export_size=512, export_fps=12.0)
     out = Path(os.environ["MIEN_SCENARIO_DIR"]) / "timeline_export.gif"
     dpg.set_value(app.output.path, str(out))
-    yield from run_xdo([("mousemove", *item_centre(dpg, app.output.export)), ("click", 1)], pause=0.1)
+    yield from run_xdo(click_commands(*item_centre(dpg, app.output.export)), pause=0.1)
     yield from wait_until(lambda: ed.export_job is None or ed.export_job.fraction > 0.45, 60, "the export")
     yield from screenshot(app, Path(os.environ["MIEN_SCENARIO_DIR"]) / "editor_timeline.png")
     yield from wait_until(lambda: ed.export_job is None, 60, "the export to finish")

@@ -146,6 +146,11 @@ def session(app, report):
     app.act(ed.apply_preset, "anger", 1.0)
     app.act(app.open_path, str(path))
     yield from wait_until(lambda: not ed.jobs and ed.preview.assets is not None, 30, "the session to load")
+    # the unsaved anger was kept aside, and the dialog says where
+    yield from wait_until(app.dialogs.alert_visible, 10, "the unsaved-work dialog")
+    report["kept_title"] = dpg.get_item_configuration(app.dialogs.alert)["label"]
+    yield from run_xdo(click_commands(*item_centre(dpg, "alert_ok")), pause=0.1)
+    yield from wait_until(lambda: not app.dialogs.alert_visible(), 10, "the dialog to close")
     back = ed.state
     report["reloaded_keyframes"] = [k.name for k in back.keyframes]
     report["reloaded_face_diff"] = float(max(np.abs(np.asarray(a.face) - np.asarray(b.face)).max()
@@ -157,8 +162,10 @@ def session(app, report):
     dpg.set_value(app.output.path, str(gif))
     yield from wait_frames(2)
     x, y = item_centre(dpg, app.output.export)
-    yield from run_xdo(click_commands(x, y), pause=0.1)
     frames_before, t0 = app.frames, time.perf_counter()
+    yield from run_xdo(click_commands(x, y), pause=0.1)
+    yield from wait_until(lambda: ed.export_job is not None or ed.last_export is not None, 5,
+                          "the Export click to start the export")
     yield from wait_until(lambda: ed.export_job is None and ed.last_export is not None, 60, "the export")
     report["export_fps"] = (app.frames - frames_before) / max(time.perf_counter() - t0, 1e-9)
     report["export"] = ed.last_export

@@ -76,6 +76,7 @@ def test_preset_keyframes_save_reload_and_export(display, tmp_path_factory):
     assert r["playing"] and r["play_shows_other_face"] and r["stopped"], "Space plays and stops the timeline"
     assert r["saved"] and r["dirty_before_ctrl_s"] and not r["dirty_after_ctrl_s"] and r["saved_duration"] == 0.7
     assert r["reloaded_keyframes"] == r["keyframes"]
+    assert r["kept_title"] == "Unsaved work kept", "opening over unsaved work keeps a copy and says so"
     assert r["reloaded_face_diff"] < 1e-3 and r["reloaded_preset"] is None and not r["reloaded_dirty"]
     e = r["export"]
     assert e["kind"] == "gif" and e["frames"] == 14 and r["progress"] == pytest.approx(1.0)

@@ -604,8 +604,13 @@ def main(path: str | None = None, width: int = 1280, height: int = 800, script=N
     from app.ui.editor import Editor
     from app.ui.recovery import Autosaver
 
+    import signal
+
     editor = Editor(autosaver=Autosaver())
     app = EditorApp(editor, width, height, offer_recovery=offer_recovery)
+    # a polite kill (or a closed terminal) ends the loop normally, so unsaved work is autosaved
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, lambda *_: app.dpg.stop_dearpygui())
     if path:
         editor.open(path)
     app.run(script)

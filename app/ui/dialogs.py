@@ -11,23 +11,21 @@ from pathlib import Path
 
 from app.ui import theme
 
-PHOTO_FILTER = ".png,.jpg,.jpeg,.bmp,.tif,.tiff,.webp"
+PHOTO_FILTER = "Photos and sessions{.png,.jpg,.jpeg,.bmp,.tif,.tiff,.webp,.json}"
 SHORTCUTS = (("Ctrl+O", "open a photo or a session"), ("Ctrl+S", "save the session"),
              ("Ctrl+Shift+S", "save as"), ("Ctrl+Z", "undo"), ("Ctrl+Shift+Z / Ctrl+Y", "redo"),
              ("Delete", "remove the last control (or the selected keyframe)"), ("K", "add a keyframe"),
              ("Space", "play / stop the timeline"), ("F", "fit the face"), ("Mouse wheel", "zoom"),
-             ("Middle drag", "pan"), ("Right click", "release a control"))
+             ("Drag the background", "pan (or the middle button)"), ("Right click", "release a control"))
 
 
 class Dialogs:
     def __init__(self, dpg, app):
         self.dpg, self.app = dpg, app
         self._pending: list = []
-        self._open = self._file_dialog("Open a photo or a session", app.open_path,
-                                       [(PHOTO_FILTER, "Photos"), (".json", "Sessions (.mien.json)"), (".*", "All")])
-        self._save = self._file_dialog("Save the session", app.save_as, [(".json", "Sessions (.mien.json)")])
-        self._export = self._file_dialog("Export to", self._export_chosen,
-                                         [(".gif", "GIF"), (".mp4", "MP4"), (".*", "Folder name")])
+        self._open = self._file_dialog("Open a photo or a session", app.open_path, [PHOTO_FILTER, ".*"])
+        self._save = self._file_dialog("Save the session", app.save_as, [".json"])
+        self._export = self._file_dialog("Export to", self._export_chosen, [".gif", ".mp4", ".*"])
         with dpg.window(label="Message", modal=True, show=False, no_resize=True, width=520, autosize=True,
                         tag="alert") as self.alert:
             self.alert_text = dpg.add_text("", wrap=490)
@@ -67,27 +65,28 @@ class Dialogs:
 
         with dpg.file_dialog(label=label, show=False, modal=True, width=760, height=480, callback=chosen,
                              directory_selector=False) as tag:
-            for ext, name in filters:
-                dpg.add_file_extension(ext, custom_text=f"[{name}]")
+            for ext in filters:
+                dpg.add_file_extension(ext)
         return tag
 
-    def _show(self, tag, default_path: str | None = None) -> None:
-        dpg = self.dpg
-        if default_path:
-            p = Path(default_path)
-            folder = p.parent if p.parent.is_dir() else Path.cwd()
-            dpg.configure_item(tag, default_path=str(folder), default_filename=p.name)
-        dpg.show_item(tag)
+    def _show(self, tag, folder: Path | None = None, filename: str = "") -> None:
+        folder = folder if folder is not None and folder.is_dir() else Path.cwd()
+        self.dpg.configure_item(tag, default_path=str(folder), default_filename=filename)
+        self.dpg.show_item(tag)
+
+    def _suggest(self, tag, path: str | None) -> None:
+        p = Path(path) if path else None
+        self._show(tag, p.parent if p else None, p.name if p else "")
 
     def ask_open(self) -> None:
         photo = self.app.editor.state.photo
-        self._show(self._open, str(Path(photo.path).parent / "") if photo else None)
+        self._show(self._open, Path(photo.path).parent if photo else None)
 
     def ask_save(self) -> None:
-        self._show(self._save, self.app.editor.suggested_session_name())
+        self._suggest(self._save, self.app.editor.suggested_session_name())
 
     def ask_export_path(self) -> None:
-        self._show(self._export, self.dpg.get_value(self.app.output.path) or None)
+        self._suggest(self._export, self.dpg.get_value(self.app.output.path) or None)
 
     def _export_chosen(self, path: str) -> None:
         self.dpg.set_value(self.app.output.path, path)

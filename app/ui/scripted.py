@@ -51,7 +51,7 @@ class Xdo:
         return self._thread.is_alive()
 
 
-def drag_commands(start, end, steps: int = 20, hold: float = 0.15):
+def drag_commands(start, end, steps: int = 20, hold: float = 0.25):
     """Press at ``start``, move in ``steps`` to ``end``, release (viewport pixels)."""
     (x0, y0), (x1, y1) = start, end
     cmds = [("mousemove", int(x0), int(y0)), ("sleep", hold), ("mousedown", 1), ("mark", "down"),
@@ -63,8 +63,11 @@ def drag_commands(start, end, steps: int = 20, hold: float = 0.15):
     return cmds
 
 
-def click_commands(x, y, button: int = 1):
-    return [("mousemove", int(x), int(y)), ("sleep", 0.1), ("click", button)]
+def click_commands(x, y, button: int = 1, hold: float = 0.2):
+    """Move, wait for the window to see the pointer there, press, hold, release: a click that
+    registers even when a frame takes a few hundred milliseconds (a loaded machine)."""
+    return [("mousemove", int(x), int(y)), ("sleep", hold), ("mousedown", button), ("sleep", hold),
+            ("mouseup", button), ("sleep", hold)]
 
 
 def item_centre(dpg, tag) -> tuple[int, int]:
