@@ -38,12 +38,20 @@ def _drag(app, index, dx, dy, steps=16):
 
 
 def expression(app, report):
-    ed = app.editor
+    ed, dpg = app.editor, app.dpg
     yield from wait_idle(app)
     app.act(ed.set_setting, show_ghost=True)
-    yield from _drag(app, 60, -14, -12)          # subject's right mouth corner: out and up
-    yield from _drag(app, 66, 14, -12)           # left corner
-    yield from _drag(app, 19, 0, -9)             # right inner brow up
+    state = ed.state
+    face = np.asarray(state.neutral)
+    lo, hi = face.min(0) - (40, 70), face.max(0) + (40, 25)
+    app.canvas.fit((lo[0], lo[1], hi[0], hi[1]))           # closer than "Fit face": the face fills the canvas
+    app._canvas_rev = -1
+    canvas = item_centre(dpg, app.canvas.drawlist)
+    yield from run_xdo([("mousemove", canvas[0] + 280, canvas[1] + 240), ("key", "k")], pause=0.3)
+    yield from _drag(app, 60, -22, -18)          # subject's right mouth corner: out and up
+    yield from _drag(app, 66, 22, -18)           # left corner
+    yield from _drag(app, 19, 0, -12)            # right inner brow up
+    yield from run_xdo([("mousemove", canvas[0] + 280, canvas[1] + 240), ("key", "k")], pause=0.3)
     yield from run_xdo([("mousemove", *app.screen_point(66))], pause=0.3)     # hover ring on a control
     yield from wait_until(lambda: app._preview_key is not None, 10, "the preview")
     yield from wait_frames(10)
