@@ -5,7 +5,8 @@ Targets (issue 6): mouse move -> updated geometry <= 5 ms (excluding the GL pres
 
 * ``geometry`` -- headless: the editor's drag command (propagation through the
   model) plus the canvas scene (feature curves, squares, tracks) for 200 mouse
-  positions along a drag of the sample's mouth corner; no window involved.
+  positions along a loop of the sample's mouth corner (out and up, then back
+  through the inside); no window involved.
 * ``window`` -- the real window under a private Xvfb, driven by xdotool: the
   time from a mouse-move callback to the canvas items updated (the same path
   plus the Dear PyGui item updates), frames per second between mouse down and
@@ -60,8 +61,12 @@ def geometry(moves: int = 200) -> dict:
         scene.append((t2 - t1) * 1000)
     ed.pointer_up()
     total = np.add(command, scene)
+    half = moves // 2
+    # The first half of the loop pulls the corner out and up (a smile); the second half pushes it
+    # inwards, where the model's naturalness guard re-solves at tempered settings (new solves to compile).
     return {"command (drag + propagate)": _ms(command), "scene (curves, squares)": _ms(scene),
-            "move -> geometry": _ms(total)}
+            "move -> geometry": _ms(total), "move -> geometry, outward half": _ms(total[:half]),
+            "move -> geometry, inward half": _ms(total[half:])}
 
 
 def _window_scenario(app, report):
