@@ -228,27 +228,36 @@ class NodeBase:
 
     Controls raise the precision of some constraint coordinates from ``w_est`` to
     ``w_ctrl``: H = H_base + U diag(delta) U^T with U the constraint rows of those
-    coordinates.  The inverse follows from H_base^-1 by the Woodbury identity, so a
-    new pattern (or a tempered control variance) costs a rank-2k update, not an inverse.
+    coordinates.  The inverse follows from H_base^-1 by the Woodbury identity, and so
+    does every product the operator needs, so a new pattern (or a tempered control
+    variance) costs rank-2k updates of precomputed matrices, not an inverse.
     """
 
     quad: Quadratic
     hessian_inv: np.ndarray     # H_base^-1
-    left: np.ndarray            # out_z H_base^-1           (D, n_z)
+    left: np.ndarray            # L = out_z H_base^-1                 (D, n_z)
+    left_constraints: np.ndarray  # L A_1^T                           (D, D)
+    left_grad_x: np.ndarray     # L grad_x                            (D, D)
+    left_grad_0: np.ndarray     # L grad_0                            (D,)
 
 
 def node_base(node: NodePrior, kind: str, settings: SolverSettings) -> NodeBase:
     quad = build_quadratic(node, kind, np.zeros(0, dtype=np.intp), settings)
     h_inv = np.linalg.inv(quad.hessian)
     h_inv = 0.5 * (h_inv + h_inv.T)
-    return NodeBase(quad, h_inv, quad.out_z @ h_inv)
+    left = quad.out_z @ h_inv
+    return NodeBase(quad, h_inv, left, left @ quad.constraint_rows.T, left @ quad.grad_x, left @ quad.grad_0)
 
 
 def pattern_operator(base: NodeBase, control_coords: np.ndarray, sigma_control: float) -> NodeOperator:
-    """The node's exact operator with controls at ``control_coords`` (Woodbury update of ``base``)."""
+    """The node's exact operator with controls at ``control_coords`` (Woodbury update of ``base``).
+
+    With V = H^-1 U and S = (delta^-1 + U^T V)^-1, the new out_z H^-1 is L - (L U) S V^T,
+    so each product with it is the base product minus a rank-r correction.
+    """
     quad = base.quad
     weights = quad.weights.copy()
-    left = base.left
+    a_c, g_x, g_0 = base.left_constraints, base.left_grad_x, base.left_grad_0
     if len(control_coords):
         w_ctrl = 1.0 / sigma_control ** 2
         weights[control_coords] = w_ctrl
@@ -256,11 +265,13 @@ def pattern_operator(base: NodeBase, control_coords: np.ndarray, sigma_control: 
         v = base.hessian_inv @ u                                    # H^-1 U
         delta = w_ctrl - quad.weights[control_coords]
         core = np.linalg.inv(np.diag(1.0 / delta) + u.T @ v)        # (delta^-1 + U^T H^-1 U)^-1
-        left = left - (left @ u) @ core @ v.T                       # out_z H^-1 for the new H
-    a_c = left @ quad.constraint_rows.T
+        correction = (base.left @ u) @ core                         # (D, r)
+        a_c = a_c - correction @ (v.T @ quad.constraint_rows.T)
+        g_x = g_x - correction @ (v.T @ quad.grad_x)
+        g_0 = g_0 - correction @ (v.T @ quad.grad_0)
     return NodeOperator(a_c=a_c,
-                        a_x=a_c * weights[None, :] * quad.q1 + left @ quad.grad_x + quad.out_x,
-                        a_0=a_c @ (weights * quad.r1) + left @ quad.grad_0 + quad.out_0,
+                        a_x=a_c * weights[None, :] * quad.q1 + g_x + quad.out_x,
+                        a_0=a_c @ (weights * quad.r1) + g_0 + quad.out_0,
                         weights=weights)
 
 

@@ -24,6 +24,9 @@ def evaluation_plot(report: dict, path: str) -> None:
             ax.plot(sweep["n_controls"], errors, line, color=colour, marker=marker, label=method, ms=4)
         ax.set_xlabel("number of controls")
         ax.set_xticks(sweep["n_controls"])
+        # A spline through a few nearly collinear controls extrapolates wildly: a log axis
+        # keeps both it and the model-based methods readable.
+        ax.set_yscale("log")
         ax.set_title(f"Error against the number of controls ({report['layout']}, {report['protocol']})",
                      fontsize=9)
     else:
