@@ -250,27 +250,29 @@ class ExpressionModel:
         idx = np.array(sorted(ctrl), dtype=np.intp)
         targets = np.array([ctrl[i] for i in idx])
 
-        def solve(temper: float = 1.0) -> np.ndarray:
-            tempered = settings if temper == 1.0 else replace(
-                settings, sigma_control=settings.sigma_control * temper)
+        start = x0[idx]
+
+        def solve(fraction: float = 1.0) -> np.ndarray:
+            """The face for the controls moved ``fraction`` of the way from neutral to their targets."""
+            moved = start + fraction * (targets - start)
             if solver == "paper-gd":
                 schedule = sweep_schedule(tree, roots, control_nodes)
                 frames = self._frames(x0, tuple(dict.fromkeys(schedule.first + schedule.later)))
-                return propagate_explicit(self.nodes_, schedule, frames, x0, ctrl, _KIND[method], tempered,
-                                          solver=solver, tolerance=tolerance, max_sweeps=max_sweeps,
-                                          scale=scale)[0]
-            key = (x0.tobytes(), idx.tobytes(), method, mode, tempered, tolerance, max_sweeps)
+                return propagate_explicit(self.nodes_, schedule, frames, x0, dict(zip(idx.tolist(), moved)),
+                                          _KIND[method], settings, solver=solver, tolerance=tolerance,
+                                          max_sweeps=max_sweeps, scale=scale)[0]
+            key = (x0.tobytes(), idx.tobytes(), method, mode, settings, tolerance, max_sweeps)
             compiled = self._recall(key)
             if compiled is None:
-                pattern = self._pattern(method, mode, idx, tempered, tree, roots, control_nodes)
+                pattern = self._pattern(method, mode, idx, settings, tree, roots, control_nodes)
                 compiled = CompiledPropagation(pattern, self.nodes_, self._frames(x0, pattern.names), x0,
                                                tolerance, max_sweeps, scale)
                 self._remember(key, compiled)
-            return compiled.solve(targets)
+            return compiled.solve(moved)
 
         if natural:
             bounds = self._prior_bounds(x0)
-            out, _ = closest_natural(lambda f: resolve_contacts(solve(f), layout),
+            out, _ = closest_natural(lambda t: resolve_contacts(solve(t), layout),
                                      lambda face: is_natural(bounds, layout, x0, face))
         else:
             out = solve()

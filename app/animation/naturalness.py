@@ -16,10 +16,12 @@ they touch -- their midpoint -- as real tissue would (``resolve_contacts``); the
 outer lip line, the brows and the jaw get no such help.
 
 The linear MAP meets every control, natural or not.  When its answer is not
-natural, the posterior is *tempered*: the control variance S_IC at the controls
-is scaled up by a factor found by bisection (in log scale) until the face is
-natural again.  Natural drags are untouched; an unnatural one yields the
-natural face that is closest to meeting it along that path.
+natural, the drag is followed only as far as the face stays natural: the largest
+fraction of the way from the neutral positions to the targets, found by
+bisection.  Natural drags are untouched; an unnatural one yields the natural face
+closest to it along the drag.  Because the propagation is an affine map of the
+control displacements (``CompiledPropagation``), each step of the search is one
+matrix-vector product and a test: a few milliseconds for the whole search.
 """
 
 from __future__ import annotations
@@ -35,8 +37,7 @@ BOUND_MARGIN = 1.25
 # The extremes of n Gaussian samples grow like sqrt(2 ln n): a model learned from few
 # pairs has seen narrower ranges, so its margin widens by sqrt(ln N_REF / ln n).
 MARGIN_REFERENCE_SAMPLES = 5000
-MAX_TEMPER = 1e4          # beyond this the controls are as weak as the neutral evidence
-TEMPER_STEPS = 8
+FRACTION_STEPS = 10       # bisection steps: the fraction of the drag is found to 0.1 %
 
 
 def bound_margin(n_samples: int) -> float:
@@ -105,24 +106,24 @@ def is_natural(bounds: PriorBounds, layout, neutral: np.ndarray, face: np.ndarra
     return not any(violations(face, layout).values())
 
 
-def closest_natural(solve, natural, start: float = 1.0) -> tuple[np.ndarray, float]:
-    """Smallest tempering factor f >= ``start`` whose face ``solve(f)`` is ``natural``.
+def closest_natural(solve, natural, steps: int = FRACTION_STEPS) -> tuple[np.ndarray, float]:
+    """The face of the largest fraction t in [0, 1] of the drag for which ``solve(t)`` is ``natural``.
 
-    ``solve(f)`` propagates with the control variance scaled by ``f``; returns the face
-    and the factor used.
+    ``solve(t)`` propagates with every control moved the fraction t of the way from its
+    neutral position to its target.  Found by bisection; returns the face and t.
     """
-    face = solve(start)
+    face = solve(1.0)
     if natural(face):
-        return face, start
-    lo, hi = np.log(start), np.log(MAX_TEMPER)
-    best, best_f = None, MAX_TEMPER
-    for _ in range(TEMPER_STEPS):
+        return face, 1.0
+    lo, hi = 0.0, 1.0
+    best, best_t = None, 0.0
+    for _ in range(steps):
         mid = 0.5 * (lo + hi)
-        candidate = solve(float(np.exp(mid)))
+        candidate = solve(mid)
         if natural(candidate):
-            hi, best, best_f = mid, candidate, float(np.exp(mid))
+            lo, best, best_t = mid, candidate, mid
         else:
-            lo = mid
+            hi = mid
     if best is None:
-        best = solve(MAX_TEMPER)
-    return best, best_f
+        best = solve(0.0)
+    return best, best_t
