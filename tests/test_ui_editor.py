@@ -273,3 +273,21 @@ def test_a_session_whose_photo_is_missing_opens_and_relinks(editor, solver, phot
     assert other.photo is not None and other.state.photo.path == str(Path(moved).resolve())
     assert other.state.preset.label == "happy" and len(other.state.keyframes) == 1, "the work stays"
     assert other.preview.assets is not None and "Relinked" in other.status.text
+
+
+def test_a_slider_pull_or_a_duration_drag_is_one_undo_step(editor):
+    editor.apply_preset("happy", 0.5)
+    for v in (0.6, 0.7, 0.8, 0.9):
+        editor.apply_preset("happy", v, continuing=True)
+    assert len(editor.history.past) == 2, "the click, then the whole pull of the slider"
+    editor.do(commands.add_keyframe)
+    for d in (1.1, 1.2, 1.3):
+        editor.do(commands.set_keyframe_duration, 0, d, merge=("duration", 0))
+    assert len(editor.history.past) == 4 and editor.state.keyframes[0].duration == 1.3
+    editor.undo()
+    assert editor.state.keyframes[0].duration == 1.0
+    editor.undo()
+    editor.undo()
+    assert editor.state.preset.intensity == 0.5
+    editor.undo()
+    assert editor.state.preset is None

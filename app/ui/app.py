@@ -540,7 +540,7 @@ class EditorApp:
     def set_duration(self, k: int, seconds: float) -> None:
         from app.ui import commands
 
-        self.editor.do(commands.set_keyframe_duration, k, seconds, step=False)
+        self.editor.do(commands.set_keyframe_duration, k, seconds, merge=("duration", k))
 
     def toggle_play(self) -> None:
         if self.playing is not None:

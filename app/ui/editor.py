@@ -91,6 +91,7 @@ class Editor:
         self.preview = SketchPreview()
         self.move_ms: deque[float] = deque(maxlen=240)    # command time per mouse move while dragging
         self._token = 0                                   # which photo a background result belongs to
+        self._merge = None                                # key of the last mergeable undo step
 
     # -- state -----------------------------------------------------------------
     @property
@@ -118,10 +119,12 @@ class Editor:
         if dialog:
             self.alerts.append((title, message))
 
-    def do(self, command, *args, step: bool = True, quiet: bool = False, **kwargs) -> bool:
+    def do(self, command, *args, step: bool = True, merge=None, quiet: bool = False, **kwargs) -> bool:
         """Run ``command(state, *args)``; a new undo step when ``step`` (else the present is replaced).
 
-        A ``ValueError`` from the command goes to the status line; returns whether it worked.
+        ``merge``: consecutive steps with the same key (a slider pulled, a duration dragged) make
+        one undo step.  A ``ValueError`` from the command goes to the status line; returns
+        whether it worked.
         """
         try:
             new = command(self.state, *args, **kwargs)
@@ -129,6 +132,9 @@ class Editor:
             if not quiet:
                 self.say(str(exc), "warning")
             return False
+        if step and merge is not None and merge == self._merge:
+            step = False
+        self._merge = merge if step or merge is not None else self._merge
         self._set(self.history.push(new) if step else self.history.replace(new))
         return True
 
@@ -139,6 +145,7 @@ class Editor:
             self.say("Nothing to undo")
             return
         self._set(self.history.undo())
+        self._merge = None
         self.say("Undone")
 
     def redo(self) -> None:
@@ -148,6 +155,7 @@ class Editor:
             self.say("Nothing to redo")
             return
         self._set(self.history.redo())
+        self._merge = None
         self.say("Redone")
 
     # -- opening and saving ----------------------------------------------------
@@ -484,8 +492,8 @@ class Editor:
     # -- expression panel ------------------------------------------------------
     def apply_preset(self, label: str, intensity: float, continuing: bool = False) -> bool:
         """A preset at an intensity; ``continuing`` merges slider moves into one undo step."""
-        step = not (continuing and self.state.preset is not None and self.state.preset.label == label)
-        ok = self.do(commands.apply_preset, label, intensity, self.solver, step=step)
+        ok = self.do(commands.apply_preset, label, intensity, self.solver,
+                     merge=("preset", label) if continuing else None)
         if ok:
             self.say(f"{label.capitalize()} at {intensity:.2f} ({self.solver.last_ms:.1f} ms)")
         return ok
