@@ -320,8 +320,9 @@ class EditorApp:
         photo = Path(ed.state.photo.path).name if ed.state.photo else "no photo"
         session = Path(ed.session_path).name if ed.session_path else "new session"
         dpg.set_value(self.title_text, f"Mien  ·  {photo}  ·  {session}{' *' if ed.dirty else ''}")
-        dpg.set_value(self.perf_text, f"   |   solve {ed.solver.last_ms:.2f} ms · move→geometry {med:.1f} ms "
-                                      f"(p95 {p95:.1f}) · {self.clock.fps:.0f} fps · {start}{dirty}")
+        move = f"move→geometry {med:.1f} ms (p95 {p95:.1f})" if self.update_ms else "move→geometry –"
+        dpg.set_value(self.perf_text, f"   |   solve {ed.solver.last_ms:.2f} ms · {move} · "
+                                      f"{self.clock.fps:.0f} fps · {start}{dirty}")
 
     # -- canvas input ------------------------------------------------------------
     def _mouse_local(self):
