@@ -12,33 +12,26 @@ from __future__ import annotations
 
 import functools
 import json
-from collections import OrderedDict
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from app.animation.naturalness import PriorBounds, closest_natural, is_natural, resolve_contacts
+from app.animation.naturalness import closest_natural, is_natural, resolve_contacts
 from app.animation.node_prior import NodePrior, fit_node_prior
-from app.animation.node_solver import SolverSettings, node_base, pattern_operator
+from app.animation.node_solver import SolverSettings
 from app.animation.normalization import (
-    align_expressions, check_face, mean_neutral_shape, node_transforms,
+    align_expressions, check_controls, check_face, mean_neutral_shape, node_transforms,
 )
-from app.animation.propagation import (
-    DEFAULT_MAX_SWEEPS, DEFAULT_TOLERANCE, CompiledPropagation, NodeFrames, PropagationPattern,
-    propagate_explicit, sweep_schedule,
-)
-from app.geometry import Similarity
+from app.animation.propagation import DEFAULT_MAX_SWEEPS, DEFAULT_TOLERANCE, propagate_explicit, sweep_schedule
+from app.animation.solve_cache import KIND, SolveCache
 from app.animation.tps import tps_warp
 from app.npz import open_npz, save_npz
 from app.geometry import fit_similarity
 from app.landmarks import get_layout
 
 FORMAT_VERSION = 1
-CACHE_SIZE = 64          # compiled propagations kept (one per face and control pattern)
 METHODS = ("map-mp", "map-global", "no-motion-prior", "no-shape-prior", "hpca-mp", "tps", "controls-only")
-_KIND = {"map-mp": "map", "map-global": "map", "no-motion-prior": "no-motion-prior",
-         "no-shape-prior": "no-shape-prior", "hpca-mp": "hpca"}
 MODES = ("full", "two-subtree")
 # Methods that return the closest natural face to an unnatural drag (naturalness.py).
 GUARDED = ("map-mp", "map-global")
@@ -122,8 +115,7 @@ class ExpressionModel:
         self.labels_ = tuple(sorted(set(labels.tolist())))
         self.n_pairs_ = len(neutral)
         self.n_subjects_ = len(set(subjects)) if subjects is not None else len(neutral)
-        self._cache = OrderedDict()
-        self._bases = {}
+        self._solves = SolveCache(nodes, layout.n_points)
         return self
 
     def fit_pairs(self, pairs) -> "ExpressionModel":
@@ -148,49 +140,6 @@ class ExpressionModel:
                   if k in ("sigma_control", "sigma_estimate", "sigma_x0", "keep_identity", "read_out")}
         return replace(self.settings, **fields) if fields else self.settings
 
-    def _frames(self, neutral: np.ndarray, names) -> NodeFrames:
-        """Every node's similarity onto its mean neutral, fitted in one batched call."""
-        names = tuple(names)
-        key = ("frame-targets", names)
-        targets = self._recall(key)
-        if targets is None:
-            n = self.layout_.n_points
-            weights = np.zeros((len(names), n))
-            goal = np.zeros((len(names), n, 2))
-            for i, name in enumerate(names):
-                node = self.nodes_[name]
-                weights[i, node.indices] = 1.0
-                goal[i, node.indices] = node.mean_neutral
-            targets = (weights, goal)
-            self._remember(key, targets)
-        weights, goal = targets
-        t = fit_similarity(np.broadcast_to(neutral, goal.shape), goal, weights)
-        return NodeFrames({name: Similarity(t.a[i], t.b[i], t.t[i]) for i, name in enumerate(names)})
-
-    def _check_controls(self, controls, n_points: int) -> dict[int, np.ndarray]:
-        if not isinstance(controls, dict):
-            try:
-                controls = dict(controls)
-            except (TypeError, ValueError):
-                raise ValueError("controls must be a dict {point index: (x, y)}") from None
-        checked = {}
-        for key, value in controls.items():
-            try:
-                index = int(key)
-            except (TypeError, ValueError):
-                raise ValueError(f"control index {key!r} is not an integer") from None
-            if index != key and not (isinstance(key, (np.integer, float)) and float(key) == index):
-                raise ValueError(f"control index {key!r} is not an integer")
-            if not 0 <= index < n_points:
-                raise ValueError(f"control index {index} is out of range (0-{n_points - 1})")
-            pos = np.asarray(value, dtype=float).reshape(-1)
-            if pos.shape != (2,):
-                raise ValueError(f"control {index} must be an (x, y) pair, got {value!r}")
-            if not np.all(np.isfinite(pos)):
-                raise ValueError(f"control {index} has a NaN or infinite coordinate")
-            checked[index] = pos
-        return checked
-
     def propagate(self, neutral, controls, method: str = "map-mp", **options) -> np.ndarray:
         """The whole face (N, 2) given dragged ``controls`` {index: (x, y)} on ``neutral`` (N, 2).
 
@@ -209,7 +158,7 @@ class ExpressionModel:
         self._check_fitted()
         layout = self.layout_
         x0 = check_face(neutral, layout)
-        ctrl = self._check_controls(controls, layout.n_points)
+        ctrl = check_controls(controls, layout.n_points)
         if method not in METHODS:
             raise ValueError(f"unknown method {method!r} (known: {', '.join(METHODS)})")
         options = dict(options)
@@ -249,29 +198,22 @@ class ExpressionModel:
             control_nodes = {layout.root}
         idx = np.array(sorted(ctrl), dtype=np.intp)
         targets = np.array([ctrl[i] for i in idx])
-
         start = x0[idx]
+        schedule = sweep_schedule(tree, roots, control_nodes)
 
         def solve(fraction: float = 1.0) -> np.ndarray:
             """The face for the controls moved ``fraction`` of the way from neutral to their targets."""
             moved = start + fraction * (targets - start)
             if solver == "paper-gd":
-                schedule = sweep_schedule(tree, roots, control_nodes)
-                frames = self._frames(x0, tuple(dict.fromkeys(schedule.first + schedule.later)))
+                frames = self._solves.frames(x0, tuple(dict.fromkeys(schedule.first + schedule.later)))
                 return propagate_explicit(self.nodes_, schedule, frames, x0, dict(zip(idx.tolist(), moved)),
-                                          _KIND[method], settings, solver=solver, tolerance=tolerance,
+                                          KIND[method], settings, solver=solver, tolerance=tolerance,
                                           max_sweeps=max_sweeps, scale=scale)[0]
-            key = (x0.tobytes(), idx.tobytes(), method, mode, settings, tolerance, max_sweeps)
-            compiled = self._recall(key)
-            if compiled is None:
-                pattern = self._pattern(method, mode, idx, settings, tree, roots, control_nodes)
-                compiled = CompiledPropagation(pattern, self.nodes_, self._frames(x0, pattern.names), x0,
-                                               tolerance, max_sweeps, scale)
-                self._remember(key, compiled)
-            return compiled.solve(moved)
+            return self._solves.compiled(x0, method, schedule, idx, settings, tolerance, max_sweeps,
+                                         scale).solve(moved)
 
         if natural:
-            bounds = self._prior_bounds(x0)
+            bounds = self._solves.prior_bounds(x0)
             out, _ = closest_natural(lambda t: resolve_contacts(solve(t), layout),
                                      lambda face: is_natural(bounds, layout, x0, face))
         else:
@@ -279,51 +221,6 @@ class ExpressionModel:
         if not np.all(np.isfinite(out)):
             raise ValueError("propagation did not produce a finite face (degenerate input?)")
         return out
-
-    def _pattern(self, method, mode, idx, settings, tree, roots, control_nodes) -> PropagationPattern:
-        """Node operators and bookkeeping for one control pattern (cached; shared by all faces)."""
-        key = ("pattern", method, mode, idx.tobytes(), settings)
-        pattern = self._recall(key)
-        if pattern is None:
-            schedule = sweep_schedule(tree, roots, control_nodes)
-            operators = {}
-            for name in dict.fromkeys(schedule.first + schedule.later):
-                node = self.nodes_[name]
-                local = np.nonzero(np.isin(node.indices, idx))[0]
-                coords = np.ravel(np.column_stack([2 * local, 2 * local + 1]))
-                operators[name] = pattern_operator(self._node_base(name, _KIND[method], settings), coords,
-                                                   settings.sigma_control)
-            pattern = PropagationPattern(operators, self.nodes_, schedule, idx, self.layout_.n_points)
-            self._remember(key, pattern)
-        return pattern
-
-    def _prior_bounds(self, x0: np.ndarray) -> PriorBounds:
-        key = ("bounds", x0.tobytes())
-        bounds = self._recall(key)
-        if bounds is None:
-            bounds = PriorBounds(self.nodes_, self._frames(x0, tuple(self.nodes_)), self.layout_.n_points)
-            self._remember(key, bounds)
-        return bounds
-
-    def _node_base(self, name: str, kind: str, settings: SolverSettings):
-        """A node's control-free solve; kept for the model's life (it does not depend on controls)."""
-        key = (name, kind, replace(settings, sigma_control=1.0))
-        base = self._bases.get(key)
-        if base is None:
-            base = self._bases[key] = node_base(self.nodes_[name], kind, settings)
-        return base
-
-    def _remember(self, key, value) -> None:
-        """Keep ``value`` in the least-recently-used cache of compiled solves."""
-        if len(self._cache) >= CACHE_SIZE:
-            self._cache.popitem(last=False)
-        self._cache[key] = value
-
-    def _recall(self, key):
-        value = self._cache.get(key)
-        if value is not None:
-            self._cache.move_to_end(key)
-        return value
 
     # -- presets -------------------------------------------------------------
     def expression(self, neutral, label: str, intensity: float = 1.0, method: str = "map-mp",
@@ -385,9 +282,13 @@ class ExpressionModel:
             model.labels_ = tuple(meta["labels"])
             model.n_pairs_ = int(meta["n_pairs"])
             model.n_subjects_ = int(meta["n_subjects"])
-            model._cache = OrderedDict()
-            model._bases = {}
+            model._solves = SolveCache(model.nodes_, model.layout_.n_points)
         return model
+
+    def clear_cache(self) -> None:
+        """Forget compiled solves (benchmarks use it to time a first drag)."""
+        self._check_fitted()
+        self._solves.clear()
 
     def describe(self) -> dict:
         """What the model is: for the editor's model panel and ``mien model info``."""

@@ -67,3 +67,29 @@ def check_face(neutral: np.ndarray, layout: Layout, what: str = "neutral") -> np
     if spread <= 1e-9 or np.linalg.norm(x[left] - x[right]) <= 1e-6 * max(spread, 1.0):
         raise ValueError(f"{what} is degenerate (all points equal or eye corners coincide)")
     return x
+
+
+def check_controls(controls, n_points: int) -> dict[int, np.ndarray]:
+    """Validate drags {point index: (x, y)}: integer indices in range, finite pairs."""
+    if not isinstance(controls, dict):
+        try:
+            controls = dict(controls)
+        except (TypeError, ValueError):
+            raise ValueError("controls must be a dict {point index: (x, y)}") from None
+    checked = {}
+    for key, value in controls.items():
+        try:
+            index = int(key)
+        except (TypeError, ValueError):
+            raise ValueError(f"control index {key!r} is not an integer") from None
+        if index != key and not (isinstance(key, (np.integer, float)) and float(key) == index):
+            raise ValueError(f"control index {key!r} is not an integer")
+        if not 0 <= index < n_points:
+            raise ValueError(f"control index {index} is out of range (0-{n_points - 1})")
+        pos = np.asarray(value, dtype=float).reshape(-1)
+        if pos.shape != (2,):
+            raise ValueError(f"control {index} must be an (x, y) pair, got {value!r}")
+        if not np.all(np.isfinite(pos)):
+            raise ValueError(f"control {index} has a NaN or infinite coordinate")
+        checked[index] = pos
+    return checked

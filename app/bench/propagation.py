@@ -45,7 +45,7 @@ def run(quick: bool = False) -> dict:
             for d in range(drags_per_case):
                 k = d % len(neutrals)
                 neutral, truth = neutrals[k], truths[k]
-                model._cache.clear()        # every drag starts from nothing compiled
+                model.clear_cache()        # every drag starts from nothing compiled
                 for step in range(moves):
                     t = (step + 1) / moves
                     drags = {int(i): neutral[i] + t * (truth[i] - neutral[i]) for i in controls}
@@ -59,7 +59,7 @@ def run(quick: bool = False) -> dict:
     # Presets: the six expressions on a new face (nothing compiled before).
     times = []
     for label in ("happy", "anger", "disgust", "fear", "sadness", "surprise"):
-        model._cache.clear()
+        model.clear_cache()
         start = time.perf_counter()
         model.expression(neutrals[0], label)
         times.append(time.perf_counter() - start)
