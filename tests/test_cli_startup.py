@@ -27,3 +27,24 @@ def test_unknown_layout_is_one_line_exit_2():
     assert out.returncode == 2
     assert out.stderr.strip().count("\n") == 0 and "unknown layout" in out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_unreachable_display_is_reported_not_crashed(tmp_path):
+    import os
+
+    env = dict(os.environ, DISPLAY=":77")          # no X server answers there
+    out = subprocess.run([sys.executable, "-m", "app", "edit", "assets/samples/hopper.png"],
+                         capture_output=True, text=True, env=env, timeout=60)
+    assert out.returncode == 2 and "needs a display" in out.stderr and "Traceback" not in out.stderr
+
+    from app.display import display_problem
+
+    saved = os.environ.get("DISPLAY")
+    try:
+        os.environ["DISPLAY"] = ":77"
+        assert display_problem() in ("cannot open display :77", "libX11 is not installed")
+        del os.environ["DISPLAY"]
+        assert display_problem() == "DISPLAY is not set"
+    finally:
+        if saved is not None:
+            os.environ["DISPLAY"] = saved

@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 
-def has_display() -> bool:
-    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
 def demo(args) -> int:
@@ -73,8 +70,11 @@ def demo(args) -> int:
 
 
 def run(args) -> int:
-    if not has_display():
-        print("no display found (DISPLAY is not set): running the headless demo instead of the editor")
+    from app.display import display_problem
+
+    problem = display_problem()
+    if problem:
+        print(f"no display ({problem}): running the headless demo instead of the editor")
         return demo(args)
     from app.paths import sample_photo
     from app.ui.app import main

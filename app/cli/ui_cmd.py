@@ -2,13 +2,8 @@
 
 from __future__ import annotations
 
-import os
 import sys
 from pathlib import Path
-
-
-def has_display() -> bool:
-    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
 def _window_size(text: str) -> tuple[int, int]:
@@ -25,8 +20,11 @@ def edit(args) -> int:
     width, height = _window_size(args.size)
     if args.path is not None and not Path(args.path).exists():
         raise ValueError(f"{args.path}: no such photo or session")
-    if not has_display():
-        raise ValueError("the editor needs a display (DISPLAY is not set); without one use "
+    from app.display import display_problem
+
+    problem = display_problem()
+    if problem:
+        raise ValueError(f"the editor needs a display ({problem}); without one use "
                          "`mien animate PHOTO --expression happy -o out.gif` or `mien demo`")
     from app.ui.app import main
 
