@@ -163,11 +163,12 @@ class CompiledPropagation:
     """The propagation for one neutral face and one control pattern, as an affine map.
 
     The state is tracked as ``face = neutral-based constant + A @ displacements`` (the
-    controls' (dx, dy) from their neutral positions), and the sweeps run once on the
-    whole map.  They stop when an update changes the face by less than ``tolerance``
-    (eye-corner distances) for any drag up to ``NOMINAL_DRAG`` -- the paper's "until the
-    change is below a threshold", made independent of the particular drag.  Solving for
-    new targets is then one matrix-vector product: a mouse move costs microseconds.
+    controls' (dx, dy) from their neutral positions).  The paper repeats the sweeps
+    until the change is below a threshold; here the state they converge to is solved
+    directly (``_fixed_point``), once per face and pattern.  Solving for new targets is
+    then one matrix-vector product: a mouse move costs microseconds.  A single sweep
+    (``max_sweeps=1``: ``map-global``) and the explicit node-by-node path keep the
+    iteration (``_sweeps``).
 
     Each node's operator is moved into image coordinates once per face:
     ``J = (I x M^-1) A_c W (I x M)`` with ``M`` the node frame's 2x2 similarity, so a
@@ -193,6 +194,16 @@ class CompiledPropagation:
                                                frames.forward[name], neutral)
                      for name in pattern.names}
         schedule = pattern.schedule
+        if max_sweeps > 1 and schedule.later:
+            state = self._fixed_point(pattern, jacobians, control_block, state)
+        else:
+            state = self._sweeps(pattern, jacobians, control_block, state, tolerance, max_sweeps, scale)
+        self.a = state[:, :-1].copy()
+        self.b = state[:, -1].copy()
+
+    def _sweeps(self, pattern, jacobians, control_block, state, tolerance, max_sweeps, scale):
+        """Sweep after sweep until an update changes the face by less than ``tolerance``."""
+        schedule = pattern.schedule
         self.sweeps = 0
         for sweep in range(max_sweeps):
             before = state.copy()
@@ -210,8 +221,43 @@ class CompiledPropagation:
             change = delta[:, :-1].max(initial=0.0) * NOMINAL_DRAG + delta[:, -1].max() / scale
             if change < tolerance:
                 break
-        self.a = state[:, :-1].copy()
-        self.b = state[:, -1].copy()
+        return state
+
+    def _fixed_point(self, pattern, jacobians, control_block, state):
+        """Where the sweeps converge, solved directly.
+
+        A later sweep is an affine map of the state, S -> G S + F.  One sweep run on the
+        identity (no constants, controls read as zero) gives G, one on zero (constants and
+        control targets) gives F -- both in a single pass over a widened state -- and the
+        limit of the iteration solves (I - G) S = F on the rows the sweep writes; rows no
+        node writes (a subtree without controls) keep their initial value.  This is the
+        state the paper's repeated propagation tends to, without stopping early.
+        """
+        dim = state.shape[0]
+        cols = control_block.shape[1]
+        widened = np.zeros((dim, dim + cols))
+        widened[:, :dim] = np.eye(dim)
+        block = np.zeros((control_block.shape[0], dim + cols))
+        block[:, dim:] = control_block
+        written = np.zeros(dim, dtype=bool)
+        for name in pattern.schedule.later:
+            step = pattern.steps[name]
+            jac, const = jacobians[name]
+            src = widened[step.rows]
+            if len(step.local_control):
+                src[step.local_control] = block[step.control_slot]
+            new = jac @ src
+            new[:, -1] += const
+            widened[step.rows] = new
+            written[step.rows] = True
+        g, f = widened[:, :dim], widened[:, dim:]
+        rows = np.nonzero(written)[0]
+        kept = np.nonzero(~written)[0]
+        result = state.copy()
+        rhs = f[rows] + g[np.ix_(rows, kept)] @ state[kept]
+        result[rows] = np.linalg.solve(np.eye(len(rows)) - g[np.ix_(rows, rows)], rhs)
+        self.sweeps = 1
+        return result
 
     @staticmethod
     def _node_jacobian(step: NodeStep, indices: np.ndarray, frame: Similarity, neutral: np.ndarray):
