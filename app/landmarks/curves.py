@@ -29,6 +29,10 @@ def smooth_curve(points: np.ndarray, closed: bool = False, samples_per_segment: 
     -------
     (K, D) array, starting at ``points[0]``; for open curves it ends at
     ``points[-1]``, for closed ones it ends just before returning to ``points[0]``.
+
+    Each segment is the cubic Hermite curve whose end tangents are the centripetal
+    Catmull-Rom tangents (Yuksel et al. 2011), so the samples are one matrix product
+    with fixed Hermite weights: the editor draws nine of these every mouse move.
     """
     p = np.asarray(points, dtype=float)
     m = len(p)
@@ -40,29 +44,31 @@ def smooth_curve(points: np.ndarray, closed: bool = False, samples_per_segment: 
         # Reflect the end points so that the first and last segments are curved naturally.
         ext = np.vstack([2 * p[0] - p[1], p, 2 * p[-1] - p[-2]])
     segments = m if closed else m - 1
+    # Centripetal knot intervals: sqrt of the chord lengths.
+    d = np.sqrt(np.linalg.norm(np.diff(ext, axis=0), axis=1)) + _EPS      # (segments + 2,)
     p0, p1, p2, p3 = ext[:segments], ext[1:segments + 1], ext[2:segments + 2], ext[3:segments + 3]
-
-    def knot(a, b):
-        return np.sqrt(np.linalg.norm(b - a, axis=1)) + _EPS
-
-    t1 = knot(p0, p1)
-    t2 = t1 + knot(p1, p2)
-    t3 = t2 + knot(p2, p3)
-    s = np.linspace(0.0, 1.0, samples_per_segment, endpoint=False)
-    # t runs over [t1, t2] for each segment: shape (segments, samples, 1)
-    t = (t1[:, None] + s[None, :] * (t2 - t1)[:, None])[..., None]
-    t0_, t1_, t2_, t3_ = 0.0, t1[:, None, None], t2[:, None, None], t3[:, None, None]
-    P0, P1, P2, P3 = (q[:, None, :] for q in (p0, p1, p2, p3))
-    a1 = (t1_ - t) / (t1_ - t0_) * P0 + (t - t0_) / (t1_ - t0_) * P1
-    a2 = (t2_ - t) / (t2_ - t1_) * P1 + (t - t1_) / (t2_ - t1_) * P2
-    a3 = (t3_ - t) / (t3_ - t2_) * P2 + (t - t2_) / (t3_ - t2_) * P3
-    b1 = (t2_ - t) / (t2_ - t0_) * a1 + (t - t0_) / (t2_ - t0_) * a2
-    b2 = (t3_ - t) / (t3_ - t1_) * a2 + (t - t1_) / (t3_ - t1_) * a3
-    c = (t2_ - t) / (t2_ - t1_) * b1 + (t - t1_) / (t2_ - t1_) * b2
-    dense = c.reshape(-1, p.shape[1])
+    d0, d1, d2 = d[:segments, None], d[1:segments + 1, None], d[2:segments + 2, None]
+    # Tangents at p1 and p2 in the segment's own parameter (scaled by its interval d1).
+    m1 = ((p1 - p0) / d0 - (p2 - p0) / (d0 + d1) + (p2 - p1) / d1) * d1
+    m2 = ((p2 - p1) / d1 - (p3 - p1) / (d1 + d2) + (p3 - p2) / d2) * d1
+    weights = _hermite_weights(samples_per_segment)                          # (S, 4)
+    stacked = np.stack([p1, m1, p2, m2], axis=1)                             # (segments, 4, D)
+    dense = (weights[None] @ stacked).reshape(-1, p.shape[1])
     if not closed:
         dense = np.vstack([dense, p[-1]])
     return dense
+
+
+_HERMITE: dict[int, np.ndarray] = {}
+
+
+def _hermite_weights(samples: int) -> np.ndarray:
+    """Cubic Hermite basis (h00, h10, h01, h11) at ``samples`` parameters in [0, 1)."""
+    if samples not in _HERMITE:
+        s = np.linspace(0.0, 1.0, samples, endpoint=False)
+        s2, s3 = s * s, s * s * s
+        _HERMITE[samples] = np.column_stack([2 * s3 - 3 * s2 + 1, s3 - 2 * s2 + s, -2 * s3 + 3 * s2, s3 - s2])
+    return _HERMITE[samples]
 
 
 def resample_polyline(polyline: np.ndarray, n: int, closed: bool = False) -> np.ndarray:
