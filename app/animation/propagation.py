@@ -159,6 +159,28 @@ class PropagationPattern:
             self.steps[name] = NodeStep(name, rows, op, op.a_c * op.weights[None, :], local, slot)
 
 
+def _sweep(pattern: PropagationPattern, jacobians: dict, names, state: np.ndarray,
+           control_block: np.ndarray) -> np.ndarray:
+    """One pass of node solves over ``state`` (rows: coordinates; columns: an affine basis), in place.
+
+    Each node reads its rows with the control coordinates replaced by ``control_block``
+    (the targets), writes its answer, and adds its constant to the last column.
+    Returns which rows were written.
+    """
+    written = np.zeros(state.shape[0], dtype=bool)
+    for name in names:
+        step = pattern.steps[name]
+        jac, const = jacobians[name]
+        src = state[step.rows]
+        if len(step.local_control):
+            src[step.local_control] = control_block[step.control_slot]
+        new = jac @ src
+        new[:, -1] += const
+        state[step.rows] = new
+        written[step.rows] = True
+    return written
+
+
 class CompiledPropagation:
     """The propagation for one neutral face and one control pattern, as an affine map.
 
@@ -207,15 +229,7 @@ class CompiledPropagation:
         self.sweeps = 0
         for sweep in range(max_sweeps):
             before = state.copy()
-            for name in (schedule.first if sweep == 0 else schedule.later):
-                step = pattern.steps[name]
-                jac, const = jacobians[name]
-                src = state[step.rows]
-                if len(step.local_control):
-                    src[step.local_control] = control_block[step.control_slot]
-                new = jac @ src
-                new[:, -1] += const
-                state[step.rows] = new
+            _sweep(pattern, jacobians, schedule.first if sweep == 0 else schedule.later, state, control_block)
             self.sweeps = sweep + 1
             delta = np.abs(state - before)
             change = delta[:, :-1].max(initial=0.0) * NOMINAL_DRAG + delta[:, -1].max() / scale
@@ -239,17 +253,7 @@ class CompiledPropagation:
         widened[:, :dim] = np.eye(dim)
         block = np.zeros((control_block.shape[0], dim + cols))
         block[:, dim:] = control_block
-        written = np.zeros(dim, dtype=bool)
-        for name in pattern.schedule.later:
-            step = pattern.steps[name]
-            jac, const = jacobians[name]
-            src = widened[step.rows]
-            if len(step.local_control):
-                src[step.local_control] = block[step.control_slot]
-            new = jac @ src
-            new[:, -1] += const
-            widened[step.rows] = new
-            written[step.rows] = True
+        written = _sweep(pattern, jacobians, pattern.schedule.later, widened, block)
         g, f = widened[:, :dim], widened[:, dim:]
         rows = np.nonzero(written)[0]
         kept = np.nonzero(~written)[0]
