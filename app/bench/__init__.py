@@ -17,7 +17,7 @@ SECTIONS: list[str] = ["propagation", "sketch", "editor"]
 def machine() -> dict:
     """What the figures were measured on."""
     info = {"python": platform.python_version(), "machine": platform.machine(),
-            "cpus": os.cpu_count()}
+            "cpus": os.cpu_count(), "load_average_1min": round(os.getloadavg()[0], 2)}
     try:
         with open("/proc/cpuinfo") as fh:
             for line in fh:

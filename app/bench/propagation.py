@@ -2,7 +2,7 @@
 
 A drag is what the editor does: mouse-down picks the controls (the first call for
 that face and control pattern compiles the propagation), then every mouse move
-solves for new targets.  Figures: median and p99 over all calls, and separately
+solves for new targets -- 120 of them, a 2-second drag at 60 events a second.  Figures: median and p99 over all calls, and separately
 over first calls ("cold") and moves ("move"), for 1, 5 and 15 controls in both
 propagation modes.
 """
@@ -36,7 +36,7 @@ def run(quick: bool = False) -> dict:
     model = default_model()
     neutrals, truths = _faces(4 if quick else 12)
     drags_per_case = 4 if quick else 12
-    moves = 20 if quick else 40
+    moves = 20 if quick else 120         # a 2-second drag at 60 mouse events per second
     results = {}
     for mode in ("full", "two-subtree"):
         for n in (1, 5, 15):
