@@ -67,7 +67,7 @@ BILATERAL = ("fissure_length", "fissure_height", "canthal_tilt_deg", "brow_heigh
              "brow_outer_offset")
 SIZE_SD = 0.04          # common size factor: distances scale together (r ~ 0.5 between them)
 RESIDUAL_FRACTION = 0.8  # what is left of each sd after the common size factor
-ASYMMETRY_SD = 0.06      # left/right differences, as a fraction of each bilateral sd... in sd units
+ASYMMETRY_FRACTION = 0.35  # sd of the left/right difference of a bilateral measurement, in its sd
 
 
 @dataclass(frozen=True)
@@ -94,7 +94,7 @@ def sample_measurements(rng: np.random.Generator) -> tuple[dict, float]:
         value = base + RESIDUAL_FRACTION * sd * rng.standard_normal()
         if name in BILATERAL:
             # The two sides of one face differ by much less than two people do.
-            side = 0.35 * sd * rng.standard_normal(2)
+            side = ASYMMETRY_FRACTION * sd * rng.standard_normal(2)
             values[name] = (value + side[0], value + side[1])   # (right, left)
         else:
             values[name] = value
