@@ -12,7 +12,10 @@ from app.asm.detect import FaceDetector
 from app.asm.render import render_face
 from app.asm.train import match_detection
 
-EYE_CORNER_PX = (55.0, 115.0)   # outer-eye-corner distance of the renders (the search frame uses 72)
+# Outer-eye-corner distance of the renders.  The search frame uses 72 px, and most photos hold
+# larger faces (300-W crops ~120 px): mostly render larger, so the frame sees sharp downscaled
+# detail as it does in photos, sometimes smaller (a small face in a big picture).
+EYE_CORNER_PX = (60.0, 160.0)
 
 
 def _single_threaded() -> None:

@@ -107,8 +107,10 @@ def render_face(rng: np.random.Generator, person=None, label: str | None = None,
     import cv2
 
     person = person or sample_person(rng)
-    if label is None and rng.random() < 0.6:
-        label = str(rng.choice(EXPRESSIONS))
+    if label is None:
+        # People smile in photos more than they make any other face.
+        label = str(rng.choice(("neutral", "happy") + EXPRESSIONS, p=[0.3, 0.3] + [0.4 / len(EXPRESSIONS)] * len(EXPRESSIONS)))
+        label = None if label == "neutral" else label
     if intensity is None:
         intensity = float(rng.uniform(0.2, 1.1)) if label else 0.0
     p3 = person.identity.points3d if not label else person.expression_points3d(label, intensity, rng)
@@ -116,7 +118,7 @@ def render_face(rng: np.random.Generator, person=None, label: str | None = None,
     eye_px = float(eye_corner_px or rng.uniform(60.0, 150.0))
     ppm = eye_px / 93.0
     face_px = 150.0 * ppm
-    w = int(face_px * rng.uniform(1.7, 2.8))
+    w = int(face_px * rng.uniform(1.5, 2.4))
     h = int(w * rng.uniform(0.9, 1.3))
     centre = np.array([w / 2, h / 2]) + rng.normal(0, 0.07, 2) * w - np.array([0.0, 35.0 * ppm])
     camera = sample_render_camera(rng, eye_px, centre)

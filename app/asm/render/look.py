@@ -67,8 +67,10 @@ def sample_look(rng: np.random.Generator, sex: float) -> Look:
     brow_rgb = _jitter(rng, np.minimum(hair_rgb, 0.4) * rng.uniform(0.45, 0.95), 0.1)
     if hair_idx >= 6:
         brow_rgb = _jitter(rng, rng.uniform(0.15, 0.5) * np.ones(3), 0.05)
+    # Brows are thin hair over skin: in a photo they are often only a little darker than the skin.
+    brow_rgb = brow_rgb + rng.uniform(0.0, 0.6) * (skin_rgb * 0.6 - brow_rgb)
     male = sex > 0
-    lips_rgb = skin_rgb * np.array([1.0, 0.7, 0.72]) * rng.uniform(0.6, 0.9)
+    lips_rgb = skin_rgb * np.array([1.0, 0.76, 0.78]) * rng.uniform(0.72, 0.98)
     makeup = (not male) and rng.random() < 0.4
     if makeup and rng.random() < 0.6:
         lipstick = np.array([rng.uniform(0.5, 0.85), rng.uniform(0.1, 0.35), rng.uniform(0.15, 0.4)])
@@ -87,8 +89,8 @@ def sample_look(rng: np.random.Generator, sex: float) -> Look:
         skin=bgr(skin_rgb), hair=bgr(hair_rgb), brow=bgr(brow_rgb),
         iris=bgr(_jitter(rng, IRIS_RGB[rng.choice(len(IRIS_RGB), p=IRIS_P)], 0.1)),
         lips=bgr(np.clip(lips_rgb, 0, 1)),
-        sclera=bgr(_jitter(rng, [0.86, 0.82, 0.78], 0.05)),
-        brow_density=float(rng.uniform(0.35, 1.0) * (1.15 if male else 1.0)),
+        sclera=bgr(_jitter(rng, np.array([0.86, 0.82, 0.78]) * rng.uniform(0.6, 1.0), 0.05)),
+        brow_density=float(rng.uniform(0.2, 0.9) * (1.15 if male else 1.0)),
         lash_weight=float(rng.uniform(0.55, 1.0) + (0.4 if makeup else 0.0)),
         crease=bool(rng.random() < 0.85),
         hair_style=style,

@@ -141,7 +141,7 @@ def paint_eyes(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng, light
             blend(maps.albedo, lid_area, lid_colour, 0.5)
         # Eyeball: sclera, iris, pupil.
         blend(maps.albedo, opening, look.sclera)
-        iris_r = rng.uniform(5.4, 6.3)
+        iris_r = rng.uniform(5.7, 6.5)
         c = p[pupil, :2]
         # Iris and pupil, computed on the eye's neighbourhood only.
         lo = canvas.px(c - iris_r - 1.0).astype(int)
@@ -174,7 +174,7 @@ def paint_eyes(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng, light
         blend(maps.albedo, car, np.array([0.55, 0.55, 0.82], np.float32) * look.skin.max(), 0.7)
         # The upper lid shades the eyeball under it.
         under_lid = _stroke(canvas, smooth_pts(upper), rng.uniform(1.5, 3.5), 1.0) * opening
-        darken(maps.ao, under_lid, rng.uniform(0.4, 0.7))
+        darken(maps.ao, under_lid, rng.uniform(0.5, 0.8))
         corners = (canvas.ellipse_mask(upper[0], (2.5, 2.5), blur_mm=1.5)
                    + canvas.ellipse_mask(upper[-1], (2, 2), blur_mm=1.5)) * opening
         darken(maps.ao, 0.35 * np.clip(corners, 0, 1), 1.0)
@@ -211,7 +211,7 @@ def paint_brows(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> N
         pts = p[list(idx), :2]
         m = canvas.mask(pts, closed=True, blur_mm=rng.uniform(0.2, 0.8))
         density = look.brow_density
-        blend(maps.albedo, m, look.brow, 0.35 + 0.5 * density)
+        blend(maps.albedo, m, look.brow, 0.2 + 0.5 * density)
         inner, outer = p[inner_i, :2], p[outer_i, :2]
         axis = (outer - inner) / (np.linalg.norm(outer - inner) + 1e-9)
         up = np.array([axis[1], -axis[0]]) if axis[0] > 0 else np.array([-axis[1], axis[0]])
@@ -239,19 +239,21 @@ def paint_brows(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> N
         # Hairs stay inside the outline (slightly grown): the landmarks mark the brow's visible edge.
         inside = canvas.mask(pts, closed=True, blur_mm=0.35)
         hairs = canvas.blur(hairs, 0.15) * np.clip(inside * 1.6, 0, 1)
-        blend(maps.albedo, np.clip(hairs, 0, 1), look.brow * 0.8, 0.4 + 0.5 * density)
+        blend(maps.albedo, np.clip(hairs, 0, 1), look.brow * 0.8, 0.3 + 0.5 * density)
         maps.spec *= 1.0 - 0.7 * m
 
 
 def paint_nose(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> None:
     dark = look.skin * 0.18
     for base, nostril, sub, ala in ((54, 55, 56, 53), (58, 57, 56, 59)):
-        c = 0.5 * (p[base, :2] + p[nostril, :2]) + np.array([0.0, -rng.uniform(0.6, 1.6)])
+        # Nostril: a dark oval between the alar base and the columella, just above the nose's
+        # lower edge, tilted up towards the tip.
+        c = 0.45 * p[base, :2] + 0.55 * p[nostril, :2] + np.array([0.0, -rng.uniform(0.8, 1.8)])
         d = p[sub, :2] - p[base, :2]
-        ang = np.degrees(np.arctan2(d[1], d[0]))
-        m = canvas.ellipse_mask(c, (rng.uniform(2.5, 4.5), rng.uniform(1.2, 2.2)), ang, blur_mm=0.5)
-        blend(maps.albedo, m, dark, rng.uniform(0.5, 0.9))
-        darken(maps.ao, 0.5 * m, 1.0)
+        ang = np.degrees(np.arctan2(d[1], d[0])) + rng.uniform(-10, 25) * np.sign(d[0])
+        m = canvas.ellipse_mask(c, (rng.uniform(3.0, 5.0), rng.uniform(1.5, 2.8)), ang, blur_mm=0.6)
+        blend(maps.albedo, m, dark, rng.uniform(0.55, 0.95))
+        darken(maps.ao, m, 0.6)
         # Alar crease round the wing of the nose.
         out = np.sign(p[ala, 0] - p[52, 0]) or 1.0
         crease = np.array([p[ala, :2] + [-out * 1.0, -5.5], p[ala, :2] + [out * 1.2, -1.0],
@@ -266,8 +268,8 @@ def paint_nose(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> No
 def paint_lips(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> None:
     upper = np.vstack([p[60:67, :2], p[[76, 75, 74, 73, 72], :2]])
     lower = np.vstack([p[[66, 67, 68, 69, 70, 71, 60], :2], p[[72, 79, 78, 77, 76], :2]])
-    lip_u = canvas.mask(upper, closed=True, blur_mm=0.35)
-    lip_l = canvas.mask(lower, closed=True, blur_mm=0.35)
+    lip_u = canvas.mask(upper, closed=True, blur_mm=rng.uniform(0.3, 0.8))
+    lip_l = canvas.mask(lower, closed=True, blur_mm=rng.uniform(0.3, 0.8))
     strength = rng.uniform(0.6, 1.0)
     blend(maps.albedo, lip_u, look.lips * rng.uniform(0.85, 1.0), strength)
     blend(maps.albedo, lip_l, look.lips * rng.uniform(0.95, 1.1), strength)

@@ -83,7 +83,7 @@ def body(rng, img: np.ndarray, p3: np.ndarray, camera: Camera, skin: np.ndarray,
     under = np.zeros_like(face_alpha)
     under[shift:] = face_alpha[:-shift]
     shadow = cv2.GaussianBlur(under, (0, 0), max(1.0, shift * 0.8))
-    neck_col = neck_col * (1 - rng.uniform(0.3, 0.7) * shadow)[..., None]
+    neck_col = neck_col * (1 - rng.uniform(0.1, 0.6) * shadow)[..., None]
     img[:] = img * (1 - m[..., None]) + neck_col * m[..., None]
     # Clothes from the collar down.
     depth = rng.uniform(0, 50)
@@ -181,7 +181,7 @@ def camera_effects(rng, img: np.ndarray, face_px: float) -> np.ndarray:
         rot = cv2.getRotationMatrix2D((k / 2 - 0.5, k / 2 - 0.5), rng.uniform(0, 180), 1.0)
         kern = cv2.warpAffine(kern, rot, (k, k))
         img = cv2.filter2D(img.astype(np.float32), -1, kern / max(kern.sum(), 1e-6))
-    if rng.random() < 0.2:
+    if rng.random() < 0.15:
         f = rng.uniform(0.4, 0.8)
         small = cv2.resize(img.astype(np.float32), (max(1, int(w * f)), max(1, int(h * f))), interpolation=cv2.INTER_AREA)
         img = cv2.resize(small, (w, h), interpolation=cv2.INTER_LINEAR)
