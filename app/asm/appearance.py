@@ -34,16 +34,23 @@ class PatchExperts:
     Parameters
     ----------
     n_levels, n_points : model size
-    radius : search radius in level pixels (candidates on a (2r+1)^2 grid)
+    radius : search radius in level pixels (candidates on a (2r+1)^2 grid): one for every
+        level, or one per level from fine (0) to coarse.  Training samples negatives over the
+        window (plus 1.5 px), so a wide window also makes sharper experts: on HELEN a radius of
+        7 at every level beat 3 or 5 and beat (3, 5, 7) from fine to coarse.
     cell, grid, bins : descriptor geometry (see ``OrientationMaps``)
     sigma : width of the target bump, level pixels
     ridge : ridge penalty relative to the mean diagonal of X^T X
+    mean_shift : > 0: each landmark moves to the mean of its response map under a Gaussian
+        of this width (level pixels) around its current position (Saragih et al. 2011);
+        0: to the best candidate
     """
 
     kind = "patch"
 
-    def __init__(self, n_levels: int, n_points: int, radius: int = 3, cell: int = 4, grid: int = 4,
-                 bins: int = 8, sigma: float = 1.5, ridge: float = 0.02, train_offsets: int = 24):
+    def __init__(self, n_levels: int, n_points: int, radius=7, cell: int = 4, grid: int = 4,
+                 bins: int = 8, sigma: float = 1.5, ridge: float = 0.02, train_offsets: int = 24,
+                 mean_shift: float = 3.0):
         self.n_levels = n_levels
         self.n_points = n_points
         self.radius = radius
@@ -53,6 +60,11 @@ class PatchExperts:
         self.sigma = sigma
         self.ridge = ridge
         self.train_offsets = train_offsets
+        self.mean_shift = mean_shift
+
+    def radius_at(self, level: int) -> int:
+        r = np.atleast_1d(np.asarray(self.radius, dtype=int))
+        return int(r[min(level, len(r) - 1)])
 
     @property
     def dim(self) -> int:
@@ -71,7 +83,7 @@ class PatchExperts:
 
     def accumulate(self, level: int, feats: OrientationMaps, points: np.ndarray, rng) -> None:
         """Add one face: descriptors at the true points and at random displacements."""
-        r = self.radius + 1.5
+        r = self.radius_at(level) + 1.5
         k = self.train_offsets
         off = np.vstack([np.zeros((1, 2)), rng.uniform(-r, r, (k, 2)),
                          rng.normal(0, 1.0, (k // 3, 2))])
@@ -79,8 +91,8 @@ class PatchExperts:
         x = np.concatenate([x, np.ones(x.shape[:2] + (1,), np.float32)], axis=2)
         target = np.exp(-0.5 * (off ** 2).sum(1) / self.sigma ** 2).astype(np.float32)   # (K,)
         # One face's products in float32 (fast), summed over faces in float64 (exact enough).
-        self._xtx[level] += np.matmul(x.transpose(0, 2, 1), x)
-        self._xty[level] += np.einsum("pkd,k->pd", x, target)
+        self._xtx[level] += np.matmul(np.ascontiguousarray(x.transpose(0, 2, 1)), x)
+        self._xty[level] += np.matmul(target, x)
         self._count[level] += 1
 
     def finish(self) -> "PatchExperts":
@@ -102,11 +114,24 @@ class PatchExperts:
     def responses(self, level: int, feats: OrientationMaps, points: np.ndarray):
         """Scores ``(P, K)`` of the candidate offsets ``(K, 2)`` around each (rounded) point."""
         w = self.weights_[level]
-        s, centres = feats.window_scores(points, w[:, :-1], w[:, -1], self.radius)
-        return s, _grid(self.radius), centres
+        radius = self.radius_at(level)
+        s, centres = feats.window_scores(points, w[:, :-1], w[:, -1], radius)
+        return s, _grid(radius), centres
 
     def suggest(self, level: int, feats: OrientationMaps, points: np.ndarray, normals=None):
-        s, off, points = self.responses(level, feats, points)
+        s, off, centres = self.responses(level, feats, points)
+        if self.mean_shift > 0:
+            # Regularised landmark mean-shift (Saragih et al. 2011): the response map as a
+            # likelihood, weighted by a Gaussian around the current point -- robust to a
+            # second peak that argmax would jump to.
+            cur = np.asarray(points, float) - centres                     # current point, window frame
+            d2 = ((off[None] - cur[:, None, :]) ** 2).sum(-1)
+            wts = np.clip(s, 0.0, None) ** 2 * np.exp(-0.5 * d2 / self.mean_shift ** 2)
+            total = wts.sum(1, keepdims=True)
+            mean = (wts[..., None] * off[None]).sum(1) / np.maximum(total, 1e-9)
+            mean = np.where(total > 1e-9, mean, cur)
+            return centres + mean, s.max(1)
+        points = centres
         best = np.argmax(s, axis=1)
         top = s[np.arange(len(s)), best]
         # Sub-pixel: softly weighted mean of the candidates near the best one.
@@ -117,14 +142,18 @@ class PatchExperts:
         return points + shift, top
 
     def to_arrays(self, prefix: str) -> dict:
-        params = [self.n_levels, self.n_points, self.radius, self.cell, self.grid, self.bins, self.sigma,
-                  self.ridge, self.train_offsets]
-        return {f"{prefix}params": np.array(params, dtype=float), f"{prefix}weights": self.weights_}
+        params = [self.n_levels, self.n_points, self.cell, self.grid, self.bins, self.sigma,
+                  self.ridge, self.train_offsets, self.mean_shift]
+        radii = [self.radius_at(lv) for lv in range(self.n_levels)]
+        return {f"{prefix}params": np.array(params, dtype=float), f"{prefix}radii": np.array(radii, dtype=int),
+                f"{prefix}weights": self.weights_}
 
     @classmethod
     def from_arrays(cls, arrays, prefix: str) -> "PatchExperts":
         p = np.asarray(arrays[f"{prefix}params"], dtype=float)
-        m = cls(int(p[0]), int(p[1]), int(p[2]), int(p[3]), int(p[4]), int(p[5]), float(p[6]), float(p[7]), int(p[8]))
+        radii = tuple(int(r) for r in np.asarray(arrays[f"{prefix}radii"]))
+        m = cls(int(p[0]), int(p[1]), radii, int(p[2]), int(p[3]), int(p[4]), float(p[5]), float(p[6]), int(p[7]),
+                float(p[8]))
         m.weights_ = np.asarray(arrays[f"{prefix}weights"], dtype=np.float32)
         if m.weights_.shape != (m.n_levels, m.n_points, m.dim):
             raise ValueError("patch expert weights do not match their parameters")

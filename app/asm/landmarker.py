@@ -32,7 +32,8 @@ FORMAT_VERSION = 1
 DEFAULT_MODEL = "face80_sim.npz"
 
 
-ROLL_ALTERNATIVES = (-15.0, 15.0)   # degrees, extra starts when no eyes were found
+ROLL_ALTERNATIVES = (-15.0, 15.0)
+DEFAULT_SCHEDULE = ((2, 3), (1, 4), (0, 4))   # (pyramid level, iteration bound), coarse to fine   # degrees, extra starts when no eyes were found
 
 
 def _rolled(shape: np.ndarray, degrees: float) -> np.ndarray:
@@ -77,7 +78,7 @@ class Landmarker:
     layout = "face80"
 
     def __init__(self, shape_model: ShapeModel, frame: ReferenceFrame, local, start: StartModel,
-                 schedule=((2, 5), (1, 4), (0, 3)), detector: FaceDetector | None = None, info: dict | None = None):
+                 schedule=DEFAULT_SCHEDULE, detector: FaceDetector | None = None, info: dict | None = None):
         self.shape_model = shape_model
         self.frame = frame
         self.local = local
@@ -115,7 +116,7 @@ class Landmarker:
                                seed=seed, extra=extra)
         shape_model, frame, local_model, start = train_models(greys, shapes80, options, detections,
                                                               progress=progress)
-        schedule = tuple((lv, it) for lv, it in ((2, 5), (1, 4), (0, 3)) if lv < n_levels)
+        schedule = tuple((lv, it) for lv, it in DEFAULT_SCHEDULE if lv < n_levels)
         meta = {"trained_on": len(greys), "source_layout": lay.name, "local": local, "mirror": mirror}
         meta.update(info or {})
         return cls(shape_model, frame, local_model, start, schedule, info=meta)

@@ -34,10 +34,13 @@ class AsmSearch:
     schedule : ((level, max_iterations), ...) coarse to fine
     tol : stop a level when the mean point movement (level pixels) falls below this
     prior : shape prior strength (pixel^2 of proposal noise) for ``ShapeModel.fit_points``
+    try_iterations : iterations each alternative start gets at the coarsest level before the
+        best-looking one goes on (the level's remaining iterations, then the finer levels)
     """
 
     def __init__(self, shape_model: ShapeModel, frame: ReferenceFrame, local, layout: str = "face80",
-                 schedule=((2, 5), (1, 4), (0, 3)), tol: float = 0.25, prior: float = 1.0):
+                 schedule=((2, 3), (1, 4), (0, 4)), tol: float = 0.25, prior: float = 1.0,
+                 try_iterations: int = 1):
         self.shape_model = shape_model
         self.frame = frame
         self.local = local
@@ -45,6 +48,7 @@ class AsmSearch:
         self.schedule = tuple(schedule)
         self.tol = tol
         self.prior = prior
+        self.try_iterations = try_iterations
 
     def _level(self, pyramid: ImagePyramid, x: np.ndarray, level: int, max_iter: int):
         """Search one level from image-space shape ``x``; returns (shape, confidences, b, iterations)."""
@@ -76,8 +80,13 @@ class AsmSearch:
         b = np.zeros(self.shape_model.pca_.n_components)
         for k, (level, max_iter) in enumerate(self.schedule):
             if k == 0 and len(alternatives):
-                tries = [self._level(pyramid, np.asarray(c, float), level, max_iter) for c in (x, *alternatives)]
+                # A short look from every start (most of a search's cost is per iteration).
+                first = min(self.try_iterations, max_iter)
+                tries = [self._level(pyramid, np.asarray(c, float), level, first) for c in (x, *alternatives)]
                 x, conf, b, done = max(tries, key=lambda t: float(np.median(t[1])))
+                if max_iter > first:
+                    x, conf, b, more = self._level(pyramid, x, level, max_iter - first)
+                    done += more
             else:
                 x, conf, b, done = self._level(pyramid, x, level, max_iter)
             iterations.append(done)

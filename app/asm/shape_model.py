@@ -32,7 +32,7 @@ class ShapeModel:
     pca_ : PCAModel of the flattened aligned shapes
     """
 
-    def __init__(self, variance: float = 0.97, max_modes: int = 24, n_sd: float = 3.0):
+    def __init__(self, variance: float = 0.995, max_modes: int = 60, n_sd: float = 3.0):
         self.variance = variance
         self.max_modes = max_modes
         self.n_sd = n_sd
@@ -66,6 +66,7 @@ class ShapeModel:
         y = np.asarray(target, dtype=float)
         w = np.ones(len(y)) if weights is None else np.maximum(np.asarray(weights, float), 1e-6)
         phi = self.pca_.components_.reshape(self.n_points, 2, -1)
+        phi_flat = phi.reshape(2 * self.n_points, -1)
         lam = self.pca_.eigenvalues_
         b = np.zeros(len(lam))
         pose = fit_similarity(self.mean_, y, w)
@@ -75,9 +76,10 @@ class ShapeModel:
             y_model = pose.inverse().apply(y)
             r = (y_model - self.mean_)                       # (N, 2)
             # Weighted normal equations: (Phi^T W Phi + prior / (s^2 lambda)) b = Phi^T W r
-            pw = phi * w[:, None, None]
-            a = np.einsum("nik,nil->kl", pw, phi)
-            rhs = np.einsum("nik,ni->k", pw, r)
+            # (as matrix products: einsum on arrays this small is several times slower)
+            pw = (phi * w[:, None, None]).reshape(2 * self.n_points, -1)
+            a = pw.T @ phi_flat
+            rhs = pw.T @ r.ravel()
             s2 = float(pose.scale) ** 2
             a[np.diag_indices_from(a)] += prior / (s2 * lam) * w.mean()
             b = np.linalg.solve(a, rhs)

@@ -29,7 +29,9 @@ class TrainOptions:
     eye_corner_px: float = 72.0
     n_levels: int = 3
     mirror: bool = True
-    pose_jitter: tuple = (4.0, 0.05)  # roll sd (deg) and log-scale sd of the training warps
+    # Roll sd (deg) and log-scale sd of the training warps: search warps by the current, wrong,
+    # shape, so the experts must know faces a little turned and scaled in the frame.
+    pose_jitter: tuple = (8.0, 0.1)
     seed: int = 0
     extra: dict = field(default_factory=dict)
 
