@@ -1,0 +1,235 @@
+"""The landmarker's API contract, bad inputs, a save/load round trip, search vs start, the CLI."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import cv2
+import numpy as np
+import pytest
+
+from app.asm import Fit, Landmarker, NoFaceFound
+from app.asm.evaluate import shape_error
+from app.asm.image import working_image
+from app.asm.reference import ImagePyramid
+from app.asm.render import render_face
+from app.asm.train import match_detection
+from app.paths import sample_photo
+
+
+@pytest.fixture(scope="module")
+def lm():
+    return Landmarker.default()
+
+
+@pytest.fixture(scope="module")
+def hopper():
+    return cv2.imread(str(sample_photo()))
+
+
+def _inside(points, image):
+    h, w = image.shape[:2]
+    return np.all(points > -0.1 * w) and np.all(points[:, 0] < 1.1 * w) and np.all(points[:, 1] < 1.1 * h)
+
+
+def test_default_is_cached_and_face80(lm):
+    assert Landmarker.default() is lm
+    assert lm.layout == "face80"
+
+
+def test_fit_sample_photo(lm, hopper):
+    fit = lm.fit(hopper)
+    assert isinstance(fit, Fit)
+    assert fit.points.shape == (80, 2) and np.all(np.isfinite(fit.points))
+    assert 0.0 <= fit.quality <= 1.0
+    x, y, w, h = fit.box
+    assert w > 50 and h > 50
+    assert _inside(fit.points, hopper)
+    # Right eye (subject's right) is on the image's left, the chin below the nose.
+    assert fit.points[39, 0] < fit.points[48, 0]
+    assert fit.points[7, 1] > fit.points[52, 1] > fit.points[49, 1]
+    # The face box holds the face.
+    c = fit.points.mean(0)
+    assert x < c[0] < x + w and y < c[1] < y + h
+
+
+def test_path_grey_rgba_16bit_agree(lm, hopper, tmp_path):
+    ref = lm.fit(hopper).points
+    path = tmp_path / "face.png"
+    cv2.imwrite(str(path), hopper)
+    grey = cv2.cvtColor(hopper, cv2.COLOR_BGR2GRAY)
+    rgba = cv2.cvtColor(hopper, cv2.COLOR_BGR2BGRA)
+    deep = hopper.astype(np.uint16) * 257
+    for variant in (str(path), path, grey, rgba, deep, grey[..., None]):
+        pts = lm.fit(variant).points
+        assert np.abs(pts - ref).max() < 2.0
+
+
+def test_huge_image_points_in_original_pixels(lm, hopper):
+    ref = lm.fit(hopper).points
+    big = cv2.resize(hopper, None, fx=5, fy=5, interpolation=cv2.INTER_LINEAR)   # 2000 x 2200
+    pts = lm.fit(big).points
+    iod = np.linalg.norm(ref[31] - ref[44])
+    assert np.linalg.norm(pts / 5.0 - ref, axis=1).mean() < 0.05 * iod
+
+
+def test_all_faces_largest_first(lm, hopper):
+    small = cv2.resize(hopper, None, fx=0.5, fy=0.5)
+    canvas = np.full((500, 700, 3), 120, np.uint8)
+    canvas[30:470, 0:400] = hopper[:440]
+    canvas[150:370, 450:650] = small[:220]
+    fits = lm.fit(canvas, all_faces=True)
+    assert isinstance(fits, list) and len(fits) >= 2
+    widths = [f.box[2] for f in fits]
+    assert widths == sorted(widths, reverse=True)
+    assert fits[0].points[:, 0].mean() < 400 < fits[1].points[:, 0].mean()
+    single = lm.fit(canvas)
+    assert np.allclose(single.points, fits[0].points)
+
+
+@pytest.mark.parametrize("bad, message", [
+    (np.zeros((1, 1, 3), np.uint8), "too small"),
+    (np.zeros((40, 40, 5), np.uint8), "shape"),
+    (np.array([["a", "b"]]), "dtype"),
+    (None, "None"),
+    (np.full((64, 64), np.nan), "NaN"),
+])
+def test_bad_arrays_are_clear_value_errors(lm, bad, message):
+    with pytest.raises(ValueError, match=message):
+        lm.fit(bad)
+
+
+def test_bad_files(lm, hopper, tmp_path):
+    text = tmp_path / "notes.png"
+    text.write_text("not an image")
+    with pytest.raises(ValueError, match="not a readable image"):
+        lm.fit(text)
+    ok, buf = cv2.imencode(".jpg", hopper)
+    truncated = tmp_path / "cut.jpg"
+    truncated.write_bytes(buf.tobytes()[:200])
+    with pytest.raises(ValueError):
+        lm.fit(truncated)
+    with pytest.raises(ValueError, match="no such file"):
+        lm.fit(tmp_path / "missing.jpg")
+    empty = tmp_path / "empty.png"
+    empty.write_bytes(b"")
+    with pytest.raises(ValueError, match="empty"):
+        lm.fit(empty)
+
+
+def test_no_face_is_a_value_error_with_one_line(lm):
+    rng = np.random.default_rng(0)
+    flat = np.full((240, 320, 3), 128, np.uint8)
+    noise = cv2.GaussianBlur(rng.integers(0, 255, (240, 320), dtype=np.uint8), (0, 0), 3)
+    for image in (flat, noise):
+        with pytest.raises(NoFaceFound) as info:
+            lm.fit(image)
+        assert isinstance(info.value, ValueError)
+        assert "no face" in str(info.value) and "\n" not in str(info.value)
+
+
+def _renders(n, seed):
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
+        r = render_face(rng, eye_corner_px=float(rng.uniform(70, 100)))
+        out.append(r)
+    return out
+
+
+def test_search_improves_on_the_start_on_rendered_faces(lm):
+    errors, starts = [], []
+    for r in _renders(12, 101):
+        wi = working_image(r.image)
+        d = match_detection(lm.detector.detect(wi.grey), r.points)
+        if d is None:
+            continue
+        fit = lm.fit_detection(wi, ImagePyramid(wi.grey), d)
+        errors.append(shape_error(fit.points, r.points, "face80"))
+        starts.append(shape_error(fit.start, r.points, "face80"))
+    assert len(errors) >= 8
+    assert np.median(errors) < 0.6 * np.median(starts)
+    assert np.median(errors) < 0.06
+
+
+def test_train_save_load_round_trip(tmp_path):
+    renders = _renders(14, 7)
+    images = [r.image for r in renders]
+    shapes = np.array([r.points for r in renders])
+    model = Landmarker.train(images, shapes, "face80", n_levels=2)
+    path = tmp_path / "tiny.npz"
+    model.save(path)
+    again = Landmarker.load(path)
+    wi = working_image(images[0])
+    d = model.detector.detect(wi.grey)
+    start = model.start.place(d[0]) if d else shapes[0] + 3.0
+    a = model.fit_detection(wi, ImagePyramid(wi.grey), d[0] if d else None, start=start) if d else None
+    b = again.fit_detection(wi, ImagePyramid(wi.grey), d[0] if d else None, start=start) if d else None
+    if a is not None:
+        assert np.allclose(a.points, b.points)
+    assert again.info["trained_on"] == 14
+    np.testing.assert_allclose(again.shape_model.mean_, model.shape_model.mean_)
+
+
+def test_train_accepts_ibug68_shapes():
+    from app.landmarks import convert
+
+    renders = _renders(12, 8)
+    shapes68 = convert(np.array([r.points for r in renders]), "face80", "ibug68")
+    model = Landmarker.train([r.image for r in renders], shapes68, "ibug68", n_levels=2)
+    assert model.shape_model.mean_.shape == (80, 2)
+    with pytest.raises(ValueError, match="shapes must be"):
+        Landmarker.train([r.image for r in renders], shapes68, "face80")
+
+
+def test_load_rejects_other_files(tmp_path):
+    junk = tmp_path / "junk.npz"
+    junk.write_bytes(b"PK\x03\x04 not really")
+    with pytest.raises(ValueError, match="not a landmarker model"):
+        Landmarker.load(junk)
+    other = tmp_path / "other.npz"
+    np.savez(other, a=np.zeros(3))
+    with pytest.raises(ValueError, match="not a Mien landmarker"):
+        Landmarker.load(other)
+
+
+def _mien(*args):
+    return subprocess.run([sys.executable, "-m", "app", *args], capture_output=True, text=True)
+
+
+def test_cli_landmark_writes_shape_and_overlay(tmp_path):
+    out, show = tmp_path / "h.json", tmp_path / "h.png"
+    r = _mien("landmark", str(sample_photo()), "-o", str(out), "--show", str(show))
+    assert r.returncode == 0, r.stderr
+    from app.data.shapes_io import read_json_shape
+
+    points, layout = read_json_shape(out)
+    assert layout == "face80" and points.shape == (80, 2)
+    assert cv2.imread(str(show)) is not None
+    pts = tmp_path / "h.pts"
+    assert _mien("landmark", str(sample_photo()), "-o", str(pts)).returncode == 0
+    assert pts.read_text().startswith("version: 1")
+
+
+def test_cli_exit_codes(tmp_path):
+    blank = tmp_path / "blank.png"
+    cv2.imwrite(str(blank), np.full((200, 200, 3), 90, np.uint8))
+    r = _mien("landmark", str(blank))
+    assert r.returncode == 2 and "no face" in r.stderr and "Traceback" not in r.stderr
+    r = _mien("landmark", str(tmp_path / "missing.png"))
+    assert r.returncode == 2 and "no such file" in r.stderr
+    r = _mien("landmark", str(sample_photo()), "-o", str(tmp_path / "x.txt"))
+    assert r.returncode == 2 and ".json or .pts" in r.stderr
+    r = _mien("asm", "evaluate", "--images", str(tmp_path))
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+
+
+def test_evaluate_on_a_few_helen_photos(lm, helen_dir):
+    from app.asm.evaluate import evaluate_items, read_annotated
+
+    items, layout = read_annotated(helen_dir)
+    result = evaluate_items(lm, items[:12], layout)
+    s = result.summary()
+    assert s["faces"] == 12 and s["detector_failures"] <= 3
+    assert s["error_median"] < s["start_error_median"]
