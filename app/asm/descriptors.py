@@ -83,21 +83,25 @@ class OrientationMaps:
         p = np.rint(np.asarray(points, dtype=float))
         reach = int(np.ceil(np.abs(self.cell_offsets).max())) + radius
         side = 2 * reach + 1
+        h, wd = self.shape
+        # Rows and columns clip separately, so the window's pixel indices are an outer sum.
+        base = p.astype(np.intp)
         r = np.arange(-reach, reach + 1)
-        gy, gx = np.meshgrid(r, r, indexing="ij")
-        pos = p[:, None, None, :] + np.stack([gx, gy], -1)[None]
-        yi, xi = self._index(pos)
-        flat = (yi * self.shape[1] + xi).ravel()
+        rows = np.clip(base[:, 1, None] + r, 0, h - 1)
+        cols = np.clip(base[:, 0, None] + r, 0, wd - 1)
+        flat = (rows[:, :, None] * wd + cols[:, None, :]).ravel()
         region = np.take(self.maps.reshape(-1, self.bins), flat, axis=0).reshape(len(p), side * side, self.bins)
-        energy = np.take(self.energy.ravel(), flat).reshape(len(p), side, side)
-        w = weights.reshape(len(p), -1, self.bins).transpose(0, 2, 1)               # (P, bins, C)
-        per_cell = np.matmul(region, w).reshape(len(p), side, side, -1)             # (P, side, side, C)
+        w = weights.reshape(len(p), -1, self.bins)                                  # (P, C, bins)
+        # Every cell's dot product at every window position, cell-major so that the
+        # shifted slices summed below are contiguous rows.
+        per_cell = np.matmul(w, np.ascontiguousarray(region.transpose(0, 2, 1))).reshape(len(p), -1, side, side)   # (P, C, side, side)
         n = 2 * radius + 1
+        energy = np.take(self.energy.ravel(), flat).reshape(len(p), side, side)
         num = np.zeros((len(p), n, n), np.float32)
         den = np.zeros((len(p), n, n), np.float32)
         for c, (ox, oy) in enumerate(np.rint(self.cell_offsets).astype(int)):
             y0, x0 = reach + oy - radius, reach + ox - radius
-            num += per_cell[:, y0:y0 + n, x0:x0 + n, c]
+            num += per_cell[:, c, y0:y0 + n, x0:x0 + n]
             den += energy[:, y0:y0 + n, x0:x0 + n]
         scores = num / (np.sqrt(den) + EPS) + bias[:, None, None]
         return scores.reshape(len(p), -1), p
