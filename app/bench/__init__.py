@@ -11,7 +11,7 @@ import importlib
 import platform
 import os
 
-SECTIONS: list[str] = ["propagation", "sketch", "editor"]
+SECTIONS: list[str] = ["propagation", "sketch", "landmarker", "editor"]
 
 
 def machine() -> dict:

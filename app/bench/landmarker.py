@@ -24,16 +24,24 @@ def _canvas(image: np.ndarray, size=(640, 480)) -> np.ndarray:
     return out
 
 
-def photos(count: int = 4) -> list[np.ndarray]:
+def photos(count: int = 4, detector=None) -> list[np.ndarray]:
+    """The sample photo and rendered faces on 640 x 480 canvases; renders the detector misses
+    are replaced by the next ones (this measures search speed, not detection rate)."""
     import cv2
 
+    from app.asm.detect import FaceDetector
     from app.asm.render import render_face
     from app.paths import sample_photo
 
+    detector = detector or FaceDetector()
     images = [_canvas(cv2.imread(str(sample_photo())))]
     rng = np.random.default_rng(12)
-    while len(images) < count:
-        images.append(_canvas(render_face(rng, eye_corner_px=110.0).image))
+    for _ in range(20 * count):
+        if len(images) >= count:
+            break
+        image = _canvas(render_face(rng, eye_corner_px=110.0).image)
+        if detector.detect(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)):
+            images.append(image)
     return images
 
 
@@ -46,7 +54,7 @@ def run(quick: bool = False) -> dict:
     repeats = 3 if quick else 15
     detect, search, total = [], [], []
     faces = 0
-    for image in photos(2 if quick else 5):
+    for image in photos(2 if quick else 5, lm.detector):
         lm.fit(image)   # warm-up (cascades, caches)
         for _ in range(repeats):
             t0 = time.perf_counter()

@@ -129,7 +129,10 @@ def evaluate(args) -> int:
     if args.json_out:
         from app.atomic import write_text
 
-        doc = {"what": what, "summary": summary, "per_point": result.per_point(), "failed": result.failed}
+        faces = [{"name": n, "error": e, "start_error": s, "quality": q}
+                 for n, e, s, q in zip(result.names, result.errors, result.start_errors, result.quality)]
+        doc = {"what": what, "summary": summary, "per_point": result.per_point(), "failed": result.failed,
+               "faces": faces}
         write_text(args.json_out, json.dumps(doc, indent=1) + "\n")
         print(f"wrote {args.json_out}")
     return 0
