@@ -254,5 +254,15 @@ recover.options = {"open_sample": False}
 
 SCENARIOS = {f.__name__: f for f in (drag, session, errors, crash, recover)}
 
+class StoredLandmarksOnly:
+    """A landmarker that finds no face, so the sample opens on its stored hand-marked landmarks:
+    the GUI tests' geometry then does not change when the shipped landmarker is retrained."""
+
+    def fit(self, image):
+        from app.asm import NoFaceFound
+
+        raise NoFaceFound("the GUI tests use the stored landmarks")
+
+
 if __name__ == "__main__":
-    sys.exit(scenario_main(SCENARIOS))
+    sys.exit(scenario_main(SCENARIOS, editor_kwargs={"landmarker": StoredLandmarksOnly()}))

@@ -161,7 +161,7 @@ def scenario_main(scenarios: dict, argv=None, editor_kwargs=None) -> int:
     report: dict = {"scenario": name, "_out": str(out)}
     spec = scenarios[name]
     options = getattr(spec, "options", {})
-    editor = Editor(autosaver=Autosaver(delay=float(options.get("autosave_delay", 2.0))))
+    editor = Editor(autosaver=Autosaver(delay=float(options.get("autosave_delay", 2.0))), **(editor_kwargs or {}))
     app = EditorApp(editor, offer_recovery=options.get("offer_recovery", True))
     if options.get("open_sample", True):
         editor.open(sample_photo())
