@@ -239,8 +239,84 @@ def identity():
     _save("identity_kept.png", np.hstack(cols))
 
 
+# -- issue 4: the landmarker ------------------------------------------------------------------
+
+def landmarker_overlay():
+    """The shipped landmarker on the bundled photos and on rendered simulated faces it never saw."""
+    from app.asm import Landmarker
+    from app.asm.render import render_face
+    from app.paths import assets_dir
+
+    lm = Landmarker.default()
+    photos = [cv2.imread(str(p)) for p in sorted((assets_dir() / "samples").glob("*.png"))]
+    rng = np.random.default_rng(2024)   # not the training seed: these renders are new faces
+    renders = [render_face(rng, eye_corner_px=float(rng.uniform(90, 130))).image for _ in range(4)]
+    tiles = []
+    for image, caption in [(p, "sample photo") for p in photos] + [(r, "simulated render") for r in renders]:
+        fit = lm.fit(image)
+        drawn = draw_shape(image, fit.points, "face80", radius=2.0, thickness=1)
+        x, y, w, h = (int(v) for v in fit.box)
+        cv2.rectangle(drawn, (x, y), (x + w, y + h), GREY, 1, cv2.LINE_AA)
+        c = fit.points.mean(0)
+        half = 0.95 * float(np.ptp(fit.points, axis=0).max())
+        x0, y0 = (int(max(0, v)) for v in c - half)
+        crop = drawn[y0:int(c[1] + half), x0:int(c[0] + half)]
+        tile = cv2.resize(crop, (300, 300), interpolation=cv2.INTER_AREA)
+        cv2.rectangle(tile, (0, 0), (300, 26), (255, 255, 255), -1)
+        _label(tile, f"{caption}, quality {fit.quality:.2f}")
+        tiles.append(tile)
+    while len(tiles) % 3:
+        tiles.append(_tile())
+    _save("landmarker_overlay.png", np.vstack([np.hstack(tiles[k:k + 3]) for k in range(0, len(tiles), 3)]))
+
+
+ASM_EVAL = Path(__file__).resolve().parent.parent / "out" / "asm-eval"
+ASM_LABELS = {"1-default": "shipped model (simulated only)", "2-real-5fold": "trained on HELEN (5-fold CV)"}
+
+
+def landmarker_ced():
+    """Cumulative error distribution of the landmarker runs in out/asm-eval/*.json (written by the
+    `mien asm evaluate ... --json` commands of docs/benchmarks.md); skipped when there are none."""
+    import json
+
+    runs = sorted(ASM_EVAL.glob("*.json"))
+    if not runs:
+        print(f"landmarker_ced: no evaluations in {ASM_EVAL}; skipped")
+        return
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=120)
+    grid = np.linspace(0, 0.25, 251)
+    for k, path in enumerate(runs):
+        doc = json.loads(path.read_text())
+        n = doc["summary"]["faces"]     # failures count as never reaching any error
+        errors = np.array([f["error"] for f in doc["faces"]])
+        label = ASM_LABELS.get(path.stem, path.stem)
+        ax.plot(grid, [(errors <= g).sum() / n for g in grid], label=f"{label} (mean {errors.mean():.3f})")
+        if k == 0:
+            starts = np.array([f["start_error"] for f in doc["faces"]])
+            ax.plot(grid, [(starts <= g).sum() / n for g in grid], "--", color="grey",
+                    label=f"its detector start (mean {starts.mean():.3f})")
+    ax.axvline(0.08, color="k", lw=0.6, ls=":")
+    ax.set_xlabel("error / outer-eye-corner distance (28 shared points)")
+    ax.set_ylabel("fraction of faces (detector failures never count)")
+    ax.set_title("Landmarker on 300-W HELEN training faces")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    IMG.mkdir(exist_ok=True)
+    with atomic_path(IMG / "landmarker_ced.png") as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)
+    print("wrote docs/img/landmarker_ced.png")
+
+
 FIGURES = {"face80": face80, "simulated_grid": simulated_grid, "motion_modes": motion_modes,
-           "conversions": conversions, "fig5": fig5, "fig6": fig6, "identity": identity}
+           "conversions": conversions, "fig5": fig5, "fig6": fig6, "identity": identity,
+           "landmarker_overlay": landmarker_overlay, "landmarker_ced": landmarker_ced}
 
 if __name__ == "__main__":
     for name in sys.argv[1:] or FIGURES:
