@@ -25,8 +25,9 @@ from app.sketch.view import View
 STYLES = ("sketch", "photo", "both")
 PHOTO_LIGHTEN = 0.2                # "both": the photo mixed with this much white under the ink
 INK_STRENGTH = 0.85                # "both": how dark the lines multiply the photo
-MOUTH_INSIDE = (34, 26, 48)        # BGR, dark red-brown
-TEETH = (170, 208, 230)            # BGR, warm ivory (neutral whites look blue beside skin)
+MOUTH_INSIDE = (22, 30, 72)        # BGR, dark red-brown (bluer darks read as navy beside skin)
+TEETH = (165, 212, 240)            # BGR, warm ivory (neutral whites look blue beside skin)
+TEETH_SHADOW = (50, 72, 110)       # BGR, the teeth towards the corners: a warm shadow, not grey
 
 
 def paint_mouth(image: np.ndarray, sketch, view: View) -> None:
@@ -59,7 +60,8 @@ def paint_mouth(image: np.ndarray, sketch, view: View) -> None:
     cx, half = 0.5 * (x.min() + x.max()) - x0, 0.5 * width
     u = np.clip(np.abs(np.arange(x1 - x0) - cx) / max(half, 1e-9), 0, 1)
     lit = (1.0 - 0.75 * u ** 2)[None, :, None]
-    teeth = inside + (np.asarray(TEETH, np.float32) - inside) * lit
+    shadow = np.asarray(TEETH_SHADOW, np.float32)
+    teeth = shadow + (np.asarray(TEETH, np.float32) - shadow) * lit
     blur = max(0.6, 0.012 * width)
     for name, colour in (("mouth_opening", inside), ("teeth", teeth)):
         shape = shapes.get(name)
