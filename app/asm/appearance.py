@@ -125,10 +125,11 @@ class PatchExperts:
             # likelihood, weighted by a Gaussian around the current point -- robust to a
             # second peak that argmax would jump to.
             cur = np.asarray(points, float) - centres                     # current point, window frame
-            d2 = ((off[None] - cur[:, None, :]) ** 2).sum(-1)
+            # (products, not broadcast sums: this runs for 80 points x 225 candidates per iteration)
+            d2 = (off ** 2).sum(1)[None, :] - 2.0 * cur @ off.T + (cur ** 2).sum(1)[:, None]
             wts = np.clip(s, 0.0, None) ** 2 * np.exp(-0.5 * d2 / self.mean_shift ** 2)
             total = wts.sum(1, keepdims=True)
-            mean = (wts[..., None] * off[None]).sum(1) / np.maximum(total, 1e-9)
+            mean = (wts @ off) / np.maximum(total, 1e-9)
             mean = np.where(total > 1e-9, mean, cur)
             return centres + mean, s.max(1)
         points = centres

@@ -36,11 +36,13 @@ class AsmSearch:
     prior : shape prior strength (pixel^2 of proposal noise) for ``ShapeModel.fit_points``
     try_iterations : iterations each alternative start gets at the coarsest level before the
         best-looking one goes on (the level's remaining iterations, then the finer levels)
+    warm_fit_iterations : shape-fit alternations after a level's first iteration, which start
+        from the previous coefficients (0: every fit starts from the mean, with 4)
     """
 
     def __init__(self, shape_model: ShapeModel, frame: ReferenceFrame, local, layout: str = "face80",
-                 schedule=((2, 3), (1, 4), (0, 4)), tol: float = 0.25, prior: float = 1.0,
-                 try_iterations: int = 1):
+                 schedule=((2, 3), (1, 4), (0, 4)), tol: float = 0.4, prior: float = 1.0,
+                 try_iterations: int = 1, warm_fit_iterations: int = 2):
         self.shape_model = shape_model
         self.frame = frame
         self.local = local
@@ -49,6 +51,7 @@ class AsmSearch:
         self.tol = tol
         self.prior = prior
         self.try_iterations = try_iterations
+        self.warm_fit_iterations = warm_fit_iterations
 
     def _level(self, pyramid: ImagePyramid, x: np.ndarray, level: int, max_iter: int):
         """Search one level from image-space shape ``x``; returns (shape, confidences, b, iterations)."""
@@ -59,11 +62,14 @@ class AsmSearch:
         conf = np.ones(len(y))
         b = np.zeros(self.shape_model.pca_.n_components)
         done = 0
-        for _ in range(max_iter):
+        for k in range(max_iter):
             normals = curve_normals(y, self.layout) if self.local.kind == "profile" else None
             target, conf = self.local.suggest(level, feats, y, normals)
             weights = np.clip(conf, 0.05, None)
-            y_new, b, _ = self.shape_model.fit_points(target, weights, prior=self.prior)
+            if k and self.warm_fit_iterations:
+                y_new, b, _ = self.shape_model.fit_points(target, weights, self.warm_fit_iterations, self.prior, b0=b)
+            else:
+                y_new, b, _ = self.shape_model.fit_points(target, weights, prior=self.prior)
             moved = float(np.linalg.norm(y_new - y, axis=1).mean())
             y = y_new
             done += 1

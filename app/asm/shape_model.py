@@ -56,20 +56,20 @@ class ShapeModel:
         return self.pca_.instance(b).reshape(-1, 2)
 
     def fit_points(self, target: np.ndarray, weights: np.ndarray | None = None, iterations: int = 4,
-                   prior: float = 0.0) -> tuple[np.ndarray, np.ndarray, Similarity]:
+                   prior: float = 0.0, b0: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, Similarity]:
         """The model shape closest to ``target`` (weighted): ``(shape, b, pose)``.
 
         Alternates the weighted similarity fit with a weighted, optionally
         regularised (``prior`` x the inverse eigenvalues) least-squares solve for
-        ``b``, then clamps ``b`` to +/- ``n_sd``.
+        ``b``, then clamps ``b`` to +/- ``n_sd``.  ``b0`` starts the alternation (a search's
+        previous coefficients: then fewer iterations reach the same fit).
         """
         y = np.asarray(target, dtype=float)
         w = np.ones(len(y)) if weights is None else np.maximum(np.asarray(weights, float), 1e-6)
         phi = self.pca_.components_.reshape(self.n_points, 2, -1)
         phi_flat = phi.reshape(2 * self.n_points, -1)
         lam = self.pca_.eigenvalues_
-        b = np.zeros(len(lam))
-        pose = fit_similarity(self.mean_, y, w)
+        b = np.zeros(len(lam)) if b0 is None else np.asarray(b0, dtype=float).copy()
         for _ in range(iterations):
             x = self.instance(b)
             pose = fit_similarity(x, y, w)
