@@ -23,7 +23,7 @@ from app.asm.appearance import PatchExperts, ProfileModel
 from app.asm.detect import Detection, FaceDetector
 from app.asm.image import WorkingImage, working_image
 from app.asm.reference import ImagePyramid, ReferenceFrame
-from app.asm.search import AsmSearch
+from app.asm.search import DEFAULT_SCHEDULE, AsmSearch
 from app.asm.shape_model import ShapeModel
 from app.asm.start import StartModel
 
@@ -32,8 +32,7 @@ FORMAT_VERSION = 1
 DEFAULT_MODEL = "face80_sim.npz"
 
 
-ROLL_ALTERNATIVES = (-15.0, 15.0)
-DEFAULT_SCHEDULE = ((2, 3), (1, 4), (0, 4))   # (pyramid level, iteration bound), coarse to fine   # degrees, extra starts when no eyes were found
+ROLL_ALTERNATIVES = (-15.0, 15.0)   # degrees, extra starts when no eyes were found
 
 
 def _rolled(shape: np.ndarray, degrees: float) -> np.ndarray:

@@ -26,6 +26,9 @@ class SearchTrace:
     iterations: list                # per level
 
 
+DEFAULT_SCHEDULE = ((2, 3), (1, 4), (0, 4))   # (pyramid level, iteration bound), coarse to fine
+
+
 class AsmSearch:
     """Parameters of one search; ``run`` does the work.
 
@@ -41,7 +44,7 @@ class AsmSearch:
     """
 
     def __init__(self, shape_model: ShapeModel, frame: ReferenceFrame, local, layout: str = "face80",
-                 schedule=((2, 3), (1, 4), (0, 4)), tol: float = 0.4, prior: float = 1.0,
+                 schedule=DEFAULT_SCHEDULE, tol: float = 0.4, prior: float = 1.0,
                  try_iterations: int = 1, warm_fit_iterations: int = 2):
         self.shape_model = shape_model
         self.frame = frame
@@ -66,10 +69,8 @@ class AsmSearch:
             normals = curve_normals(y, self.layout) if self.local.kind == "profile" else None
             target, conf = self.local.suggest(level, feats, y, normals)
             weights = np.clip(conf, 0.05, None)
-            if k and self.warm_fit_iterations:
-                y_new, b, _ = self.shape_model.fit_points(target, weights, self.warm_fit_iterations, self.prior, b0=b)
-            else:
-                y_new, b, _ = self.shape_model.fit_points(target, weights, prior=self.prior)
+            warm = {"iterations": self.warm_fit_iterations, "b0": b} if k and self.warm_fit_iterations else {}
+            y_new, b, _ = self.shape_model.fit_points(target, weights, prior=self.prior, **warm)
             moved = float(np.linalg.norm(y_new - y, axis=1).mean())
             y = y_new
             done += 1

@@ -66,8 +66,8 @@ class ShapeModel:
         """
         y = np.asarray(target, dtype=float)
         w = np.ones(len(y)) if weights is None else np.maximum(np.asarray(weights, float), 1e-6)
-        phi = self.pca_.components_.reshape(self.n_points, 2, -1)
-        phi_flat = phi.reshape(2 * self.n_points, -1)
+        phi = self.pca_.components_                          # (2N, M), rows x0, y0, x1, ...
+        w_rows = np.repeat(w, 2)
         lam = self.pca_.eigenvalues_
         b = np.zeros(len(lam)) if b0 is None else np.asarray(b0, dtype=float).copy()
         for _ in range(iterations):
@@ -77,8 +77,8 @@ class ShapeModel:
             r = (y_model - self.mean_)                       # (N, 2)
             # Weighted normal equations: (Phi^T W Phi + prior / (s^2 lambda)) b = Phi^T W r
             # (as matrix products: einsum on arrays this small is several times slower)
-            pw = (phi * w[:, None, None]).reshape(2 * self.n_points, -1)
-            a = pw.T @ phi_flat
+            pw = phi * w_rows[:, None]
+            a = pw.T @ phi
             rhs = pw.T @ r.ravel()
             s2 = float(pose.scale) ** 2
             a[np.diag_indices_from(a)] += prior / (s2 * lam) * w.mean()
