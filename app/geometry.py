@@ -80,22 +80,20 @@ def fit_similarity(source: np.ndarray, target: np.ndarray, weights: np.ndarray |
     """
     src = np.asarray(source, dtype=float)
     dst = np.asarray(target, dtype=float)
-    if weights is None:
-        w = np.ones(src.shape[-2])
-    else:
-        w = np.asarray(weights, dtype=float)     # (N,) or one row per batch item (..., N)
+    w = np.ones(src.shape[-2]) if weights is None else np.asarray(weights, dtype=float)   # (N,) or (..., N)
     w = w / w.sum(-1, keepdims=True)
-    wc = w[..., None]
-    mu_s = (src * wc).sum(-2)
-    mu_d = (dst * wc).sum(-2)
+    # Weighted means and sums as matrix products: this runs in every ASM iteration.
+    mu_s = np.matmul(w[..., None, :], src)[..., 0, :]
+    mu_d = np.matmul(w[..., None, :], dst)[..., 0, :]
     s = src - mu_s[..., None, :]
     d = dst - mu_d[..., None, :]
-    norm = (w * (s ** 2).sum(-1)).sum(-1)
+    sw = s * w[..., None]
+    norm = (sw * s).sum((-2, -1))
     if np.any(norm <= 1e-12):
         raise ValueError("cannot align a degenerate shape (all points equal)")
-    dot = (w * (s * d).sum(-1)).sum(-1)
-    cross = (w * (s[..., 0] * d[..., 1] - s[..., 1] * d[..., 0])).sum(-1)
-    a, b = dot / norm, cross / norm
+    m = np.matmul(np.swapaxes(sw, -1, -2), d)                # m[i, j] = sum w s_i d_j
+    a = (m[..., 0, 0] + m[..., 1, 1]) / norm
+    b = (m[..., 0, 1] - m[..., 1, 0]) / norm
     rotated = np.stack([a * mu_s[..., 0] - b * mu_s[..., 1], b * mu_s[..., 0] + a * mu_s[..., 1]], -1)
     return Similarity(a, b, mu_d - rotated)
 

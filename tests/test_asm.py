@@ -233,3 +233,22 @@ def test_evaluate_on_a_few_helen_photos(lm, helen_dir):
     s = result.summary()
     assert s["faces"] == 12 and s["detector_failures"] <= 3
     assert s["error_median"] < s["start_error_median"]
+
+
+def test_window_scores_equal_the_described_patches():
+    """The fast window scoring is the expert's linear score of each candidate's descriptor."""
+    from app.asm.descriptors import OrientationMaps
+
+    rng = np.random.default_rng(3)
+    image = cv2.GaussianBlur((rng.random((90, 110)) * 255).astype(np.uint8), (0, 0), 1.5)
+    maps = OrientationMaps(image, bins=8, cell=4, grid=4)
+    points = rng.uniform(20, 70, (6, 2))
+    weights = rng.normal(size=(6, maps.dim)).astype(np.float32)
+    bias = rng.normal(size=6).astype(np.float32)
+    scores, centres = maps.window_scores(points, weights, bias, radius=3)
+    r = np.arange(-3, 4)
+    oy, ox = np.meshgrid(r, r, indexing="ij")
+    offsets = np.column_stack([ox.ravel(), oy.ravel()]).astype(float)
+    described = maps.describe(centres, offsets)                       # (P, K, dim)
+    expected = np.einsum("pkd,pd->pk", described, weights) + bias[:, None]
+    np.testing.assert_allclose(scores, expected, rtol=1e-4, atol=1e-4)

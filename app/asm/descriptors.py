@@ -37,17 +37,18 @@ class OrientationMaps:
         h, w = img.shape
         # Soft assignment: each bin takes 1 - (circular distance to the bin centre), if positive.
         a = ang * np.float32(bins / (2 * np.pi))
-        channels = []
+        maps = np.empty((h, w, bins), np.float32)
         for k in range(bins):
             d = np.abs(a - np.float32(k))
-            d = np.minimum(d, bins - d)
-            channels.append(np.maximum(1.0 - d, 0.0) * mag)
-        maps = cv2.merge(channels)
+            np.minimum(d, bins - d, out=d)
+            np.maximum(1.0 - d, 0.0, out=d)
+            np.multiply(d, mag, out=maps[..., k])
         box = (lambda x: cv2.boxFilter(x, -1, (cell, cell), normalize=False)) if cell > 1 else (lambda x: x)
         pooled = box(maps)
         if pooled.ndim == 2:
             pooled = pooled[..., None]
-        self.maps = np.sqrt(np.maximum(pooled, 0.0))
+        np.maximum(pooled, 0.0, out=pooled)                # box sums of non-negatives, up to round-off
+        self.maps = np.sqrt(pooled, out=pooled)
         # Sum of squares of a cell's channels; the soft weights of a pixel sum to 1.
         self.energy = np.maximum(box(mag), 0.0)
         self.bins, self.cell, self.grid = bins, cell, grid
@@ -55,6 +56,14 @@ class OrientationMaps:
         cy, cx = np.meshgrid(c, c, indexing="ij")
         self.cell_offsets = np.column_stack([cx.ravel(), cy.ravel()])        # (C, 2), C = grid^2
         self.shape = (h, w)
+        # 1 / the descriptor norm of a patch centred on each pixel: the sum over its cells of
+        # their energies, the cells clipped to the image as ``describe`` clips them.
+        reach = int(np.ceil(np.abs(self.cell_offsets).max()))
+        padded = np.pad(self.energy, reach, mode="edge")
+        total = np.zeros((h, w), np.float32)
+        for ox, oy in np.rint(self.cell_offsets).astype(int):
+            total += padded[reach + oy:reach + oy + h, reach + ox:reach + ox + w]
+        self.inverse_norm = (1.0 / (np.sqrt(total) + EPS)).astype(np.float32)
 
     @property
     def dim(self) -> int:
@@ -79,10 +88,13 @@ class OrientationMaps:
     def window_scores(self, points: np.ndarray, weights: np.ndarray, bias: np.ndarray,
                       radius: int) -> tuple[np.ndarray, np.ndarray]:
         """Linear scores ``(P, (2r+1)^2)`` of every integer offset within ``radius`` of each
-        (rounded) point, and the rounded points; equal to ``describe(...) @ w + b``."""
+        (rounded) point, and the rounded points; equal to ``describe(...) @ w + b`` wherever
+        the candidate lies inside the image."""
         p = np.rint(np.asarray(points, dtype=float))
-        reach = int(np.ceil(np.abs(self.cell_offsets).max())) + radius
-        side = 2 * reach + 1
+        offsets = np.rint(self.cell_offsets).astype(int)
+        cell_reach = int(np.abs(offsets).max())
+        reach = cell_reach + radius
+        side, n = 2 * reach + 1, 2 * radius + 1
         h, wd = self.shape
         # Rows and columns clip separately, so the window's pixel indices are an outer sum.
         base = p.astype(np.intp)
@@ -91,19 +103,18 @@ class OrientationMaps:
         cols = np.clip(base[:, 0, None] + r, 0, wd - 1)
         flat = (rows[:, :, None] * wd + cols[:, None, :]).ravel()
         region = np.take(self.maps.reshape(-1, self.bins), flat, axis=0).reshape(len(p), side * side, self.bins)
-        w = weights.reshape(len(p), -1, self.bins)                                  # (P, C, bins)
-        # Every cell's dot product at every window position, cell-major so that the
-        # shifted slices summed below are contiguous rows.
-        per_cell = np.matmul(w, np.ascontiguousarray(region.transpose(0, 2, 1))).reshape(len(p), -1, side, side)   # (P, C, side, side)
-        n = 2 * radius + 1
-        energy = np.take(self.energy.ravel(), flat).reshape(len(p), side, side)
+        w = np.asarray(weights, np.float32).reshape(len(p), -1, self.bins)             # (P, C, bins)
+        # Every cell's dot product at every window position (P, C, side, side), cell-major so
+        # that the shifted slices summed below are contiguous; a candidate's score sums its
+        # cells' products, each at the cell's offset.
+        per_cell = np.matmul(w, region.transpose(0, 2, 1)).reshape(len(p), -1, side, side)
         num = np.zeros((len(p), n, n), np.float32)
-        den = np.zeros((len(p), n, n), np.float32)
-        for c, (ox, oy) in enumerate(np.rint(self.cell_offsets).astype(int)):
+        for c, (ox, oy) in enumerate(offsets):
             y0, x0 = reach + oy - radius, reach + ox - radius
             num += per_cell[:, c, y0:y0 + n, x0:x0 + n]
-            den += energy[:, y0:y0 + n, x0:x0 + n]
-        scores = num / (np.sqrt(den) + EPS) + bias[:, None, None]
+        inner = slice(cell_reach, cell_reach + n)
+        norm = np.take(self.inverse_norm.ravel(), rows[:, inner, None] * wd + cols[:, None, inner])
+        scores = num * norm + bias[:, None, None]
         return scores.reshape(len(p), -1), p
 
 

@@ -39,8 +39,9 @@ class AsmSearch:
     prior : shape prior strength (pixel^2 of proposal noise) for ``ShapeModel.fit_points``
     try_iterations : iterations each alternative start gets at the coarsest level before the
         best-looking one goes on (the level's remaining iterations, then the finer levels)
-    warm_fit_iterations : shape-fit alternations after a level's first iteration, which start
-        from the previous coefficients (0: every fit starts from the mean, with 4)
+    warm_fit_iterations : shape-fit alternations of every fit but a start's first, which begin
+        from the previous fit's coefficients -- within a level and across levels, as the
+        coefficients do not depend on the pose (0: every fit starts from the mean, with 4)
     """
 
     def __init__(self, shape_model: ShapeModel, frame: ReferenceFrame, local, layout: str = "face80",
@@ -56,20 +57,23 @@ class AsmSearch:
         self.try_iterations = try_iterations
         self.warm_fit_iterations = warm_fit_iterations
 
-    def _level(self, pyramid: ImagePyramid, x: np.ndarray, level: int, max_iter: int):
-        """Search one level from image-space shape ``x``; returns (shape, confidences, b, iterations)."""
+    def _level(self, pyramid: ImagePyramid, x: np.ndarray, level: int, max_iter: int, b0=None):
+        """Search one level from image-space shape ``x`` (whose coefficients ``b0`` are, if known);
+        returns (shape, confidences, b, iterations)."""
         pose = self.frame.pose(x, level)
         image = self.frame.warp(pyramid, pose, level)
         feats = self.local.features(image)
         y = pose.apply(x)
         conf = np.ones(len(y))
-        b = np.zeros(self.shape_model.pca_.n_components)
+        b = b0
         done = 0
         for k in range(max_iter):
             normals = curve_normals(y, self.layout) if self.local.kind == "profile" else None
             target, conf = self.local.suggest(level, feats, y, normals)
             weights = np.clip(conf, 0.05, None)
-            warm = {"iterations": self.warm_fit_iterations, "b0": b} if k and self.warm_fit_iterations else {}
+            # The coefficients are pose-free, so a previous level's (or iteration's) carry over.
+            warm = {"iterations": self.warm_fit_iterations, "b0": b} \
+                if b is not None and self.warm_fit_iterations else {}
             y_new, b, _ = self.shape_model.fit_points(target, weights, prior=self.prior, **warm)
             moved = float(np.linalg.norm(y_new - y, axis=1).mean())
             y = y_new
@@ -92,9 +96,9 @@ class AsmSearch:
                 tries = [self._level(pyramid, np.asarray(c, float), level, first) for c in (x, *alternatives)]
                 x, conf, b, done = max(tries, key=lambda t: float(np.median(t[1])))
                 if max_iter > first:
-                    x, conf, b, more = self._level(pyramid, x, level, max_iter - first)
+                    x, conf, b, more = self._level(pyramid, x, level, max_iter - first, b)
                     done += more
             else:
-                x, conf, b, done = self._level(pyramid, x, level, max_iter)
+                x, conf, b, done = self._level(pyramid, x, level, max_iter, b if k else None)
             iterations.append(done)
         return SearchTrace(x, conf, float(self.shape_model.pca_.mahalanobis2(b)), iterations)

@@ -67,23 +67,21 @@ class ShapeModel:
         y = np.asarray(target, dtype=float)
         w = np.ones(len(y)) if weights is None else np.maximum(np.asarray(weights, float), 1e-6)
         phi = self.pca_.components_                          # (2N, M), rows x0, y0, x1, ...
-        w_rows = np.repeat(w, 2)
         lam = self.pca_.eigenvalues_
+        # Weighted normal equations: (Phi^T W Phi + prior / (s^2 lambda)) b = Phi^T W r; only
+        # the pose scale s changes between alternations, so Phi^T W Phi is formed once.
+        pw = phi * np.repeat(w, 2)[:, None]
+        normal = pw.T @ phi
+        ridge = prior * w.mean() / lam
+        diagonal = np.arange(len(lam))
         b = np.zeros(len(lam)) if b0 is None else np.asarray(b0, dtype=float).copy()
         for _ in range(iterations):
             x = self.instance(b)
             pose = fit_similarity(x, y, w)
-            y_model = pose.inverse().apply(y)
-            r = (y_model - self.mean_)                       # (N, 2)
-            # Weighted normal equations: (Phi^T W Phi + prior / (s^2 lambda)) b = Phi^T W r
-            # (as matrix products: einsum on arrays this small is several times slower)
-            pw = phi * w_rows[:, None]
-            a = pw.T @ phi
-            rhs = pw.T @ r.ravel()
-            s2 = float(pose.scale) ** 2
-            a[np.diag_indices_from(a)] += prior / (s2 * lam) * w.mean()
-            b = np.linalg.solve(a, rhs)
-            b = self.pca_.clamp(b, self.n_sd)
+            r = pose.inverse().apply(y) - self.mean_        # (N, 2), in the model frame
+            a = normal.copy()
+            a[diagonal, diagonal] += ridge / float(pose.scale) ** 2
+            b = self.pca_.clamp(np.linalg.solve(a, pw.T @ r.ravel()), self.n_sd)
         x = self.instance(b)
         pose = fit_similarity(x, y, w)
         return pose.apply(x), b, pose
