@@ -252,3 +252,23 @@ def test_window_scores_equal_the_described_patches():
     described = maps.describe(centres, offsets)                       # (P, K, dim)
     expected = np.einsum("pkd,pd->pk", described, weights) + bias[:, None]
     np.testing.assert_allclose(scores, expected, rtol=1e-4, atol=1e-4)
+
+
+def test_a_box_on_an_eye_is_rescued(lm):
+    """A cascade's false alarm on one eye (a common Haar mistake on close-ups) still gives
+    the face: the wrong-looking fit triggers the second look around the box."""
+    from app.asm.detect import Detection
+    from app.landmarks import get_layout
+
+    rescued, kept = [], []
+    for r in _renders(6, 55):
+        wi = working_image(r.image)
+        d = match_detection(lm.detector.detect(wi.grey), r.points)
+        if d is None:
+            continue
+        eye = r.points[get_layout("face80").eye_corner_indices()[0]]
+        on_eye = Detection(np.asarray(eye, float) * wi.scale, d.size * 0.35, 0.0, "frontal")
+        fit = lm.fit_detection(wi, ImagePyramid(wi.grey), on_eye)
+        (rescued if fit.second_look else kept).append(shape_error(fit.points, r.points, "face80"))
+    assert len(rescued) >= 3
+    assert np.median(rescued) < 0.08

@@ -13,7 +13,7 @@ it is saved as one ``.npz`` file.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -33,6 +33,27 @@ DEFAULT_MODEL = "face80_sim.npz"
 
 
 ROLL_ALTERNATIVES = (-15.0, 15.0)   # degrees, extra starts when no eyes were found
+# Fits that look worse than this get a second look at the face's other detector boxes.  Right
+# fits of the shipped model score 0.45-0.6 and wrong ones (a box on an eye, a box far too big)
+# under 0.35 on HELEN; a real-trained model scores right fits higher still.
+RETRY_BELOW = 0.35
+ACCEPT_ABOVE = 0.45                 # about the median quality of right fits of the shipped model
+RESCUE_SCALES = (0.7, 1.5, 2.2, 3.0)  # box sides tried around a wrong-looking detection
+RESCUE_SHIFT = 0.25                   # and shifted by this fraction of the side (scales > 1)
+RESCUE_SEARCHES = 3                   # screened boxes searched in full
+
+
+def rescue_boxes(d: Detection) -> list[Detection]:
+    """Boxes around ``d`` at other sizes and places (upright, without eyes)."""
+    out = []
+    for scale in RESCUE_SCALES:
+        side = d.size * scale
+        shifts = (-RESCUE_SHIFT, 0.0, RESCUE_SHIFT) if scale > 1 else (0.0,)
+        for dy in shifts:
+            for dx in shifts:
+                out.append(Detection(np.asarray(d.centre, float) + side * np.array([dx, dy]), side, d.angle,
+                                     "frontal"))
+    return out
 
 
 def _rolled(shape: np.ndarray, degrees: float) -> np.ndarray:
@@ -54,8 +75,9 @@ class Fit:
     ----------
     points : (80, 2) float, original image pixels, face80 layout
     quality : float in [0, 1]; see ``Landmarker.quality`` for how it is computed
-    box : (x, y, w, h) of the detector's face box, original pixels
+    box : (x, y, w, h) of the detector's face box the fit came from, original pixels
     start : (80, 2) the shape the search started from (the detector-start estimate)
+    second_look : the box is not the first detection's but one a second look found
     """
 
     points: np.ndarray
@@ -63,6 +85,7 @@ class Fit:
     box: tuple
     start: np.ndarray
     layout: str = "face80"
+    second_look: bool = False
 
 
 def default_model_path() -> Path:
@@ -85,6 +108,8 @@ class Landmarker:
         self.schedule = tuple(tuple(int(v) for v in s) for s in schedule)
         self.detector = detector or FaceDetector()
         self.info = dict(info or {})
+        self.retry_below = RETRY_BELOW
+        self.accept_above = ACCEPT_ABOVE
         self.search = AsmSearch(shape_model, frame, local, self.layout, self.schedule)
 
     # -- construction ---------------------------------------------------------
@@ -139,6 +164,32 @@ class Landmarker:
 
     def fit_detection(self, wi: WorkingImage, pyramid: ImagePyramid, detection: Detection,
                       start: np.ndarray | None = None) -> Fit:
+        """Fit one detected face.
+
+        A Haar box is sometimes on part of the face only (an eye, the mouth) or far too
+        big.  When the fit looks wrong (quality under ``retry_below``), boxes of other sizes
+        and places around the detection are screened by one coarse iteration each, the most
+        promising are searched in full, and the best of them replaces the fit if it looks
+        right (quality at least ``accept_above``).
+        """
+        fit = self._fit_box(wi, pyramid, detection, start)
+        if start is not None or fit.quality >= self.retry_below:
+            return fit
+        level, _ = self.search.schedule[0]
+        screened = []
+        for box in rescue_boxes(detection):
+            x = self.start.place(box)
+            _, conf, _, _ = self.search._level(pyramid, x, level, 1)
+            screened.append((float(np.median(conf)), box))
+        screened.sort(key=lambda t: -t[0])
+        for _, box in screened[:RESCUE_SEARCHES]:
+            other = self._fit_box(wi, pyramid, box)
+            if other.quality >= max(self.accept_above, fit.quality):
+                fit = replace(other, second_look=True)
+        return fit
+
+    def _fit_box(self, wi: WorkingImage, pyramid: ImagePyramid, detection: Detection,
+                 start: np.ndarray | None = None) -> Fit:
         alternatives = ()
         if start is None:
             start = self.start.place(detection)

@@ -54,6 +54,7 @@ def run(quick: bool = False) -> dict:
     repeats = 3 if quick else 15
     detect, search, total = [], [], []
     faces = 0
+    second_looks = 0    # fits that looked wrong and took the second look (it is in search_ms)
     for image in photos(2 if quick else 5, lm.detector):
         lm.fit(image)   # warm-up (cascades, caches)
         for _ in range(repeats):
@@ -63,8 +64,9 @@ def run(quick: bool = False) -> dict:
             t1 = time.perf_counter()
             if not detections:
                 raise NoFaceFound("benchmark photo without a detected face")
-            lm.fit_detection(wi, ImagePyramid(wi.grey), detections[0])
+            fit = lm.fit_detection(wi, ImagePyramid(wi.grey), detections[0])
             t2 = time.perf_counter()
+            second_looks += int(fit.second_look)
             detect.append(1000 * (t1 - t0))
             search.append(1000 * (t2 - t1))
             total.append(1000 * (t2 - t0))
@@ -74,4 +76,4 @@ def run(quick: bool = False) -> dict:
         return {"median": float(np.median(xs)), "p90": float(np.percentile(xs, 90))}
 
     return {"image": "640x480", "photos": faces, "fits": len(total), "detect_ms": stats(detect),
-            "search_ms": stats(search), "detect_plus_search_ms": stats(total)}
+            "search_ms": stats(search), "detect_plus_search_ms": stats(total), "second_looks": second_looks}
