@@ -175,15 +175,10 @@ class Landmarker:
         fit = self._fit_box(wi, pyramid, detection, start)
         if start is not None or fit.quality >= self.retry_below:
             return fit
-        level, _ = self.search.schedule[0]
-        screened = []
-        for box in rescue_boxes(detection):
-            x = self.start.place(box)
-            _, conf, _, _ = self.search._level(pyramid, x, level, 1)
-            screened.append((float(np.median(conf)), box))
-        screened.sort(key=lambda t: -t[0])
-        for _, box in screened[:RESCUE_SEARCHES]:
-            other = self._fit_box(wi, pyramid, box)
+        boxes = rescue_boxes(detection)
+        looks = [self.search.glance(pyramid, self.start.place(box)) for box in boxes]
+        for k in np.argsort(looks)[::-1][:RESCUE_SEARCHES]:
+            other = self._fit_box(wi, pyramid, boxes[k])
             if other.quality >= max(self.accept_above, fit.quality):
                 fit = replace(other, second_look=True)
         return fit

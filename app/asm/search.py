@@ -82,6 +82,13 @@ class AsmSearch:
                 break
         return pose.inverse().apply(y), np.asarray(conf, float), b, done
 
+    def glance(self, pyramid: ImagePyramid, start: np.ndarray) -> float:
+        """How right the landmarks look after one iteration at the coarsest level from ``start``
+        (their median confidence): a cheap way to rank many starts."""
+        level, _ = self.schedule[0]
+        _, conf, _, _ = self._level(pyramid, np.asarray(start, float), level, 1)
+        return float(np.median(conf))
+
     def run(self, pyramid: ImagePyramid, start: np.ndarray, alternatives=()) -> SearchTrace:
         """Search from ``start``; ``alternatives`` are other starts tried at the coarsest level,
         the one whose landmarks look best there (highest median confidence) going on."""
