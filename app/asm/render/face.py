@@ -58,6 +58,32 @@ def _vary_geometry(points3d: np.ndarray, rng) -> np.ndarray:
     return p
 
 
+# Where photo annotations put some points, against the simulator's anthropometric ones (mm,
+# + lateral).  Annotators of photos (MUCT, 300-W) mark the brow ends at the last visible hairs
+# -- the tail well beyond the outer canthus, the head over the inner one -- and the inner eye
+# corner where the lids meet, lateral of the caruncle.  Measured as the median differences
+# between renders and MUCT's frontal faces (camera a) in the eye-corner frame, x 93 mm; the
+# evaluation set (HELEN) was not used.
+BROW_OUTER_SHIFT_MM = 7.0
+BROW_INNER_SHIFT_MM = -2.5
+EYE_INNER_SHIFT_MM = 4.5
+BROWS = ((range(15, 23), 19, 15), (range(23, 31), 23, 27))   # (points, inner end, outer end)
+EYES = ((range(31, 39), 35, 31), (range(40, 48), 40, 44))     # (points, inner corner, outer corner)
+
+
+def photo_convention(points3d: np.ndarray) -> np.ndarray:
+    """The face's points moved to where a photo's annotator would put them (see above); the
+    painting follows the moved points, so render and landmarks agree."""
+    p = points3d.copy()
+    for group, shifts in ((BROWS, (BROW_INNER_SHIFT_MM, BROW_OUTER_SHIFT_MM)), (EYES, (EYE_INNER_SHIFT_MM, 0.0))):
+        for idx, inner, outer in group:
+            idx = np.array(list(idx))
+            side = np.sign(p[outer, 0] - p[inner, 0])
+            t = np.clip((p[idx, 0] - p[inner, 0]) / (p[outer, 0] - p[inner, 0]), 0.0, 1.0)
+            p[idx, 0] += side * (shifts[0] * (1 - t) + shifts[1] * t)
+    return p
+
+
 def _cast_shadow(surface: HeadSurface, l_head: np.ndarray) -> np.ndarray:
     """Soft shadow (0 lit .. 1 dark) of the height field towards the light (horizon marching)."""
     import cv2
@@ -114,7 +140,7 @@ def render_face(rng: np.random.Generator, person=None, label: str | None = None,
     if intensity is None:
         intensity = float(rng.uniform(0.2, 1.1)) if label else 0.0
     p3 = person.identity.points3d if not label else person.expression_points3d(label, intensity, rng)
-    p3 = _vary_geometry(p3, rng)
+    p3 = _vary_geometry(photo_convention(p3), rng)
     eye_px = float(eye_corner_px or rng.uniform(60.0, 150.0))
     ppm = eye_px / 93.0
     face_px = 150.0 * ppm

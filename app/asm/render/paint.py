@@ -204,16 +204,31 @@ def smooth_pts(pts: np.ndarray) -> np.ndarray:
     return smooth_curve(np.asarray(pts)[:, :2], samples_per_segment=4)
 
 
+def _brow_fade(canvas: Canvas, inner: np.ndarray, outer: np.ndarray, rng) -> np.ndarray:
+    """Opacity along the brow (inner end 0, outer end 1): rising over the head, falling
+    over the tail to a random fraction at each end."""
+    X, Y = canvas.mm_grid()
+    span = outer - inner
+    t = ((X - inner[0]) * span[0] + (Y - inner[1]) * span[1]) / max(float(span @ span), 1e-9)
+    head_end, head_len = rng.uniform(0.25, 0.7), rng.uniform(0.08, 0.2)
+    tail_end, tail_len = rng.uniform(0.1, 0.6), rng.uniform(0.25, 0.5)
+    head = head_end + (1 - head_end) * np.clip(t / head_len, 0, 1)
+    tail = tail_end + (1 - tail_end) * np.clip((1 - t) / tail_len, 0, 1)
+    return (np.minimum(head, tail)).astype(np.float32)
+
+
 def paint_brows(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> None:
     import cv2
 
     for idx, inner_i, outer_i in ((range(15, 23), 19, 15), (range(23, 31), 23, 27)):
         pts = p[list(idx), :2]
-        m = canvas.mask(pts, closed=True, blur_mm=rng.uniform(0.2, 0.8))
-        density = look.brow_density
-        blend(maps.albedo, m, look.brow, 0.2 + 0.5 * density)
         inner, outer = p[inner_i, :2], p[outer_i, :2]
         axis = (outer - inner) / (np.linalg.norm(outer - inner) + 1e-9)
+        # Real brows fade at both ends -- a sparse head and a thin tail -- and annotators put
+        # the end points at the last visible hairs, beyond the dense part.
+        m = canvas.mask(pts, closed=True, blur_mm=rng.uniform(0.2, 0.8)) * _brow_fade(canvas, inner, outer, rng)
+        density = look.brow_density
+        blend(maps.albedo, m, look.brow, 0.2 + 0.5 * density)
         up = np.array([axis[1], -axis[0]]) if axis[0] > 0 else np.array([-axis[1], axis[0]])
         if up[1] > 0:
             up = -up
@@ -238,7 +253,7 @@ def paint_brows(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> N
             cv2.polylines(hairs, list(segs[half:]), False, 0.6, 1, cv2.LINE_AA)
         # Hairs stay inside the outline (slightly grown): the landmarks mark the brow's visible edge.
         inside = canvas.mask(pts, closed=True, blur_mm=0.35)
-        hairs = canvas.blur(hairs, 0.15) * np.clip(inside * 1.6, 0, 1)
+        hairs = canvas.blur(hairs, 0.15) * np.clip(inside * 1.6, 0, 1) * np.sqrt(np.clip(m, 0, 1) / max(m.max(), 1e-6))
         blend(maps.albedo, np.clip(hairs, 0, 1), look.brow * 0.8, 0.3 + 0.5 * density)
         maps.spec *= 1.0 - 0.7 * m
 
