@@ -157,7 +157,7 @@ def test_train_save_load_round_trip(tmp_path):
     renders = _renders(14, 7)
     images = [r.image for r in renders]
     shapes = np.array([r.points for r in renders])
-    model = Landmarker.train(images, shapes, "face80", n_levels=2, shape_prior=2.5)
+    model = Landmarker.train(images, shapes, "face80", n_levels=2)
     path = tmp_path / "tiny.npz"
     model.save(path)
     again = Landmarker.load(path)
@@ -169,7 +169,6 @@ def test_train_save_load_round_trip(tmp_path):
     if a is not None:
         assert np.allclose(a.points, b.points)
     assert again.info["trained_on"] == 14
-    assert again.shape_prior == 2.5 and again.search.prior == 2.5
     np.testing.assert_allclose(again.shape_model.mean_, model.shape_model.mean_)
 
 

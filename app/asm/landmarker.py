@@ -33,14 +33,6 @@ DEFAULT_MODEL = "face80_sim.npz"
 
 
 ROLL_ALTERNATIVES = (-15.0, 15.0)   # degrees, extra starts when no eyes were found
-# How far the search trusts the shape model over the experts' proposals: the proposals' noise
-# variance (level px^2) in ``ShapeModel.fit_points``.  Experts trained on photos propose well on
-# photos; experts trained on renders look at photos across a domain gap and propose worse, so
-# their model trusts the shape more.  On HELEN (first 150 faces) and on MUCT's 34 photos alike,
-# 4 beat 1 for a render-trained model (0.0838 / 0.0460 against 0.0859 / 0.0479) and 1 beat 4
-# for a photo-trained one (0.0505 / 0.0335 against 0.0547 / 0.0345); 3 to 6 measured the same.
-PHOTO_SHAPE_PRIOR = 1.0
-RENDER_SHAPE_PRIOR = 4.0
 # Fits that look worse than this get a second look at the face's other detector boxes.  Right
 # fits of the shipped model score 0.45-0.6 and wrong ones (a box on an eye, a box far too big)
 # under 0.35 on HELEN; a real-trained model scores right fits higher still.
@@ -108,8 +100,7 @@ class Landmarker:
     layout = "face80"
 
     def __init__(self, shape_model: ShapeModel, frame: ReferenceFrame, local, start: StartModel,
-                 schedule=DEFAULT_SCHEDULE, detector: FaceDetector | None = None, info: dict | None = None,
-                 shape_prior: float = PHOTO_SHAPE_PRIOR):
+                 schedule=DEFAULT_SCHEDULE, detector: FaceDetector | None = None, info: dict | None = None):
         self.shape_model = shape_model
         self.frame = frame
         self.local = local
@@ -117,10 +108,9 @@ class Landmarker:
         self.schedule = tuple(tuple(int(v) for v in s) for s in schedule)
         self.detector = detector or FaceDetector()
         self.info = dict(info or {})
-        self.shape_prior = float(shape_prior)
         self.retry_below = RETRY_BELOW
         self.accept_above = ACCEPT_ABOVE
-        self.search = AsmSearch(shape_model, frame, local, self.layout, self.schedule, prior=self.shape_prior)
+        self.search = AsmSearch(shape_model, frame, local, self.layout, self.schedule)
 
     # -- construction ---------------------------------------------------------
     @classmethod
@@ -131,7 +121,7 @@ class Landmarker:
     @classmethod
     def train(cls, images, shapes, layout: str = "face80", *, local: str = "patch", eye_corner_px: float = 72.0,
               n_levels: int = 3, mirror: bool = True, seed: int = 0, detections=None, progress=None,
-              info: dict | None = None, shape_prior: float = PHOTO_SHAPE_PRIOR, **extra) -> "Landmarker":
+              info: dict | None = None, **extra) -> "Landmarker":
         """Train on photos (arrays or paths) and their shapes in any layout that converts to face80."""
         from app.asm.image import working_image as _working
         from app.asm.train import TrainOptions, train_models
@@ -153,7 +143,7 @@ class Landmarker:
         schedule = tuple((lv, it) for lv, it in DEFAULT_SCHEDULE if lv < n_levels)
         meta = {"trained_on": len(greys), "source_layout": lay.name, "local": local, "mirror": mirror}
         meta.update(info or {})
-        return cls(shape_model, frame, local_model, start, schedule, info=meta, shape_prior=shape_prior)
+        return cls(shape_model, frame, local_model, start, schedule, info=meta)
 
     # -- fitting ---------------------------------------------------------------
     def fit(self, image_or_path, all_faces: bool = False):
@@ -230,7 +220,6 @@ class Landmarker:
                   "layout": np.array(self.layout), "local_kind": np.array(self.local.kind),
                   "schedule": np.array(self.schedule, dtype=int),
                   "frame": np.array([self.frame.eye_corner_px, self.frame.n_levels]),
-                  "shape_prior": np.array(self.shape_prior),
                   "info": np.array(json.dumps(self.info))}
         arrays.update(self.shape_model.to_arrays("shape_"))
         arrays.update(self.local.to_arrays("local_"))
@@ -260,17 +249,13 @@ class Landmarker:
             eye_px, n_levels = np.asarray(arrays["frame"], dtype=float)
             info = json.loads(str(arrays["info"]))
             schedule = [tuple(int(v) for v in s) for s in np.asarray(arrays["schedule"])]
-            # Files written before the prior was saved searched with the photo setting.
-            shape_prior = float(arrays["shape_prior"]) if "shape_prior" in arrays else PHOTO_SHAPE_PRIOR
         except KeyError as exc:
             raise ValueError(f"{p}: landmarker model is missing {exc.args[0]!r}") from None
         from app.landmarks import get_layout
 
         frame = ReferenceFrame(shape_model.mean_, get_layout("face80").eye_corner_indices(), float(eye_px),
                                int(n_levels))
-        if not (np.isfinite(shape_prior) and shape_prior > 0):
-            raise ValueError(f"{p}: landmarker model has an invalid shape prior {shape_prior!r}")
-        return cls(shape_model, frame, local, start, schedule, info=info, shape_prior=shape_prior)
+        return cls(shape_model, frame, local, start, schedule, info=info)
 
 
 @lru_cache(maxsize=4)

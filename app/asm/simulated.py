@@ -66,11 +66,10 @@ def render_training_set(count: int, seed: int = 0, jobs: int = 1, progress=None)
 
 def train_simulated(count: int = 3000, seed: int = 0, jobs: int = 1, progress=None, **train_kwargs):
     """The default landmarker: trained on ``count`` renders only."""
-    from app.asm.landmarker import RENDER_SHAPE_PRIOR, Landmarker
+    from app.asm.landmarker import Landmarker
 
     greys, shapes, detections, _ = render_training_set(count, seed, jobs, progress)
     found = sum(d is not None for d in detections)
     info = {"training": "simulated renders", "count": count, "seed": seed, "detected": found}
-    train_kwargs.setdefault("shape_prior", RENDER_SHAPE_PRIOR)
     return Landmarker.train(greys, shapes, "face80", detections=detections, progress=progress, seed=seed,
                             info=info, **train_kwargs)
