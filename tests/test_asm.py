@@ -36,6 +36,7 @@ def _inside(points, image):
 def test_default_is_cached_and_face80(lm):
     assert Landmarker.default() is lm
     assert lm.layout == "face80"
+    assert lm.info["training"] == "simulated renders"       # no annotated photo in the shipped model
 
 
 def test_fit_sample_photo(lm, hopper):

@@ -41,12 +41,13 @@ class AsmSearch:
         best-looking one goes on (the level's remaining iterations, then the finer levels)
     warm_fit_iterations : shape-fit alternations of every fit but a start's first, which begin
         from the previous fit's coefficients -- within a level and across levels, as the
-        coefficients do not depend on the pose (0: every fit starts from the mean, with 4)
+        coefficients do not depend on the pose (0: every fit starts from the mean, with 4).  One
+        measured as well as two (HELEN's first 150 faces, both the shipped and a photo-trained model)
     """
 
     def __init__(self, shape_model: ShapeModel, frame: ReferenceFrame, local, layout: str = "face80",
                  schedule=DEFAULT_SCHEDULE, tol: float = 0.4, prior: float = 1.0,
-                 try_iterations: int = 1, warm_fit_iterations: int = 2):
+                 try_iterations: int = 1, warm_fit_iterations: int = 1):
         self.shape_model = shape_model
         self.frame = frame
         self.local = local
