@@ -273,3 +273,15 @@ def test_a_box_on_an_eye_is_rescued(lm):
         (rescued if fit.second_look else kept).append(shape_error(fit.points, r.points, "face80"))
     assert len(rescued) >= 3
     assert np.median(rescued) < 0.08
+
+
+def test_rescue_boxes_surround_the_detection():
+    from app.asm.detect import Detection
+    from app.asm.landmarker import FRAME_SIDES, rescue_boxes
+
+    d = Detection(np.array([150.0, 120.0]), 40.0, 0.0, "frontal")
+    boxes = rescue_boxes(d, (300, 400))
+    frame = [b for b in boxes if any(np.isclose(b.size, f * 300) for f in FRAME_SIDES)]
+    assert frame and len(boxes) > len(frame) > 0
+    for b in boxes:                        # every box holds the detection's centre
+        assert np.all(np.abs(b.centre - d.centre) <= b.size / 2 + 1e-9)

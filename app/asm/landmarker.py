@@ -41,10 +41,16 @@ ACCEPT_ABOVE = 0.45                 # about the median quality of right fits of 
 RESCUE_SCALES = (0.7, 1.5, 2.2, 3.0)  # box sides tried around a wrong-looking detection
 RESCUE_SHIFT = 0.25                   # and shifted by this fraction of the side (scales > 1)
 RESCUE_SEARCHES = 3                   # screened boxes searched in full
+# The cascades fail most on faces that fill the frame, and then fire on an eye or the mouth:
+# also boxes of these fractions of the image's shorter side, on a 3 x 3 grid, that contain
+# the detection.
+FRAME_SIDES = (0.6, 0.9)
+FRAME_CENTRES = (0.35, 0.5, 0.65)
 
 
-def rescue_boxes(d: Detection) -> list[Detection]:
-    """Boxes around ``d`` at other sizes and places (upright, without eyes)."""
+def rescue_boxes(d: Detection, image_shape: tuple[int, int]) -> list[Detection]:
+    """Boxes around ``d`` at other sizes and places, and frame-filling boxes over it (upright,
+    without eyes)."""
     out = []
     for scale in RESCUE_SCALES:
         side = d.size * scale
@@ -53,6 +59,14 @@ def rescue_boxes(d: Detection) -> list[Detection]:
             for dx in shifts:
                 out.append(Detection(np.asarray(d.centre, float) + side * np.array([dx, dy]), side, d.angle,
                                      "frontal"))
+    h, w = image_shape[:2]
+    for fraction in FRAME_SIDES:
+        side = fraction * min(h, w)
+        for cy in FRAME_CENTRES:
+            for cx in FRAME_CENTRES:
+                centre = np.array([cx * w, cy * h])
+                if np.all(np.abs(centre - np.asarray(d.centre, float)) < side / 2):
+                    out.append(Detection(centre, side, 0.0, "frontal"))
     return out
 
 
@@ -168,14 +182,15 @@ class Landmarker:
 
         A Haar box is sometimes on part of the face only (an eye, the mouth) or far too
         big.  When the fit looks wrong (quality under ``retry_below``), boxes of other sizes
-        and places around the detection are screened by one coarse iteration each, the most
+        and places around the detection, and frame-filling ones over it, are screened by one
+        coarse iteration each, the most
         promising are searched in full, and the best of them replaces the fit if it looks
         right (quality at least ``accept_above``).
         """
         fit = self._fit_box(wi, pyramid, detection, start)
         if start is not None or fit.quality >= self.retry_below:
             return fit
-        boxes = rescue_boxes(detection)
+        boxes = rescue_boxes(detection, wi.grey.shape)
         looks = [self.search.glance(pyramid, self.start.place(box)) for box in boxes]
         for k in np.argsort(looks)[::-1][:RESCUE_SEARCHES]:
             other = self._fit_box(wi, pyramid, boxes[k])
