@@ -139,13 +139,18 @@ def _renders(n, seed):
     return out
 
 
-def test_search_improves_on_the_start_on_rendered_faces(lm):
-    errors, starts = [], []
-    for r in _renders(12, 101):
+def _detected(lm, renders):
+    """``(render, working image, its detection)`` of the renders the detector finds."""
+    for r in renders:
         wi = working_image(r.image)
         d = match_detection(lm.detector.detect(wi.grey), r.points)
-        if d is None:
-            continue
+        if d is not None:
+            yield r, wi, d
+
+
+def test_search_improves_on_the_start_on_rendered_faces(lm):
+    errors, starts = [], []
+    for r, wi, d in _detected(lm, _renders(12, 101)):
         fit = lm.fit_detection(wi, ImagePyramid(wi.grey), d)
         errors.append(shape_error(fit.points, r.points, "face80"))
         starts.append(shape_error(fit.start, r.points, "face80"))
@@ -261,16 +266,13 @@ def test_a_box_on_an_eye_is_rescued(lm):
     from app.asm.detect import Detection
     from app.landmarks import get_layout
 
-    rescued, kept = [], []
-    for r in _renders(6, 55):
-        wi = working_image(r.image)
-        d = match_detection(lm.detector.detect(wi.grey), r.points)
-        if d is None:
-            continue
+    rescued = []
+    for r, wi, d in _detected(lm, _renders(6, 55)):
         eye = r.points[get_layout("face80").eye_corner_indices()[0]]
         on_eye = Detection(np.asarray(eye, float) * wi.scale, d.size * 0.35, 0.0, "frontal")
         fit = lm.fit_detection(wi, ImagePyramid(wi.grey), on_eye)
-        (rescued if fit.second_look else kept).append(shape_error(fit.points, r.points, "face80"))
+        if fit.second_look:
+            rescued.append(shape_error(fit.points, r.points, "face80"))
     assert len(rescued) >= 3
     assert np.median(rescued) < 0.08
 

@@ -55,13 +55,14 @@ class OrientationMaps:
         c = (np.arange(grid) - (grid - 1) / 2.0) * cell
         cy, cx = np.meshgrid(c, c, indexing="ij")
         self.cell_offsets = np.column_stack([cx.ravel(), cy.ravel()])        # (C, 2), C = grid^2
+        self.cell_steps = np.rint(self.cell_offsets).astype(int)              # the same, whole pixels
         self.shape = (h, w)
         # 1 / the descriptor norm of a patch centred on each pixel: the sum over its cells of
         # their energies, the cells clipped to the image as ``describe`` clips them.
-        reach = int(np.ceil(np.abs(self.cell_offsets).max()))
+        reach = int(np.abs(self.cell_steps).max())
         padded = np.pad(self.energy, reach, mode="edge")
         total = np.zeros((h, w), np.float32)
-        for ox, oy in np.rint(self.cell_offsets).astype(int):
+        for ox, oy in self.cell_steps:
             total += padded[reach + oy:reach + oy + h, reach + ox:reach + ox + w]
         self.inverse_norm = (1.0 / (np.sqrt(total) + EPS)).astype(np.float32)
 
@@ -91,7 +92,7 @@ class OrientationMaps:
         (rounded) point, and the rounded points; equal to ``describe(...) @ w + b`` wherever
         the candidate lies inside the image."""
         p = np.rint(np.asarray(points, dtype=float))
-        offsets = np.rint(self.cell_offsets).astype(int)
+        offsets = self.cell_steps
         cell_reach = int(np.abs(offsets).max())
         reach = cell_reach + radius
         side, n = 2 * reach + 1, 2 * radius + 1

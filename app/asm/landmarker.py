@@ -183,9 +183,8 @@ class Landmarker:
         A Haar box is sometimes on part of the face only (an eye, the mouth) or far too
         big.  When the fit looks wrong (quality under ``retry_below``), boxes of other sizes
         and places around the detection, and frame-filling ones over it, are screened by one
-        coarse iteration each, the most
-        promising are searched in full, and the best of them replaces the fit if it looks
-        right (quality at least ``accept_above``).
+        coarse iteration each, the most promising are searched in full, and the best of them
+        replaces the fit if it looks right (quality at least ``accept_above``).
         """
         fit = self._fit_box(wi, pyramid, detection, start)
         if start is not None or fit.quality >= self.retry_below:

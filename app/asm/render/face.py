@@ -17,7 +17,7 @@ import numpy as np
 from app.asm.render.canvas import Canvas
 from app.asm.render.look import Light, sample_light, sample_look
 from app.asm.render.paint import (
-    Maps, paint_beard, paint_brows, paint_ears, paint_eyes, paint_hair, paint_lips, paint_nose, paint_skin,
+    BROWS, EYES, Maps, paint_beard, paint_brows, paint_ears, paint_eyes, paint_hair, paint_lips, paint_nose, paint_skin,
 )
 from app.asm.render.scene import background, body, camera_effects, glasses, occluder
 from app.asm.render.surface import HeadSurface, inverse_map
@@ -67,8 +67,6 @@ def _vary_geometry(points3d: np.ndarray, rng) -> np.ndarray:
 BROW_OUTER_SHIFT_MM = 7.0
 BROW_INNER_SHIFT_MM = -2.5
 EYE_INNER_SHIFT_MM = 4.5
-BROWS = ((range(15, 23), 19, 15), (range(23, 31), 23, 27))   # (points, inner end, outer end)
-EYES = ((range(31, 39), 35, 31), (range(40, 48), 40, 44))     # (points, inner corner, outer corner)
 
 
 def photo_convention(points3d: np.ndarray) -> np.ndarray:
@@ -77,7 +75,7 @@ def photo_convention(points3d: np.ndarray) -> np.ndarray:
     p = points3d.copy()
     for group, shifts in ((BROWS, (BROW_INNER_SHIFT_MM, BROW_OUTER_SHIFT_MM)), (EYES, (EYE_INNER_SHIFT_MM, 0.0))):
         for idx, inner, outer in group:
-            idx = np.array(list(idx))
+            idx = np.array(idx)
             side = np.sign(p[outer, 0] - p[inner, 0])
             t = np.clip((p[idx, 0] - p[inner, 0]) / (p[outer, 0] - p[inner, 0]), 0.0, 1.0)
             p[idx, 0] += side * (shifts[0] * (1 - t) + shifts[1] * t)

@@ -19,6 +19,8 @@ from app.landmarks.curves import smooth_curve
 
 RIGHT_EYE = (31, 32, 33, 34, 35, 36, 37, 38)
 LEFT_EYE = (40, 41, 42, 43, 44, 45, 46, 47)
+EYES = ((RIGHT_EYE, 35, 31), (LEFT_EYE, 40, 44))                          # (points, inner corner, outer corner)
+BROWS = ((tuple(range(15, 23)), 19, 15), (tuple(range(23, 31)), 23, 27))   # (points, inner end, outer end)
 
 
 @dataclass
@@ -220,7 +222,7 @@ def _brow_fade(canvas: Canvas, inner: np.ndarray, outer: np.ndarray, rng) -> np.
 def paint_brows(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> None:
     import cv2
 
-    for idx, inner_i, outer_i in ((range(15, 23), 19, 15), (range(23, 31), 23, 27)):
+    for idx, inner_i, outer_i in BROWS:
         pts = p[list(idx), :2]
         inner, outer = p[inner_i, :2], p[outer_i, :2]
         axis = (outer - inner) / (np.linalg.norm(outer - inner) + 1e-9)
