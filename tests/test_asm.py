@@ -260,6 +260,29 @@ def test_window_scores_equal_the_described_patches():
     np.testing.assert_allclose(scores, expected, rtol=1e-4, atol=1e-4)
 
 
+def test_mean_shift_is_the_gaussian_weighted_mean_of_the_response_map():
+    """Each landmark moves to the mean of its (clipped, squared) responses under a Gaussian
+    around its current place, as Saragih et al. define the step."""
+    from app.asm.appearance import PatchExperts
+
+    rng = np.random.default_rng(5)
+    image = cv2.GaussianBlur((rng.random((90, 110)) * 255).astype(np.uint8), (0, 0), 1.5)
+    experts = PatchExperts(1, 5, radius=4, mean_shift=2.0)
+    experts.weights_ = rng.normal(size=(1, 5, experts.dim)).astype(np.float32)
+    maps = experts.features(image)
+    points = rng.uniform(25, 65, (5, 2))
+    moved, _ = experts.suggest(0, maps, points)
+    scores, grid, centres = experts.responses(0, maps, points)
+    candidates = centres[:, None, :] + grid[None]                      # (P, K, 2)
+    d2 = ((candidates - points[:, None, :]) ** 2).sum(-1)
+    w = np.clip(scores, 0, None) ** 2 * np.exp(-0.5 * d2 / 2.0 ** 2)
+    total = w.sum(1)[:, None]
+    # A landmark with no positive response anywhere in its window stays where it is.
+    expected = np.where(total > 1e-9, (w[..., None] * candidates).sum(1) / np.maximum(total, 1e-9), points)
+    assert np.sum(total > 1e-9) >= 3
+    np.testing.assert_allclose(moved, expected, atol=1e-3)
+
+
 def test_a_box_on_an_eye_is_rescued(lm):
     """A cascade's false alarm on one eye (a common Haar mistake on close-ups) still gives
     the face: the wrong-looking fit triggers the second look around the box."""

@@ -123,14 +123,19 @@ class PatchExperts:
         if self.mean_shift > 0:
             # Regularised landmark mean-shift (Saragih et al. 2011): the response map as a
             # likelihood, weighted by a Gaussian around the current point -- robust to a
-            # second peak that argmax would jump to.
-            cur = np.asarray(points, float) - centres                     # current point, window frame
-            # (products, not broadcast sums: this runs for 80 points x 225 candidates per iteration)
-            d2 = (off ** 2).sum(1)[None, :] - 2.0 * cur @ off.T + (cur ** 2).sum(1)[:, None]
-            wts = np.clip(s, 0.0, None) ** 2 * np.exp(-0.5 * d2 / self.mean_shift ** 2)
-            total = wts.sum(1, keepdims=True)
-            mean = (wts @ off) / np.maximum(total, 1e-9)
-            mean = np.where(total > 1e-9, mean, cur)
+            # second peak that argmax would jump to.  The Gaussian of a square grid is the
+            # outer product of one per axis (2n exponentials per landmark instead of n^2).
+            r = np.arange(-self.radius_at(level), self.radius_at(level) + 1, dtype=np.float32)
+            n = len(r)
+            cur = (np.asarray(points, float) - centres).astype(np.float32)   # current point, window frame
+            gx = np.exp(np.float32(-0.5 / self.mean_shift ** 2) * (r[None, :] - cur[:, :1]) ** 2)   # (P, n)
+            gy = np.exp(np.float32(-0.5 / self.mean_shift ** 2) * (r[None, :] - cur[:, 1:]) ** 2)
+            wts = np.square(np.maximum(s.reshape(-1, n, n), 0.0))          # (P, rows y, columns x)
+            wts *= gy[:, :, None]
+            wts *= gx[:, None, :]
+            total = wts.sum((1, 2))
+            mean = np.column_stack([wts.sum(1) @ r, wts.sum(2) @ r]) / np.maximum(total, 1e-9)[:, None]
+            mean = np.where(total[:, None] > 1e-9, mean, cur)
             return centres + mean, s.max(1)
         points = centres
         best = np.argmax(s, axis=1)
