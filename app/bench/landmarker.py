@@ -2,7 +2,8 @@
 
 The photos are the bundled sample (hopper) and a few rendered simulated faces,
 each placed on a 640 x 480 canvas; every one is fitted repeatedly with the
-shipped model.  Figures are wall-clock medians and 90th percentiles per face.
+shipped model.  Figures are wall-clock medians and 90th percentiles per face, and the
+search's CPU time (``process_time``), which a busy shared machine disturbs less.
 """
 
 from __future__ import annotations
@@ -52,7 +53,7 @@ def run(quick: bool = False) -> dict:
 
     lm = Landmarker.default()
     repeats = 3 if quick else 15
-    detect, search, total = [], [], []
+    detect, search, total, search_cpu = [], [], [], []
     faces = 0
     second_looks = 0    # fits that looked wrong and took the second look (it is in search_ms)
     for image in photos(2 if quick else 5, lm.detector):
@@ -62,10 +63,12 @@ def run(quick: bool = False) -> dict:
             wi = working_image(image)
             detections = lm.detector.detect(wi.grey)
             t1 = time.perf_counter()
+            c1 = time.process_time()
             if not detections:
                 raise NoFaceFound("benchmark photo without a detected face")
             fit = lm.fit_detection(wi, ImagePyramid(wi.grey), detections[0])
             t2 = time.perf_counter()
+            search_cpu.append(1000 * (time.process_time() - c1))
             second_looks += int(fit.second_look)
             detect.append(1000 * (t1 - t0))
             search.append(1000 * (t2 - t1))
@@ -76,4 +79,4 @@ def run(quick: bool = False) -> dict:
         return {"median": float(np.median(xs)), "p90": float(np.percentile(xs, 90))}
 
     return {"image": "640x480", "photos": faces, "fits": len(total), "detect_ms": stats(detect),
-            "search_ms": stats(search), "detect_plus_search_ms": stats(total), "second_looks": second_looks}
+            "search_ms": stats(search), "search_cpu_ms": stats(search_cpu), "detect_plus_search_ms": stats(total), "second_looks": second_looks}
