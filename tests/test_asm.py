@@ -189,6 +189,19 @@ def test_train_accepts_ibug68_shapes():
         Landmarker.train([r.image for r in renders], shapes68, "face80")
 
 
+def test_models_written_before_the_smoothing_parameter_load_with_the_old_smoothing(lm, tmp_path):
+    path = tmp_path / "new.npz"
+    lm.save(path)
+    with np.load(path) as z:
+        arrays = {k: z[k] for k in z.files}
+    assert len(arrays["local_params"]) == 10
+    arrays["local_params"] = arrays["local_params"][:9]
+    old = tmp_path / "old.npz"
+    np.savez(old, **arrays)
+    assert Landmarker.load(old).local.smoothing == 0.7
+    assert Landmarker.load(path).local.smoothing == lm.local.smoothing
+
+
 def test_load_rejects_other_files(tmp_path):
     junk = tmp_path / "junk.npz"
     junk.write_bytes(b"PK\x03\x04 not really")

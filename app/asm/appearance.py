@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.asm.descriptors import OrientationMaps, profiles
+from app.asm.descriptors import SMOOTHING, OrientationMaps, profiles
 
 
 def _grid(radius: int) -> np.ndarray:
@@ -38,9 +38,10 @@ class PatchExperts:
         level, or one per level from fine (0) to coarse.  Training samples negatives over the
         window (plus 1.5 px), so a wide window also makes sharper experts: on HELEN a radius of
         7 at every level beat 3 or 5 and beat (3, 5, 7) from fine to coarse.
-    cell, grid, bins : descriptor geometry (see ``OrientationMaps``)
+    cell, grid, bins, smoothing : descriptor geometry and pre-smoothing (see ``OrientationMaps``)
     sigma : width of the target bump, level pixels
-    ridge : ridge penalty relative to the mean diagonal of X^T X
+    ridge : ridge penalty relative to the mean diagonal of X^T X (render-trained experts on
+        HELEN's first 300 faces: 0.001-0.01 alike, 0.02 a little worse, 0.1 clearly)
     mean_shift : > 0: each landmark moves to the mean of its response map under a Gaussian
         of this width (level pixels) around its current position (Saragih et al. 2011);
         0: to the best candidate
@@ -49,8 +50,8 @@ class PatchExperts:
     kind = "patch"
 
     def __init__(self, n_levels: int, n_points: int, radius=7, cell: int = 4, grid: int = 4,
-                 bins: int = 8, sigma: float = 1.5, ridge: float = 0.02, train_offsets: int = 24,
-                 mean_shift: float = 3.0):
+                 bins: int = 8, sigma: float = 1.5, ridge: float = 0.005, train_offsets: int = 24,
+                 mean_shift: float = 3.0, smoothing: float = SMOOTHING):
         self.n_levels = n_levels
         self.n_points = n_points
         self.radius = radius
@@ -61,6 +62,7 @@ class PatchExperts:
         self.ridge = ridge
         self.train_offsets = train_offsets
         self.mean_shift = mean_shift
+        self.smoothing = smoothing
 
     def radius_at(self, level: int) -> int:
         r = np.atleast_1d(np.asarray(self.radius, dtype=int))
@@ -71,7 +73,7 @@ class PatchExperts:
         return self.grid * self.grid * self.bins + 1
 
     def features(self, image: np.ndarray) -> OrientationMaps:
-        return OrientationMaps(image, self.bins, self.cell, self.grid)
+        return OrientationMaps(image, self.bins, self.cell, self.grid, self.smoothing)
 
     # -- training -----------------------------------------------------------
     def begin(self) -> "PatchExperts":
@@ -149,7 +151,7 @@ class PatchExperts:
 
     def to_arrays(self, prefix: str) -> dict:
         params = [self.n_levels, self.n_points, self.cell, self.grid, self.bins, self.sigma,
-                  self.ridge, self.train_offsets, self.mean_shift]
+                  self.ridge, self.train_offsets, self.mean_shift, self.smoothing]
         radii = [self.radius_at(lv) for lv in range(self.n_levels)]
         return {f"{prefix}params": np.array(params, dtype=float), f"{prefix}radii": np.array(radii, dtype=int),
                 f"{prefix}weights": self.weights_}
@@ -158,8 +160,10 @@ class PatchExperts:
     def from_arrays(cls, arrays, prefix: str) -> "PatchExperts":
         p = np.asarray(arrays[f"{prefix}params"], dtype=float)
         radii = tuple(int(r) for r in np.asarray(arrays[f"{prefix}radii"]))
+        # Models written before the smoothing was a parameter used 0.7.
+        smoothing = float(p[9]) if len(p) > 9 else 0.7
         m = cls(int(p[0]), int(p[1]), radii, int(p[2]), int(p[3]), int(p[4]), float(p[5]), float(p[6]), int(p[7]),
-                float(p[8]))
+                float(p[8]), smoothing)
         m.weights_ = np.asarray(arrays[f"{prefix}weights"], dtype=np.float32)
         if m.weights_.shape != (m.n_levels, m.n_points, m.dim):
             raise ValueError("patch expert weights do not match their parameters")

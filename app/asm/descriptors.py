@@ -16,6 +16,13 @@ from __future__ import annotations
 import numpy as np
 
 
+# Gaussian smoothing (level pixels) before the gradients.  Little is best for render-trained
+# experts on photos: on HELEN's first 300 faces 0.7 -> 0.4 took the error from 0.0845 to 0.0794
+# (and from 0.082 to 0.077 together with the renders' label drop and a lower ridge, where none
+# gave 0.0775 and 1.2 gave 0.094); a little is kept against sensor noise.
+SMOOTHING = 0.4
+
+
 class OrientationMaps:
     """Pooled orientation channels of one level image, ready for fast patch look-ups.
 
@@ -27,10 +34,13 @@ class OrientationMaps:
     instead of building each descriptor.
     """
 
-    def __init__(self, image: np.ndarray, bins: int = 8, cell: int = 4, grid: int = 4):
+    def __init__(self, image: np.ndarray, bins: int = 8, cell: int = 4, grid: int = 4,
+                 smoothing: float = SMOOTHING):
         import cv2
 
-        img = cv2.GaussianBlur(np.asarray(image, np.float32), (0, 0), 0.7)
+        img = np.asarray(image, np.float32)
+        if smoothing > 0:
+            img = cv2.GaussianBlur(img, (0, 0), smoothing)
         gx = cv2.Sobel(img, cv2.CV_32F, 1, 0, ksize=1)
         gy = cv2.Sobel(img, cv2.CV_32F, 0, 1, ksize=1)
         mag, ang = cv2.cartToPolar(gx, gy)                 # ang in [0, 2 pi)

@@ -69,6 +69,28 @@ BROW_INNER_SHIFT_MM = -2.5
 EYE_INNER_SHIFT_MM = 4.5
 
 
+# Photo annotators also mark the nose base, the top of the upper lip and the chin a little lower
+# than the painted features put them (mm, + down); the brow and eye shifts above change the
+# painting, these move the labels only.  Measured as the median vertical offsets (eye-corner
+# frame, x 93 mm) of the fits on MUCT's 34 photos of a model trained without them; the
+# evaluation set (HELEN) was not used for the amounts (its fits are off the same way, 2-3 mm).
+# The next points along the lip and the jaw take half, so the curves stay smooth.
+LABEL_DROP_MM = {"subnasale": 3.3, "right_alar_base": 3.7, "left_alar_base": 3.7, "upper_lip_top": 3.2,
+                 "upper_lip_right_1": 1.6, "upper_lip_left_1": 1.6, "contour_07": 3.4, "contour_06": 1.7,
+                 "contour_08": 1.7}
+
+
+def photo_labels(points3d: np.ndarray) -> np.ndarray:
+    """The painted face's points where a photo's annotator would mark them (``LABEL_DROP_MM``)."""
+    from app.landmarks import get_layout
+
+    index = {name: i for i, name in enumerate(get_layout("face80").point_names)}
+    p = np.array(points3d, dtype=float)
+    for name, drop in LABEL_DROP_MM.items():
+        p[index[name], 1] += drop
+    return p
+
+
 def photo_convention(points3d: np.ndarray) -> np.ndarray:
     """The face's points moved to where a photo's annotator would put them (see above); the
     painting follows the moved points, so render and landmarks agree."""
@@ -179,7 +201,7 @@ def render_face(rng: np.random.Generator, person=None, label: str | None = None,
     body(rng, img, p3, camera, look.skin * (light.ambient.mean() + 0.6 * light.diffuse.mean()), alpha)
     img = img * (1 - alpha[..., None]) + layer[..., :3] * alpha[..., None]
     img = img.astype(np.float32)
-    points = project(surface.surface_points(p3[:, :2]), camera)
+    points = project(surface.surface_points(photo_labels(p3)[:, :2]), camera)
     glasses(rng, img, p3, camera, look.glasses)
     if rng.random() < 0.08:
         occluder(rng, img, points, look.skin)

@@ -164,7 +164,7 @@ def occluder(rng, img: np.ndarray, points2d: np.ndarray, skin: np.ndarray) -> No
 
 
 def camera_effects(rng, img: np.ndarray, face_px: float) -> np.ndarray:
-    """Exposure, white balance, blur, resolution loss, sensor noise, grey, JPEG: float 0..1 -> uint8 BGR."""
+    """Exposure, white balance, blur, sharpening, resolution loss, sensor noise, grey, JPEG: float 0..1 -> uint8 BGR."""
     import cv2
 
     h, w = img.shape[:2]
@@ -174,6 +174,11 @@ def camera_effects(rng, img: np.ndarray, face_px: float) -> np.ndarray:
     img = (img - 0.5) * contrast + 0.5
     if rng.random() < 0.7:
         img = cv2.GaussianBlur(img.astype(np.float32), (0, 0), rng.uniform(0.3, 1.0) * max(1.0, face_px / 150.0))
+    if rng.random() < 0.5:
+        # In-camera sharpening (unsharp masking): most consumer photos have it, with its halos.
+        img = img.astype(np.float32)
+        soft = cv2.GaussianBlur(img, (0, 0), rng.uniform(0.8, 2.0) * max(1.0, face_px / 150.0))
+        img = img + np.float32(rng.uniform(0.3, 1.2)) * (img - soft)
     if rng.random() < 0.08:
         k = int(rng.integers(3, 9))
         kern = np.zeros((k, k), np.float32)
