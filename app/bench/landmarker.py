@@ -1,9 +1,10 @@
 """``mien bench landmarker``: detection and ASM search time on 640 x 480 photos.
 
-The photos are the bundled sample (hopper) and a few rendered simulated faces,
-each placed on a 640 x 480 canvas; every one is fitted repeatedly with the
-shipped model.  Figures are wall-clock medians and 90th percentiles per face, and the
-search's CPU time (``process_time``), which a busy shared machine disturbs less.
+The photos are the bundled sample (hopper) and four rendered simulated faces
+(frozen in ``assets/bench/``), each placed on a 640 x 480 canvas; every one is
+fitted repeatedly with the shipped model.  Figures are wall-clock medians and
+90th percentiles per face, and the search's CPU time (``process_time``), which a
+busy shared machine disturbs less.
 """
 
 from __future__ import annotations
@@ -25,17 +26,19 @@ def _canvas(image: np.ndarray, size=(640, 480)) -> np.ndarray:
     return out
 
 
-def photos(count: int = 4, detector=None) -> list[np.ndarray]:
-    """The sample photo and rendered faces on 640 x 480 canvases; renders the detector misses
-    are replaced by the next ones (this measures search speed, not detection rate)."""
+BENCH_RENDERS = 4     # rendered faces frozen in assets/bench/ beside the sample photo
+
+
+def render_photos(count: int = BENCH_RENDERS, detector=None) -> list[np.ndarray]:
+    """Rendered faces on 640 x 480 canvases; renders the detector misses are replaced by the
+    next ones (the bench measures search speed, not detection rate)."""
     import cv2
 
     from app.asm.detect import FaceDetector
     from app.asm.render import render_face
-    from app.paths import sample_photo
 
     detector = detector or FaceDetector()
-    images = [_canvas(cv2.imread(str(sample_photo())))]
+    images = []
     rng = np.random.default_rng(12)
     for _ in range(20 * count):
         if len(images) >= count:
@@ -43,6 +46,41 @@ def photos(count: int = 4, detector=None) -> list[np.ndarray]:
         image = _canvas(render_face(rng, eye_corner_px=110.0).image)
         if detector.detect(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)):
             images.append(image)
+    return images
+
+
+def freeze_photos(folder=None) -> list:
+    """Write ``render_photos()`` to ``assets/bench/`` (PNG).  The bench reads those files, not
+    fresh renders, so its inputs stay the same when the renderer changes and timings compare
+    across versions (they were frozen on 2026-12-16)."""
+    import cv2
+
+    from app.paths import assets_dir
+
+    out = assets_dir() / "bench" if folder is None else folder
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for k, image in enumerate(render_photos()):
+        path = out / f"render_{k + 1}.png"
+        if not cv2.imwrite(str(path), image):
+            raise OSError(f"could not write {path}")
+        paths.append(path)
+    return paths
+
+
+def photos(count: int = BENCH_RENDERS + 1) -> list[np.ndarray]:
+    """The sample photo and the frozen renders (``assets/bench/``), on 640 x 480 canvases."""
+    import cv2
+
+    from app.paths import assets_dir, sample_photo
+
+    files = [sample_photo()] + [assets_dir() / "bench" / f"render_{k + 1}.png" for k in range(BENCH_RENDERS)]
+    images = []
+    for path in files[:count]:
+        image = cv2.imread(str(path))
+        if image is None:
+            raise ValueError(f"{path}: missing benchmark photo (rebuild with app.bench.landmarker.freeze_photos)")
+        images.append(_canvas(image))
     return images
 
 
@@ -56,7 +94,7 @@ def run(quick: bool = False) -> dict:
     detect, search, total, search_cpu = [], [], [], []
     faces = 0
     second_looks = 0    # fits that looked wrong and took the second look (it is in search_ms)
-    for image in photos(2 if quick else 5, lm.detector):
+    for image in photos(2 if quick else BENCH_RENDERS + 1):
         lm.fit(image)   # warm-up (cascades, caches)
         for _ in range(repeats):
             t0 = time.perf_counter()
