@@ -117,4 +117,5 @@ def run(quick: bool = False) -> dict:
         return {"median": float(np.median(xs)), "p90": float(np.percentile(xs, 90))}
 
     return {"image": "640x480", "photos": faces, "fits": len(total), "detect_ms": stats(detect),
-            "search_ms": stats(search), "search_cpu_ms": stats(search_cpu), "detect_plus_search_ms": stats(total), "second_looks": second_looks}
+            "search_ms": stats(search), "search_cpu_ms": stats(search_cpu), "detect_plus_search_ms": stats(total),
+            "second_looks": second_looks}

@@ -46,15 +46,17 @@ def _vary_geometry(points3d: np.ndarray, rng) -> np.ndarray:
     p = points3d.copy()
     p[:, 0] *= 1.0 + 0.04 * rng.standard_normal()
     p[:, 1] *= 1.0 + 0.03 * rng.standard_normal()
-    for brow, outer in ((range(15, 23), 15), (range(23, 31), 27)):
-        idx = np.array(list(brow))
-        inner = p[idx, 0].min() if outer == 27 else p[idx, 0].max()
+    for idx, inner_i, outer_i in BROWS:
+        idx = np.array(idx)
+        # Stretch about the brow's extreme on the nose side.
+        inner = p[idx, 0].max() if p[inner_i, 0] > p[outer_i, 0] else p[idx, 0].min()
         stretch = 1.0 + 0.1 * rng.standard_normal()
         p[idx, 0] = inner + (p[idx, 0] - inner) * stretch
         p[idx, 1] += 1.5 * rng.standard_normal()
     lift = 3.0 * rng.standard_normal()
     for i in range(15):   # move the top of the contour up or down, fading towards the chin
-        p[i, 1] += lift * max(0.0, 1.0 - abs(i - 7) / 7.0 * -1 + 0) * (abs(i - 7) / 7.0) ** 2
+        d = abs(i - 7) / 7.0
+        p[i, 1] += lift * (1.0 + d) * d ** 2
     return p
 
 
