@@ -1,0 +1,38 @@
+"""Process-wide settings made when ``app`` is imported."""
+
+import subprocess
+import sys
+
+import pytest
+
+# A landmark search in a fresh process, after a warm-up fit: minor page faults per search.
+SEARCH_FAULTS = """
+import resource, sys
+import app
+from app.asm import Landmarker
+from app.paths import sample_photo
+lm = Landmarker.default()
+lm.fit(str(sample_photo()))
+before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+for _ in range(3):
+    lm.fit(str(sample_photo()))
+print((resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before) / 3)
+"""
+
+
+def _faults_per_search(env_extra: dict) -> float:
+    import os
+
+    env = dict(os.environ, **env_extra)
+    out = subprocess.run([sys.executable, "-c", SEARCH_FAULTS], capture_output=True, text=True, env=env,
+                         check=True, timeout=120)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's malloc settings only")
+def test_a_search_reuses_freed_memory_instead_of_faulting_it_in():
+    # MALLOC_PERTURB_=0 changes nothing in glibc but makes Mien leave malloc alone.
+    default = _faults_per_search({"MALLOC_PERTURB_": "0"})
+    if default < 200:
+        pytest.skip(f"this C library reuses freed memory by default ({default:.0f} faults per search)")
+    assert _faults_per_search({}) < 0.1 * default
