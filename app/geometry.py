@@ -38,6 +38,10 @@ class Similarity:
 
     def apply(self, points: np.ndarray) -> np.ndarray:
         p = np.asarray(points, dtype=float)
+        if p.ndim == 2 and np.ndim(self.a) == 0:
+            # One transform of one shape (the ASM's inner loop): [x y] [[a, b], [-b, a]] + t.
+            a, b = float(self.a), float(self.b)
+            return p @ np.array([[a, b], [-b, a]]) + self.t
         a = np.asarray(self.a)[..., None]
         b = np.asarray(self.b)[..., None]
         t = np.asarray(self.t)[..., None, :]
@@ -82,6 +86,18 @@ def fit_similarity(source: np.ndarray, target: np.ndarray, weights: np.ndarray |
     dst = np.asarray(target, dtype=float)
     w = np.ones(src.shape[-2]) if weights is None else np.asarray(weights, dtype=float)   # (N,) or (..., N)
     w = w / w.sum(-1, keepdims=True)
+    if src.ndim == 2 and dst.ndim == 2 and w.ndim == 1:
+        # One shape (every ASM iteration fits a few): the same sums, in half the time.
+        mu_s, mu_d = w @ src, w @ dst
+        s, d = src - mu_s, dst - mu_d
+        sw = s * w[:, None]
+        norm = float(np.vdot(sw, s))
+        if norm <= 1e-12:
+            raise ValueError("cannot align a degenerate shape (all points equal)")
+        m = sw.T @ d
+        a = (m[0, 0] + m[1, 1]) / norm
+        b = (m[0, 1] - m[1, 0]) / norm
+        return Similarity(a, b, mu_d - np.array([a * mu_s[0] - b * mu_s[1], b * mu_s[0] + a * mu_s[1]]))
     # Weighted means and sums as matrix products: this runs in every ASM iteration.
     mu_s = np.matmul(w[..., None, :], src)[..., 0, :]
     mu_d = np.matmul(w[..., None, :], dst)[..., 0, :]
