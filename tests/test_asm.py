@@ -189,17 +189,27 @@ def test_train_accepts_ibug68_shapes():
         Landmarker.train([r.image for r in renders], shapes68, "face80")
 
 
-def test_models_written_before_the_smoothing_parameter_load_with_the_old_smoothing(lm, tmp_path):
+def test_models_written_before_the_smoothing_and_step_parameters_load_with_the_old_values(lm, tmp_path):
     path = tmp_path / "new.npz"
     lm.save(path)
     with np.load(path) as z:
         arrays = {k: z[k] for k in z.files}
-    assert len(arrays["local_params"]) == 10
+    assert len(arrays["local_params"]) == 10 and "local_steps" in arrays
     arrays["local_params"] = arrays["local_params"][:9]
+    del arrays["local_steps"]
     old = tmp_path / "old.npz"
     np.savez(old, **arrays)
-    assert Landmarker.load(old).local.smoothing == 0.7
-    assert Landmarker.load(path).local.smoothing == lm.local.smoothing
+    old_model = Landmarker.load(old).local
+    assert old_model.smoothing == 0.7
+    assert [old_model.step_at(lv) for lv in range(3)] == [1, 1, 1]
+    new_model = Landmarker.load(path).local
+    assert new_model.smoothing == lm.local.smoothing
+    assert [new_model.step_at(lv) for lv in range(3)] == [lm.local.step_at(lv) for lv in range(3)]
+    arrays["local_steps"] = np.array([1, 4, 4])                # 4 does not divide the cell offsets (2, 6)
+    bad = tmp_path / "bad.npz"
+    np.savez(bad, **arrays)
+    with pytest.raises(ValueError, match="does not divide"):
+        Landmarker.load(bad)
 
 
 def test_load_rejects_other_files(tmp_path):
@@ -254,8 +264,10 @@ def test_evaluate_on_a_few_helen_photos(lm, helen_dir):
     assert s["error_median"] < s["start_error_median"]
 
 
-def test_window_scores_equal_the_described_patches():
-    """The fast window scoring is the expert's linear score of each candidate's descriptor."""
+@pytest.mark.parametrize("step", [1, 2])
+def test_window_scores_equal_the_described_patches(step):
+    """The fast window scoring is the expert's linear score of each candidate's descriptor,
+    on the full grid of candidates and on every other pixel."""
     from app.asm.descriptors import OrientationMaps
 
     rng = np.random.default_rng(3)
@@ -264,23 +276,29 @@ def test_window_scores_equal_the_described_patches():
     points = rng.uniform(20, 70, (6, 2))
     weights = rng.normal(size=(6, maps.dim)).astype(np.float32)
     bias = rng.normal(size=6).astype(np.float32)
-    scores, centres = maps.window_scores(points, weights, bias, radius=3)
-    r = np.arange(-3, 4)
+    points[0] = (2.0, 87.0)                                           # cells clipped at the border
+    scores, centres = maps.window_scores(points, weights, bias, radius=3, step=step)
+    r = np.arange(-3, 4)[np.arange(-3, 4) % step == 0]
+    assert scores.shape == (6, len(r) ** 2)
     oy, ox = np.meshgrid(r, r, indexing="ij")
     offsets = np.column_stack([ox.ravel(), oy.ravel()]).astype(float)
     described = maps.describe(centres, offsets)                       # (P, K, dim)
     expected = np.einsum("pkd,pd->pk", described, weights) + bias[:, None]
-    np.testing.assert_allclose(scores, expected, rtol=1e-4, atol=1e-4)
+    inside = np.all((centres >= 12) & (centres <= np.array([110, 90]) - 13), axis=1)
+    np.testing.assert_allclose(scores[inside], expected[inside], rtol=1e-4, atol=1e-4)
+    with pytest.raises(ValueError, match="does not divide"):
+        maps.window_scores(points, weights, bias, radius=3, step=4)
 
 
-def test_mean_shift_is_the_gaussian_weighted_mean_of_the_response_map():
+@pytest.mark.parametrize("step", [1, 2])
+def test_mean_shift_is_the_gaussian_weighted_mean_of_the_response_map(step):
     """Each landmark moves to the mean of its (clipped, squared) responses under a Gaussian
     around its current place, as Saragih et al. define the step."""
     from app.asm.appearance import PatchExperts
 
     rng = np.random.default_rng(5)
     image = cv2.GaussianBlur((rng.random((90, 110)) * 255).astype(np.uint8), (0, 0), 1.5)
-    experts = PatchExperts(1, 5, radius=4, mean_shift=2.0)
+    experts = PatchExperts(1, 5, radius=4, mean_shift=2.0, step=step)
     experts.weights_ = rng.normal(size=(1, 5, experts.dim)).astype(np.float32)
     maps = experts.features(image)
     points = rng.uniform(25, 65, (5, 2))

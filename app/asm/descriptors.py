@@ -62,9 +62,7 @@ class OrientationMaps:
         # Sum of squares of a cell's channels; the soft weights of a pixel sum to 1.
         self.energy = np.maximum(box(mag), 0.0)
         self.bins, self.cell, self.grid = bins, cell, grid
-        c = (np.arange(grid) - (grid - 1) / 2.0) * cell
-        cy, cx = np.meshgrid(c, c, indexing="ij")
-        self.cell_offsets = np.column_stack([cx.ravel(), cy.ravel()])        # (C, 2), C = grid^2
+        self.cell_offsets = cell_centres(grid, cell)                          # (C, 2), C = grid^2
         self.cell_steps = np.rint(self.cell_offsets).astype(int)              # the same, whole pixels
         self.shape = (h, w)
         # 1 / the descriptor norm of a patch centred on each pixel: the sum over its cells of
@@ -97,36 +95,62 @@ class OrientationMaps:
         return d / n
 
     def window_scores(self, points: np.ndarray, weights: np.ndarray, bias: np.ndarray,
-                      radius: int) -> tuple[np.ndarray, np.ndarray]:
-        """Linear scores ``(P, (2r+1)^2)`` of every integer offset within ``radius`` of each
-        (rounded) point, and the rounded points; equal to ``describe(...) @ w + b`` wherever
-        the candidate lies inside the image."""
+                      radius: int, step: int = 1) -> tuple[np.ndarray, np.ndarray]:
+        """Linear scores ``(P, n^2)`` of the candidate offsets of each (rounded) point -- the
+        multiples of ``step`` within ``radius`` on each axis (``candidate_axis``) -- and the
+        rounded points; equal to ``describe(...) @ w + b`` wherever the candidate lies inside
+        the image.
+
+        ``step`` must divide the cell offsets: every pixel a candidate's cells read is then on
+        the same ``step`` lattice, so a coarser grid reads ``step^2`` times fewer pixels.
+        """
         p = np.rint(np.asarray(points, dtype=float))
         offsets = self.cell_steps
+        if not step_fits_cells(step, self.grid, self.cell):
+            raise ValueError(f"a candidate step of {step} does not divide the cell offsets")
         cell_reach = int(np.abs(offsets).max())
-        reach = cell_reach + radius
-        side, n = 2 * reach + 1, 2 * radius + 1
+        extent = (radius // step) * step
+        reach = cell_reach + extent
+        side, n = 2 * reach // step + 1, 2 * extent // step + 1     # lattice points of the region, of the window
         h, wd = self.shape
         # Rows and columns clip separately, so the window's pixel indices are an outer sum.
         base = p.astype(np.intp)
-        r = np.arange(-reach, reach + 1)
+        r = np.arange(-reach, reach + 1, step)
         rows = np.clip(base[:, 1, None] + r, 0, h - 1)
         cols = np.clip(base[:, 0, None] + r, 0, wd - 1)
         flat = (rows[:, :, None] * wd + cols[:, None, :]).ravel()
         region = np.take(self.maps.reshape(-1, self.bins), flat, axis=0).reshape(len(p), side * side, self.bins)
         w = np.asarray(weights, np.float32).reshape(len(p), -1, self.bins)             # (P, C, bins)
-        # Every cell's dot product at every window position (P, C, side, side), cell-major so
-        # that the shifted slices summed below are contiguous; a candidate's score sums its
-        # cells' products, each at the cell's offset.
+        # Every cell's dot product at every lattice point of the region (P, C, side, side),
+        # cell-major so that the shifted slices summed below are contiguous; a candidate's
+        # score sums its cells' products, each at the cell's offset.
         per_cell = np.matmul(w, region.transpose(0, 2, 1)).reshape(len(p), -1, side, side)
         num = np.zeros((len(p), n, n), np.float32)
         for c, (ox, oy) in enumerate(offsets):
-            y0, x0 = reach + oy - radius, reach + ox - radius
+            y0, x0 = (cell_reach + oy) // step, (cell_reach + ox) // step
             num += per_cell[:, c, y0:y0 + n, x0:x0 + n]
-        inner = slice(cell_reach, cell_reach + n)
+        inner = slice(cell_reach // step, cell_reach // step + n)
         norm = np.take(self.inverse_norm.ravel(), rows[:, inner, None] * wd + cols[:, None, inner])
         scores = num * norm + bias[:, None, None]
         return scores.reshape(len(p), -1), p
+
+
+def cell_centres(grid: int, cell: int) -> np.ndarray:
+    """Offsets ``(grid^2, 2)`` (x, y) of a descriptor's cell centres from its point, row by row."""
+    c = (np.arange(grid) - (grid - 1) / 2.0) * cell
+    cy, cx = np.meshgrid(c, c, indexing="ij")
+    return np.column_stack([cx.ravel(), cy.ravel()])
+
+
+def step_fits_cells(step: int, grid: int, cell: int) -> bool:
+    """Whether candidates ``step`` pixels apart read their cells on one lattice (``window_scores``)."""
+    return step >= 1 and not np.any(np.rint(cell_centres(grid, cell)).astype(int) % step)
+
+
+def candidate_axis(radius: int, step: int = 1) -> np.ndarray:
+    """The candidate offsets along one axis: the multiples of ``step`` within ``radius``."""
+    extent = (radius // step) * step
+    return np.arange(-extent, extent + 1, step)
 
 
 EPS = 1e-2
