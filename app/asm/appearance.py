@@ -17,15 +17,21 @@ solves once (``finish``), so a training set never has to sit in memory.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from app.asm.descriptors import SMOOTHING, OrientationMaps, candidate_axis, profiles, step_fits_cells
 
 
+@lru_cache(maxsize=16)
 def _grid(radius: int, step: int = 1) -> np.ndarray:
+    """The candidate offsets (K, 2), x then y, row by row (shared: read-only)."""
     r = candidate_axis(radius, step)
     gy, gx = np.meshgrid(r, r, indexing="ij")
-    return np.column_stack([gx.ravel(), gy.ravel()]).astype(float)
+    grid = np.column_stack([gx.ravel(), gy.ravel()]).astype(float)
+    grid.flags.writeable = False
+    return grid
 
 
 class PatchExperts:

@@ -13,6 +13,8 @@ Two kinds, both computed on the warped level image:
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 
@@ -106,7 +108,7 @@ class OrientationMaps:
         """
         p = np.rint(np.asarray(points, dtype=float))
         offsets = self.cell_steps
-        if not step_fits_cells(step, self.grid, self.cell):
+        if step < 1 or np.any(offsets % step):
             raise ValueError(f"a candidate step of {step} does not divide the cell offsets")
         cell_reach = int(np.abs(offsets).max())
         extent = (radius // step) * step
@@ -135,11 +137,15 @@ class OrientationMaps:
         return scores.reshape(len(p), -1), p
 
 
+@lru_cache(maxsize=8)
 def cell_centres(grid: int, cell: int) -> np.ndarray:
-    """Offsets ``(grid^2, 2)`` (x, y) of a descriptor's cell centres from its point, row by row."""
+    """Offsets ``(grid^2, 2)`` (x, y) of a descriptor's cell centres from its point, row by row
+    (shared: read-only)."""
     c = (np.arange(grid) - (grid - 1) / 2.0) * cell
     cy, cx = np.meshgrid(c, c, indexing="ij")
-    return np.column_stack([cx.ravel(), cy.ravel()])
+    centres = np.column_stack([cx.ravel(), cy.ravel()])
+    centres.flags.writeable = False
+    return centres
 
 
 def step_fits_cells(step: int, grid: int, cell: int) -> bool:
