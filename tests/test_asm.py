@@ -189,22 +189,24 @@ def test_train_accepts_ibug68_shapes():
         Landmarker.train([r.image for r in renders], shapes68, "face80")
 
 
-def test_models_written_before_the_smoothing_and_step_parameters_load_with_the_old_values(lm, tmp_path):
+def test_models_written_before_the_smoothing_step_and_search_radius_parameters_load_with_the_old_values(lm, tmp_path):
     path = tmp_path / "new.npz"
     lm.save(path)
     with np.load(path) as z:
         arrays = {k: z[k] for k in z.files}
-    assert len(arrays["local_params"]) == 10 and "local_steps" in arrays
+    assert len(arrays["local_params"]) == 10 and "local_steps" in arrays and "local_search_radii" in arrays
     arrays["local_params"] = arrays["local_params"][:9]
-    del arrays["local_steps"]
+    del arrays["local_steps"], arrays["local_search_radii"]
     old = tmp_path / "old.npz"
     np.savez(old, **arrays)
     old_model = Landmarker.load(old).local
     assert old_model.smoothing == 0.7
     assert [old_model.step_at(lv) for lv in range(3)] == [1, 1, 1]
+    assert [old_model.search_radius_at(lv) for lv in range(3)] == [old_model.radius_at(lv) for lv in range(3)]
     new_model = Landmarker.load(path).local
     assert new_model.smoothing == lm.local.smoothing
     assert [new_model.step_at(lv) for lv in range(3)] == [lm.local.step_at(lv) for lv in range(3)]
+    assert [new_model.search_radius_at(lv) for lv in range(3)] == [lm.local.search_radius_at(lv) for lv in range(3)]
     arrays["local_steps"] = np.array([1, 4, 4])                # 4 does not divide the cell offsets (2, 6)
     bad = tmp_path / "bad.npz"
     np.savez(bad, **arrays)
@@ -298,7 +300,7 @@ def test_mean_shift_is_the_gaussian_weighted_mean_of_the_response_map(step):
 
     rng = np.random.default_rng(5)
     image = cv2.GaussianBlur((rng.random((90, 110)) * 255).astype(np.uint8), (0, 0), 1.5)
-    experts = PatchExperts(1, 5, radius=4, mean_shift=2.0, step=step)
+    experts = PatchExperts(1, 5, radius=4, mean_shift=2.0, step=step, search_radius=None)
     experts.weights_ = rng.normal(size=(1, 5, experts.dim)).astype(np.float32)
     maps = experts.features(image)
     points = rng.uniform(25, 65, (5, 2))

@@ -40,10 +40,10 @@ class PatchExperts:
     Parameters
     ----------
     n_levels, n_points : model size
-    radius : search radius in level pixels (candidates on a (2r+1)^2 grid): one for every
-        level, or one per level from fine (0) to coarse.  Training samples negatives over the
-        window (plus 1.5 px), so a wide window also makes sharper experts: on HELEN a radius of
-        7 at every level beat 3 or 5 and beat (3, 5, 7) from fine to coarse.
+    radius : window radius in level pixels: one for every level, or one per level from fine
+        (0) to coarse.  Training samples negatives over the window (plus 1.5 px), so a wide
+        window also makes sharper experts: on HELEN a radius of 7 at every level beat 3 or 5
+        and beat (3, 5, 7) from fine to coarse, in training and search.
     cell, grid, bins, smoothing : descriptor geometry and pre-smoothing (see ``OrientationMaps``)
     sigma : width of the target bump, level pixels
     ridge : ridge penalty relative to the mean diagonal of X^T X (render-trained experts on
@@ -58,13 +58,19 @@ class PatchExperts:
         on HELEN's 870 faces (1, 2, 2) from fine to coarse gave 0.0787 against 0.0795 for 1
         everywhere, 2 everywhere 0.0798, and the search took 30 % less time.  Training does
         not depend on it.
+    search_radius : the window searched, per level like ``radius`` (None: ``radius``; the
+        default goes with the default radius of 7).  By the finest level the coarse ones have
+        brought the points within a few pixels, so it searches 5 px of experts trained on 7:
+        HELEN 0.0789 against 0.0787 (6 px 0.0792), MUCT the same, the search 14 % faster.
+        Training does not depend on it.
     """
 
     kind = "patch"
 
     def __init__(self, n_levels: int, n_points: int, radius=7, cell: int = 4, grid: int = 4,
                  bins: int = 8, sigma: float = 1.5, ridge: float = 0.005, train_offsets: int = 24,
-                 mean_shift: float = 3.0, smoothing: float = SMOOTHING, step=(1, 2, 2)):
+                 mean_shift: float = 3.0, smoothing: float = SMOOTHING, step=(1, 2, 2),
+                 search_radius=(5, 7, 7)):
         self.n_levels = n_levels
         self.n_points = n_points
         self.radius = radius
@@ -77,9 +83,13 @@ class PatchExperts:
         self.mean_shift = mean_shift
         self.smoothing = smoothing
         self.step = step
+        self.search_radius = search_radius
 
     def radius_at(self, level: int) -> int:
         return _per_level(self.radius, level)
+
+    def search_radius_at(self, level: int) -> int:
+        return _per_level(self.radius if self.search_radius is None else self.search_radius, level)
 
     def step_at(self, level: int) -> int:
         return _per_level(self.step, level)
@@ -132,7 +142,7 @@ class PatchExperts:
     def responses(self, level: int, feats: OrientationMaps, points: np.ndarray):
         """Scores ``(P, K)`` of the candidate offsets ``(K, 2)`` around each (rounded) point."""
         w = self.weights_[level]
-        radius, step = self.radius_at(level), self.step_at(level)
+        radius, step = self.search_radius_at(level), self.step_at(level)
         s, centres = feats.window_scores(points, w[:, :-1], w[:, -1], radius, step)
         return s, _grid(radius, step), centres
 
@@ -143,7 +153,7 @@ class PatchExperts:
             # likelihood, weighted by a Gaussian around the current point -- robust to a
             # second peak that argmax would jump to.  The Gaussian of a square grid is the
             # outer product of one per axis (2n exponentials per landmark instead of n^2).
-            r = candidate_axis(self.radius_at(level), self.step_at(level)).astype(np.float32)
+            r = candidate_axis(self.search_radius_at(level), self.step_at(level)).astype(np.float32)
             n = len(r)
             cur = (np.asarray(points, float) - centres).astype(np.float32)   # current point, window frame
             gx = np.exp(np.float32(-0.5 / self.mean_shift ** 2) * (r[None, :] - cur[:, :1]) ** 2)   # (P, n)
@@ -170,22 +180,29 @@ class PatchExperts:
                   self.ridge, self.train_offsets, self.mean_shift, self.smoothing]
         radii = [self.radius_at(lv) for lv in range(self.n_levels)]
         steps = [self.step_at(lv) for lv in range(self.n_levels)]
+        searched = [self.search_radius_at(lv) for lv in range(self.n_levels)]
         return {f"{prefix}params": np.array(params, dtype=float), f"{prefix}radii": np.array(radii, dtype=int),
-                f"{prefix}steps": np.array(steps, dtype=int), f"{prefix}weights": self.weights_}
+                f"{prefix}steps": np.array(steps, dtype=int), f"{prefix}search_radii": np.array(searched, dtype=int),
+                f"{prefix}weights": self.weights_}
 
     @classmethod
     def from_arrays(cls, arrays, prefix: str) -> "PatchExperts":
         p = np.asarray(arrays[f"{prefix}params"], dtype=float)
         radii = tuple(int(r) for r in np.asarray(arrays[f"{prefix}radii"]))
-        # Models written before the smoothing and the step were parameters used 0.7 and 1.
+        # Models written before the smoothing, the step and the search radius were parameters
+        # used 0.7, 1 and the training radius.
         smoothing = float(p[9]) if len(p) > 9 else 0.7
         steps = tuple(int(v) for v in np.asarray(arrays[f"{prefix}steps"])) if f"{prefix}steps" in arrays else 1
+        key = f"{prefix}search_radii"
+        searched = tuple(int(v) for v in np.asarray(arrays[key])) if key in arrays else radii
         m = cls(int(p[0]), int(p[1]), radii, int(p[2]), int(p[3]), int(p[4]), float(p[5]), float(p[6]), int(p[7]),
-                float(p[8]), smoothing, steps)
+                float(p[8]), smoothing, steps, searched)
         m.weights_ = np.asarray(arrays[f"{prefix}weights"], dtype=np.float32)
         if m.weights_.shape != (m.n_levels, m.n_points, m.dim):
             raise ValueError("patch expert weights do not match their parameters")
         for lv in range(m.n_levels):
+            if m.search_radius_at(lv) < 1:
+                raise ValueError("patch experts: a search radius must be at least 1")
             if not step_fits_cells(m.step_at(lv), m.grid, m.cell):
                 raise ValueError(f"patch experts: a candidate step of {m.step_at(lv)} does not divide the cell offsets")
         return m
