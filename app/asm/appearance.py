@@ -52,7 +52,7 @@ class PatchExperts:
         of this width (level pixels) around its current position (Saragih et al. 2011);
         0: to the best candidate
     step : spacing of the candidates in search (level pixels, multiples of it within the
-        radius), one for every level or one per level from fine to coarse.  A response map is
+        search radius), one for every level or one per level from fine to coarse.  A response map is
         smooth on this scale (the cells pool 4 x 4 pixels, the target bump is 1.5 px wide),
         so the coarse levels read it every other pixel (7 x 7 candidates instead of 15 x 15):
         on HELEN's 870 faces (1, 2, 2) from fine to coarse gave 0.0787 against 0.0795 for 1
