@@ -25,8 +25,11 @@ class Similarity:
 
     @property
     def matrix(self) -> np.ndarray:
-        a, b = np.asarray(self.a), np.asarray(self.b)
-        return np.stack([np.stack([a, -b], -1), np.stack([b, a], -1)], -2)
+        """``[[a, -b], [b, a]]`` per transform, ``(..., 2, 2)``."""
+        a, b = np.asarray(self.a, float), np.asarray(self.b, float)
+        m = np.empty(a.shape + (2, 2))
+        m[..., 0, 0], m[..., 0, 1], m[..., 1, 0], m[..., 1, 1] = a, -b, b, a
+        return m
 
     @property
     def scale(self) -> np.ndarray:
@@ -37,24 +40,13 @@ class Similarity:
         return np.arctan2(self.b, self.a)
 
     def apply(self, points: np.ndarray) -> np.ndarray:
-        p = np.asarray(points, dtype=float)
-        if p.ndim == 2 and np.ndim(self.a) == 0:
-            # One transform of one shape (the ASM's inner loop): [x y] [[a, b], [-b, a]] + t.
-            a, b = float(self.a), float(self.b)
-            return p @ np.array([[a, b], [-b, a]]) + self.t
-        a = np.asarray(self.a)[..., None]
-        b = np.asarray(self.b)[..., None]
-        t = np.asarray(self.t)[..., None, :]
-        x, y = p[..., 0], p[..., 1]
-        return np.stack([a * x - b * y, b * x + a * y], -1) + t
+        return self.apply_vectors(points) + np.asarray(self.t)[..., None, :]
 
     def apply_vectors(self, vectors: np.ndarray) -> np.ndarray:
         """Rotate and scale displacements (no translation)."""
-        v = np.asarray(vectors, dtype=float)
-        a = np.asarray(self.a)[..., None]
-        b = np.asarray(self.b)[..., None]
-        x, y = v[..., 0], v[..., 1]
-        return np.stack([a * x - b * y, b * x + a * y], -1)
+        # Row vectors times the transposed matrix: one product for a shape, a batch of shapes
+        # or a batch of transforms of one shape (the ASM's inner loop applies a few per iteration).
+        return np.asarray(vectors, dtype=float) @ np.swapaxes(self.matrix, -1, -2)
 
     def inverse(self) -> "Similarity":
         a, b = np.asarray(self.a, float), np.asarray(self.b, float)
@@ -86,32 +78,20 @@ def fit_similarity(source: np.ndarray, target: np.ndarray, weights: np.ndarray |
     dst = np.asarray(target, dtype=float)
     w = np.ones(src.shape[-2]) if weights is None else np.asarray(weights, dtype=float)   # (N,) or (..., N)
     w = w / w.sum(-1, keepdims=True)
-    if src.ndim == 2 and dst.ndim == 2 and w.ndim == 1:
-        # One shape (every ASM iteration fits a few): the same sums, in half the time.
-        mu_s, mu_d = w @ src, w @ dst
-        s, d = src - mu_s, dst - mu_d
-        sw = s * w[:, None]
-        norm = float(np.vdot(sw, s))
-        if norm <= 1e-12:
-            raise ValueError("cannot align a degenerate shape (all points equal)")
-        m = sw.T @ d
-        a = (m[0, 0] + m[1, 1]) / norm
-        b = (m[0, 1] - m[1, 0]) / norm
-        return Similarity(a, b, mu_d - np.array([a * mu_s[0] - b * mu_s[1], b * mu_s[0] + a * mu_s[1]]))
     # Weighted means and sums as matrix products: this runs in every ASM iteration.
-    mu_s = np.matmul(w[..., None, :], src)[..., 0, :]
-    mu_d = np.matmul(w[..., None, :], dst)[..., 0, :]
+    mu_s = (w[..., None, :] @ src)[..., 0, :]
+    mu_d = (w[..., None, :] @ dst)[..., 0, :]
     s = src - mu_s[..., None, :]
     d = dst - mu_d[..., None, :]
     sw = s * w[..., None]
     norm = (sw * s).sum((-2, -1))
     if np.any(norm <= 1e-12):
         raise ValueError("cannot align a degenerate shape (all points equal)")
-    m = np.matmul(np.swapaxes(sw, -1, -2), d)                # m[i, j] = sum w s_i d_j
+    m = np.swapaxes(sw, -1, -2) @ d                          # m[i, j] = sum w s_i d_j
     a = (m[..., 0, 0] + m[..., 1, 1]) / norm
     b = (m[..., 0, 1] - m[..., 1, 0]) / norm
-    rotated = np.stack([a * mu_s[..., 0] - b * mu_s[..., 1], b * mu_s[..., 0] + a * mu_s[..., 1]], -1)
-    return Similarity(a, b, mu_d - rotated)
+    rotation = Similarity(a, b, np.zeros_like(mu_d))
+    return Similarity(a, b, mu_d - rotation.apply_vectors(mu_s[..., None, :])[..., 0, :])
 
 
 def similarity_from_two_points(p: np.ndarray, q: np.ndarray, p_target: np.ndarray, q_target: np.ndarray) -> Similarity:

@@ -28,8 +28,6 @@ def test_photo_convention_moves_brow_ends_and_inner_eye_corners_outwards_or_inwa
     assert np.allclose(q[:, 1:], p[:, 1:])                  # only x moves
 
 
-
-
 def test_photo_labels_move_the_labels_down_and_leave_the_painting(monkeypatch):
     from app.landmarks import get_layout
 

@@ -17,21 +17,11 @@ solves once (``finish``), so a training set never has to sit in memory.
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 
-from app.asm.descriptors import SMOOTHING, OrientationMaps, candidate_axis, profiles, step_fits_cells
-
-
-@lru_cache(maxsize=16)
-def _grid(radius: int, step: int = 1) -> np.ndarray:
-    """The candidate offsets (K, 2), x then y, row by row (shared: read-only)."""
-    r = candidate_axis(radius, step)
-    gy, gx = np.meshgrid(r, r, indexing="ij")
-    grid = np.column_stack([gx.ravel(), gy.ravel()]).astype(float)
-    grid.flags.writeable = False
-    return grid
+from app.asm.descriptors import (
+    SMOOTHING, OrientationMaps, candidate_axis, candidate_offsets, profiles, step_fits_cells,
+)
 
 
 class PatchExperts:
@@ -144,7 +134,7 @@ class PatchExperts:
         w = self.weights_[level]
         radius, step = self.search_radius_at(level), self.step_at(level)
         s, centres = feats.window_scores(points, w[:, :-1], w[:, -1], radius, step)
-        return s, _grid(radius, step), centres
+        return s, candidate_offsets(radius, step), centres
 
     def suggest(self, level: int, feats: OrientationMaps, points: np.ndarray, normals=None):
         s, off, centres = self.responses(level, feats, points)

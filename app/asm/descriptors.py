@@ -107,13 +107,13 @@ class OrientationMaps:
         the same ``step`` lattice, so a coarser grid reads ``step^2`` times fewer pixels.
         """
         p = np.rint(np.asarray(points, dtype=float))
-        offsets = self.cell_steps
-        if step < 1 or np.any(offsets % step):
+        if not step_fits_cells(step, self.grid, self.cell):
             raise ValueError(f"a candidate step of {step} does not divide the cell offsets")
+        offsets = self.cell_steps
         cell_reach = int(np.abs(offsets).max())
-        extent = (radius // step) * step
-        reach = cell_reach + extent
-        side, n = 2 * reach // step + 1, 2 * extent // step + 1     # lattice points of the region, of the window
+        axis = candidate_axis(radius, step)
+        reach = cell_reach + int(axis[-1])
+        side, n = 2 * reach // step + 1, len(axis)     # lattice points of the region, of the window
         h, wd = self.shape
         # Rows and columns clip separately, so the window's pixel indices are an outer sum.
         base = p.astype(np.intp)
@@ -137,15 +137,18 @@ class OrientationMaps:
         return scores.reshape(len(p), -1), p
 
 
+def _square_grid(axis: np.ndarray) -> np.ndarray:
+    """``(n^2, 2)`` points (x, y) of the square grid on ``axis``, row by row (read-only: shared)."""
+    gy, gx = np.meshgrid(axis, axis, indexing="ij")
+    grid = np.column_stack([gx.ravel(), gy.ravel()]).astype(float)
+    grid.flags.writeable = False
+    return grid
+
+
 @lru_cache(maxsize=8)
 def cell_centres(grid: int, cell: int) -> np.ndarray:
-    """Offsets ``(grid^2, 2)`` (x, y) of a descriptor's cell centres from its point, row by row
-    (shared: read-only)."""
-    c = (np.arange(grid) - (grid - 1) / 2.0) * cell
-    cy, cx = np.meshgrid(c, c, indexing="ij")
-    centres = np.column_stack([cx.ravel(), cy.ravel()])
-    centres.flags.writeable = False
-    return centres
+    """Offsets ``(grid^2, 2)`` of a descriptor's cell centres from its point."""
+    return _square_grid((np.arange(grid) - (grid - 1) / 2.0) * cell)
 
 
 def step_fits_cells(step: int, grid: int, cell: int) -> bool:
@@ -157,6 +160,12 @@ def candidate_axis(radius: int, step: int = 1) -> np.ndarray:
     """The candidate offsets along one axis: the multiples of ``step`` within ``radius``."""
     extent = (radius // step) * step
     return np.arange(-extent, extent + 1, step)
+
+
+@lru_cache(maxsize=16)
+def candidate_offsets(radius: int, step: int = 1) -> np.ndarray:
+    """The candidate offsets ``(n^2, 2)`` of ``window_scores``, in its order of scores."""
+    return _square_grid(candidate_axis(radius, step))
 
 
 EPS = 1e-2
