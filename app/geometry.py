@@ -97,9 +97,21 @@ def fit_similarity(source: np.ndarray, target: np.ndarray, weights: np.ndarray |
 def similarity_from_two_points(p: np.ndarray, q: np.ndarray, p_target: np.ndarray, q_target: np.ndarray) -> Similarity:
     """The exact similarity taking the segment ``p -> q`` onto ``p_target -> q_target``.
 
-    Used for the eye-corner alignment of Sect. 5 (two points fix a similarity).
+    Used for the eye-corner alignment of Sect. 5 (two points fix a similarity) and for every
+    face's eye frame.  In complex numbers the map is z -> w z + c with
+    w = (q' - p') / (q - p), written out so it costs a few array operations (the
+    naturalness test takes one per candidate face).  Any argument may be a batch (..., 2).
     """
-    return fit_similarity(np.stack([p, q], -2), np.stack([p_target, q_target], -2))
+    p = np.asarray(p, dtype=float)
+    src = np.asarray(q, dtype=float) - p
+    dst = np.asarray(q_target, dtype=float) - np.asarray(p_target, dtype=float)
+    norm = (src * src).sum(-1)
+    if np.any(norm <= 1e-24):
+        raise ValueError("cannot align a degenerate shape (all points equal)")
+    a = (dst * src).sum(-1) / norm
+    b = (dst[..., 1] * src[..., 0] - dst[..., 0] * src[..., 1]) / norm
+    rotation = Similarity(a, b, 0.0)
+    return Similarity(a, b, p_target - rotation.apply_vectors(p[..., None, :])[..., 0, :])
 
 
 def procrustes_mean(shapes: np.ndarray, iterations: int = 10, tol: float = 1e-10) -> tuple[np.ndarray, np.ndarray]:

@@ -324,7 +324,7 @@ def test_a_box_on_an_eye_is_rescued(lm):
 
     rescued = []
     for r, wi, d in _detected(lm, _renders(6, 55)):
-        eye = r.points[get_layout("face80").eye_corner_indices()[0]]
+        eye = r.points[get_layout("face80").outer_eye_corners()[0]]
         on_eye = Detection(np.asarray(eye, float) * wi.scale, d.size * 0.35, 0.0, "frontal")
         fit = lm.fit_detection(wi, ImagePyramid(wi.grey), on_eye)
         if fit.second_look:

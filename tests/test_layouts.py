@@ -116,9 +116,9 @@ def test_convert_batches_and_rejects_bad_input():
 
 def test_face80_to_ar22_places_jaw_at_mouth_height():
     _, face80 = _ibug_like_shape()
-    from app.landmarks.plausibility import face_frame
-    ar = face_frame(convert(face80, "face80", "ar22"), "ar22")
-    f80 = face_frame(face80, "face80")
+    ar22 = convert(face80, "face80", "ar22")
+    ar = get_layout("ar22").eye_frame(ar22).apply(ar22)
+    f80 = get_layout("face80").eye_frame(face80).apply(face80)
     mouth_y = 0.5 * (f80[60, 1] + f80[66, 1])
     assert abs(ar[20, 1] - mouth_y) < 0.005 and abs(ar[21, 1] - mouth_y) < 0.005
     face80 = f80

@@ -55,7 +55,7 @@ def test_drag_makes_a_control_and_the_face_follows(state, solver, neutral):
     assert np.all(moved[[15, 23, 31, 44]] < moved[60] * 0.5), "the brows and eyes barely move"
     assert len(s.controls[0].track) >= 2 and s.controls[0].track[0] == pytest.approx(tuple(neutral[60]))
     # same as the model directly
-    direct = solver.propagate(neutral, {60: target}, "map-mp")
+    direct = solver.propagate(neutral, {60: target}, "map-mp").face
     assert np.allclose(s.face, direct)
 
 

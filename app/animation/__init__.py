@@ -1,5 +1,10 @@
 """The expression model: priors, MAP, motion propagation (Yang et al. 2011, Sects. 3-5).
 
+This package is the paper's "facial-geometric-feature animation": the learned model of how
+faces move (``ExpressionModel``), the propagation of a user's drags through it
+(``Propagator`` -> ``Propagation``) and the paper's experiments (``evaluation``).
+Keyframed animation over time lives elsewhere (the sketch's timeline).
+
 ``default_model()`` loads the model shipped in ``assets/models/``, trained on the
 simulated expression database; ``mien model build`` rebuilds it.
 """
@@ -8,8 +13,10 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-from app.animation.model import METHODS, ExpressionModel
+from app.animation.methods import METHODS, get_method
+from app.animation.model import ExpressionModel
 from app.animation.node_solver import SolverSettings
+from app.animation.propagator import Propagation, Propagator
 
 DEFAULT_MODEL_FILE = "expression-face80.npz"
 # How the shipped model is built (``mien model build``): simulated people, seed, intensities.
@@ -39,5 +46,5 @@ def build_default_model() -> ExpressionModel:
     return ExpressionModel(layout="face80").fit_pairs(pairs)
 
 
-__all__ = ["ExpressionModel", "SolverSettings", "METHODS", "default_model", "default_model_path",
-           "build_default_model"]
+__all__ = ["ExpressionModel", "Propagator", "Propagation", "SolverSettings", "METHODS", "get_method",
+           "default_model", "default_model_path", "build_default_model"]

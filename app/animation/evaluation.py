@@ -14,14 +14,14 @@ from typing import Callable
 
 import numpy as np
 
+from app.animation.methods import METHODS
 from app.animation.model import ExpressionModel
 from app.animation.normalization import align_expressions
 from app.data.pairs import PairsArchive
 from app.landmarks import get_layout
 from app.landmarks.plausibility import CHECKS, violations
 
-DEFAULT_METHODS = ("map-mp", "map-global", "no-shape-prior", "no-motion-prior", "hpca-mp", "tps",
-                   "controls-only")
+DEFAULT_METHODS = METHODS
 # Order in which controls are added for ``--controls N`` and the Fig. 7 sweep: the points a
 # user drags first (mouth, then brows, lids, chin), as far as the layout has them.
 CONTROL_RANKING = ("mouth_right", "mouth_left", "upper_lip_top", "lower_lip_bottom",
@@ -54,8 +54,7 @@ def resolve_controls(layout, spec: str) -> np.ndarray:
 
 def nme(predicted: np.ndarray, truth: np.ndarray, neutral: np.ndarray, layout, scored: np.ndarray) -> float:
     """Mean distance over ``scored`` points / the neutral's outer-eye-corner distance."""
-    right, left = get_layout(layout).eye_corner_indices()
-    iod = np.linalg.norm(neutral[left] - neutral[right])
+    iod = get_layout(layout).eye_corner_distance(neutral)
     return float(np.linalg.norm(predicted[scored] - truth[scored], axis=1).mean() / iod)
 
 
@@ -149,10 +148,8 @@ WILD_KINDS = ("brow_through_eye", "lower_lip_over_upper", "lid_through_lid", "ch
 def wild_drag(neutral: np.ndarray, layout, rng: np.random.Generator) -> tuple[str, dict[int, np.ndarray]]:
     """One random unnatural drag on ``neutral``: what it is, and its controls {index: (x, y)}."""
     lay = get_layout(layout)
-    right, left = lay.eye_corner_indices()
-    across = neutral[left] - neutral[right]
-    iod = np.linalg.norm(across)
-    down = np.array([-across[1], across[0]]) / iod
+    iod = lay.eye_corner_distance(neutral)
+    down = lay.eye_frame(neutral).inverse().apply_vectors(np.array([[0.0, 1.0]]))[0] / iod   # unit, face-down
     a = lay.anatomy
     kinds = [k for k in WILD_KINDS if _wild_possible(k, lay)]
     kind = kinds[rng.integers(len(kinds))]
@@ -191,7 +188,12 @@ def _wild_possible(kind: str, lay) -> bool:
 
 def wild_test(model: ExpressionModel, neutrals: np.ndarray, n_drags: int, methods=DEFAULT_METHODS,
               seed: int = 0, options: dict | None = None) -> dict:
-    """Fraction of implausible outputs per method over ``n_drags`` random unnatural drags."""
+    """Fraction of implausible outputs per method over ``n_drags`` random unnatural drags.
+
+    An output is implausible when it fails a check of ``app.landmarks.plausibility`` that its
+    neutral passes, or goes further through it than the neutral (the relative test; the
+    guard's own test is separate, with the prior bounds and contacts, so this measures it).
+    """
     rng = np.random.default_rng(seed)
     lay = model.layout_
     counts = {m: {c: 0 for c in CHECKS} | {"implausible": 0} for m in methods}
@@ -202,7 +204,7 @@ def wild_test(model: ExpressionModel, neutrals: np.ndarray, n_drags: int, method
         kinds[kind] = kinds.get(kind, 0) + 1
         for method in methods:
             out = model.propagate(neutral, drags, method=method, **(options or {}).get(method, {}))
-            bad = violations(out, lay)
+            bad = violations(out, lay, neutral=neutral)       # what the drag did, not the photo
             for check, failed in bad.items():
                 counts[method][check] += int(failed)
             counts[method]["implausible"] += int(any(bad.values()))

@@ -12,30 +12,20 @@ from __future__ import annotations
 
 import functools
 import json
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from app.animation.naturalness import closest_natural, is_natural, resolve_contacts
+from app.animation.methods import METHODS
 from app.animation.node_prior import NodePrior, fit_node_prior
 from app.animation.node_solver import SolverSettings
-from app.animation.normalization import (
-    align_expressions, check_controls, check_face, mean_neutral_shape, node_transforms,
-)
-from app.animation.propagation import DEFAULT_MAX_SWEEPS, DEFAULT_TOLERANCE, propagate_explicit, sweep_schedule
-from app.animation.solve_cache import KIND, SolveCache
-from app.animation.tps import tps_warp
-from app.npz import open_npz, save_npz
+from app.animation.normalization import align_expressions, check_face, mean_neutral_shape, node_transforms
 from app.geometry import fit_similarity
 from app.landmarks import get_layout
+from app.npz import open_npz, save_npz
 
 FORMAT_VERSION = 1
-METHODS = ("map-mp", "map-global", "no-motion-prior", "no-shape-prior", "hpca-mp", "tps", "controls-only")
-MODES = ("full", "two-subtree")
-# Methods that return the closest natural face to an unnatural drag (naturalness.py).
-GUARDED = ("map-mp", "map-global")
-SOLVERS = ("exact", "paper-gd")
+MAX_PROPAGATORS = 16     # propagators (one per method and options) a model keeps for ``propagate``
 
 
 class _ClassOrInstanceMethod:
@@ -115,7 +105,7 @@ class ExpressionModel:
         self.labels_ = tuple(sorted(set(labels.tolist())))
         self.n_pairs_ = len(neutral)
         self.n_subjects_ = len(set(subjects)) if subjects is not None else len(neutral)
-        self._solves = SolveCache(nodes, layout.n_points)
+        self._propagators = {}
         return self
 
     def fit_pairs(self, pairs) -> "ExpressionModel":
@@ -135,13 +125,27 @@ class ExpressionModel:
         return self.mean_neutral_.copy()
 
     # -- solving -------------------------------------------------------------
-    def _settings(self, options: dict) -> SolverSettings:
-        fields = {k: options.pop(k) for k in list(options)
-                  if k in ("sigma_control", "sigma_estimate", "sigma_x0", "keep_identity", "read_out")}
-        return replace(self.settings, **fields) if fields else self.settings
+    def propagator(self, method: str = "map-mp", **options):
+        """The ``Propagator`` for ``method`` and ``options`` (see ``propagate``), kept for reuse
+        so that its compiled solves serve the next call with the same options."""
+        from app.animation.propagator import Propagator
+
+        self._check_fitted()
+        key = (method, tuple(sorted(options.items())))
+        propagators = self.__dict__.setdefault("_propagators", {})
+        found = propagators.get(key)
+        if found is None:
+            found = Propagator.from_options(self, method, **options)
+            if len(propagators) >= MAX_PROPAGATORS:
+                propagators.pop(next(iter(propagators)))
+            propagators[key] = found
+        return found
 
     def propagate(self, neutral, controls, method: str = "map-mp", **options) -> np.ndarray:
         """The whole face (N, 2) given dragged ``controls`` {index: (x, y)} on ``neutral`` (N, 2).
+
+        The one-line form of ``self.propagator(method, **options).propagate(neutral, controls).face``;
+        the ``Propagation`` it drops says how much of the drag was followed and why.
 
         Parameters
         ----------
@@ -155,102 +159,42 @@ class ExpressionModel:
         sigma_control, sigma_estimate, sigma_x0, keep_identity, read_out : see ``SolverSettings``
         tolerance, max_sweeps : stopping rule of the propagation
         """
-        self._check_fitted()
-        layout = self.layout_
-        x0 = check_face(neutral, layout)
-        ctrl = check_controls(controls, layout.n_points)
-        if method not in METHODS:
-            raise ValueError(f"unknown method {method!r} (known: {', '.join(METHODS)})")
-        options = dict(options)
-        mode = options.pop("mode", "full")
-        solver = options.pop("solver", "exact")
-        tolerance = float(options.pop("tolerance", DEFAULT_TOLERANCE))
-        max_sweeps = int(options.pop("max_sweeps", DEFAULT_MAX_SWEEPS))
-        natural = bool(options.pop("natural", method in GUARDED))
-        settings = self._settings(options)
-        if options:
-            raise ValueError(f"unknown option {sorted(options)[0]!r} for propagate")
-        if mode not in MODES:
-            raise ValueError(f"unknown mode {mode!r} (known: {', '.join(MODES)})")
-        if solver not in SOLVERS:
-            raise ValueError(f"unknown solver {solver!r} (known: {', '.join(SOLVERS)})")
-        if not ctrl:
-            return x0.copy()
-        if method == "controls-only":
-            out = x0.copy()
-            for i, p in ctrl.items():
-                out[i] = p
-            return out
-        if method == "tps":
-            idx = np.array(sorted(ctrl))
-            return tps_warp(x0[idx], np.array([ctrl[i] for i in idx]), x0)
-        scale = float(np.linalg.norm(np.subtract(*x0[layout.eye_corner_indices()])))
-        if method == "map-global":
-            # One MAP at the root node: a single solve, no propagation.
-            roots = (layout.root,)
-            tree = {layout.root: ()}
-            max_sweeps = 1
-        else:
-            roots = (layout.root,) if mode == "full" else tuple(layout.tree[layout.root])
-            tree = layout.tree
-        control_nodes = {n for n in layout.leaves() if set(layout.components[n]) & set(ctrl)}
-        if method == "map-global":
-            control_nodes = {layout.root}
-        idx = np.array(sorted(ctrl), dtype=np.intp)
-        targets = np.array([ctrl[i] for i in idx])
-        start = x0[idx]
-        schedule = sweep_schedule(tree, roots, control_nodes)
-
-        def solve(fraction: float = 1.0) -> np.ndarray:
-            """The face for the controls moved ``fraction`` of the way from neutral to their targets."""
-            moved = start + fraction * (targets - start)
-            if solver == "paper-gd":
-                frames = self._solves.frames(x0, tuple(dict.fromkeys(schedule.first + schedule.later)))
-                return propagate_explicit(self.nodes_, schedule, frames, x0, dict(zip(idx.tolist(), moved)),
-                                          KIND[method], settings, solver=solver, tolerance=tolerance,
-                                          max_sweeps=max_sweeps, scale=scale)[0]
-            return self._solves.compiled(x0, method, schedule, idx, settings, tolerance, max_sweeps,
-                                         scale).solve(moved)
-
-        if natural:
-            bounds = self._solves.prior_bounds(x0)
-            out, _ = closest_natural(lambda t: resolve_contacts(solve(t), layout),
-                                     lambda face: is_natural(bounds, layout, x0, face))
-        else:
-            out = solve()
-        if not np.all(np.isfinite(out)):
-            raise ValueError("propagation did not produce a finite face (degenerate input?)")
-        return out
+        return self.propagator(method, **options).propagate(neutral, controls).face
 
     # -- presets -------------------------------------------------------------
-    def expression(self, neutral, label: str, intensity: float = 1.0, method: str = "map-mp",
-                   controls: str = "paper15", **options) -> np.ndarray:
-        """One of the trained expressions, fitted to this person.
+    def preset_targets(self, neutral, label: str, intensity: float = 1.0, controls: str = "paper15") -> dict:
+        """The drags {index: (x, y)} that stand for one of the trained expressions on this person.
 
-        The label's mean motion per unit intensity (root node, learned in ``fit``) is
-        mapped into this person's frame and scaled by ``intensity``; its values at the
-        ``controls`` set become the drags, and the MAP propagation makes the rest of
-        the face follow this person's geometry.
+        The label's mean motion per unit intensity (root node, learned in ``fit``) is mapped
+        into this person's frame, scaled by ``intensity`` and added to the person's face, so a
+        preset is motion added to the face as it is (a face that already smiles smiles more);
+        its values at the ``controls`` set are the drags.
         """
-        self._check_fitted()
-        x0 = check_face(neutral, self.layout_)
-        label = str(label).strip().lower()
         from app.data.pairs import canonical_label
 
-        label = canonical_label(label)
+        self._check_fitted()
+        x0 = check_face(neutral, self.layout_)
+        label = canonical_label(str(label).strip().lower())
         root = self.nodes_[self.layout_.root]
         if label not in root.label_motion:
             raise ValueError(f"unknown expression {label!r} (known: {', '.join(sorted(root.label_motion))})")
         if not np.isfinite(intensity) or not 0.0 <= intensity <= 2.0:
             raise ValueError(f"intensity must be between 0 and 2, got {intensity!r}")
         if intensity == 0:
-            return x0.copy()
+            return {}
         frame = node_transforms(x0, root.indices, root.mean_neutral)
         x0_node = frame.apply(x0[root.indices])
         target = frame.inverse().apply(x0_node + intensity * root.label_motion[label].reshape(-1, 2))
         idx = self.layout_.control_set(controls)
-        drags = {int(i): target[np.searchsorted(root.indices, i)] for i in idx}
-        return self.propagate(x0, drags, method=method, **options)
+        return {int(i): target[np.searchsorted(root.indices, i)] for i in idx}
+
+    def expression(self, neutral, label: str, intensity: float = 1.0, method: str = "map-mp",
+                   controls: str = "paper15", **options) -> np.ndarray:
+        """One of the trained expressions, fitted to this person: the preset's drags
+        (``preset_targets``) propagated by ``method``, so the rest of the face follows this
+        person's geometry."""
+        drags = self.preset_targets(neutral, label, intensity, controls)
+        return self.propagate(neutral, drags, method=method, **options)
 
     # -- files ---------------------------------------------------------------
     def save(self, path: str | Path) -> None:
@@ -282,13 +226,13 @@ class ExpressionModel:
             model.labels_ = tuple(meta["labels"])
             model.n_pairs_ = int(meta["n_pairs"])
             model.n_subjects_ = int(meta["n_subjects"])
-            model._solves = SolveCache(model.nodes_, model.layout_.n_points)
         return model
 
     def clear_cache(self) -> None:
         """Forget compiled solves (benchmarks use it to time a first drag)."""
         self._check_fitted()
-        self._solves.clear()
+        for propagator in self.__dict__.get("_propagators", {}).values():
+            propagator.clear_cache()
 
     def describe(self) -> dict:
         """What the model is: for the editor's model panel and ``mien model info``."""

@@ -1,43 +1,53 @@
-"""What a natural face is, and the closest natural face to an unnatural drag (Figs. 6, 8).
+"""Did a drag make this face unnatural, and the closest natural face to one that did (Figs. 6, 8).
 
-A face is *natural* when
+The test asks what the drag *changes*, not whether the face is perfect: a user's photo,
+landmarked automatically, may have a brow a hair into the eye or lips that seem to cross
+by a pixel, and a drag elsewhere must still work.  A face is natural for a neutral when
 
-* at every node of the tree, its motion lies within the motion prior's learned
-  range: every normalised coefficient ``b_i / sqrt(lambda_i)`` lies within
-  ``BOUND_MARGIN`` times the lowest and highest values training motions reached
-  at that node (a one-sided mode such as the jaw drop stays one-sided; models
-  learned from fewer pairs get a wider margin, ``bound_margin``), and
-* it is anatomically ordered: brows above the eyes, lids and lips not crossed,
-  the jaw not folded (``app.landmarks.plausibility``).
+* at every node of the tree, its motion from the neutral lies within the motion prior's
+  learned range: every normalised coefficient ``b_i / sqrt(lambda_i)`` lies within
+  ``BOUND_MARGIN`` times the lowest and highest values training motions reached at that
+  node (a one-sided mode such as the jaw drop stays one-sided; models learned from fewer
+  pairs get a wider margin, ``bound_margin``), and
+* no part goes further through another than it already was in the neutral, by more than
+  the tolerance: brows into the eyes, lids and lips through each other, the jaw folding
+  (``app.landmarks.plausibility``; on a plausible neutral this is the absolute test).
 
-Where the MAP presses closed lips or lids slightly through each other (an upper
-inner-lip point a hair below its lower partner), the two points are put where
-they touch -- their midpoint -- as real tissue would (``resolve_contacts``); the
-outer lip line, the brows and the jaw get no such help.
+Where the MAP presses closed lips or lids slightly through each other (an upper inner-lip
+point a hair below its lower partner), the two points are put where they touch -- their
+midpoint -- as real tissue would (``resolve_contacts``); only pairs pressed further than
+the neutral had them are touched.  The outer lip line, the brows and the jaw get no such help.
 
-The linear MAP meets every control, natural or not.  When its answer is not
-natural, the drag is followed only as far as the face stays natural: the largest
-fraction of the way from the neutral positions to the targets, found by
-bisection.  Natural drags are untouched; an unnatural one yields the natural face
-closest to it along the drag.  Because the propagation is an affine map of the
-control displacements (``CompiledPropagation``), each step of the search is one
-matrix-vector product and a test: a few milliseconds for the whole search.
+The linear MAP meets every control, natural or not.  When its answer is not natural, the
+drag is followed only as far as the face stays natural: the largest fraction t of the way
+from the neutral positions to the targets.  The propagation is an affine map of the
+control displacements, so the face at t is ``f(0) + t (f(1) - f(0))`` and the search needs
+two solves: every candidate fraction is tested at once, on a grid and then on a finer grid
+inside the step where the face stops being natural (``closest_natural``).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from app.landmarks import get_layout
-from app.landmarks.plausibility import face_frame, violations
+from app.landmarks.plausibility import CHECKS, allowed_overlaps, failed_in_frame, frame_coordinates
 
 CONTACTS = ("inner_lips", "right_lids", "left_lids")
+MOTION_RANGE = "motion_range"        # the reason when a node's motion leaves the learned range
+REASONS = CHECKS + (MOTION_RANGE,)
+# What each reason means to a user (the editor's status line).
+REASON_TEXT = {"brow_crosses_eye": "the brow would cross the eye", "lids_cross": "the lids would cross",
+               "lips_cross": "the lips would cross", "contour_folds": "the jaw would fold",
+               MOTION_RANGE: "faces do not move this far"}
 
 BOUND_MARGIN = 1.25
 # The extremes of n Gaussian samples grow like sqrt(2 ln n): a model learned from few
 # pairs has seen narrower ranges, so its margin widens by sqrt(ln N_REF / ln n).
 MARGIN_REFERENCE_SAMPLES = 5000
-FRACTION_STEPS = 10       # bisection steps: the fraction of the drag is found to 0.1 %
+GRID = 32                 # candidate fractions per pass; two passes find t to 1/1024
 
 
 def bound_margin(n_samples: int) -> float:
@@ -56,11 +66,9 @@ class PriorBounds:
     """
 
     def __init__(self, nodes: dict, frames, n_points: int):
-        rows, offsets, lows, highs = [], [], [], []
+        rows, offsets, lows, highs, owners = [], [], [], [], []
         for name, node in nodes.items():
-            t = frames.forward[name]
-            a, b = float(t.a), float(t.b)
-            m = np.array([[a, -b], [b, a]])
+            m = frames.forward[name].matrix
             scale = 1.0 / np.sqrt(node.motion.eigenvalues_)
             phi_t = node.motion.components_.T * scale[:, None]              # (m, D)
             k_node = (phi_t.reshape(len(scale), -1, 2) @ m).reshape(len(scale), -1)
@@ -72,58 +80,172 @@ class PriorBounds:
             margin = bound_margin(node.motion.n_samples_)
             lows.append(margin * node.motion_low)
             highs.append(margin * node.motion_high)
+            owners += [name] * len(scale)
         self.matrix = np.vstack(rows)
+        self.matrix_t = np.ascontiguousarray(self.matrix.T)
         self.offset = np.concatenate(offsets)
         self.low = np.concatenate(lows)
         self.high = np.concatenate(highs)
+        self.row_nodes = np.array(owners)
 
-    def within(self, neutral: np.ndarray, face: np.ndarray) -> bool:
-        z = self.matrix @ (face - neutral).reshape(-1) - self.offset
-        return bool(np.all((z >= self.low) & (z <= self.high)))
+    def coefficients(self, neutral: np.ndarray, faces: np.ndarray) -> np.ndarray:
+        """Every node's normalised motion coefficients of faces (T, N, 2) -> (T, M)."""
+        return (faces - neutral).reshape(len(faces), -1) @ self.matrix_t - self.offset
 
+    def inside(self, z: np.ndarray) -> np.ndarray:
+        """(T, M) coefficients -> (T,) whether every one lies within its node's range."""
+        return ((z >= self.low) & (z <= self.high)).all(1)
 
-def resolve_contacts(face: np.ndarray, layout) -> np.ndarray:
-    """Opposing inner-lip and lid points that crossed are moved to where they touch."""
-    lay = get_layout(layout)
-    pairs = np.array([p for name in CONTACTS for p in lay.opposing.get(name, ())], dtype=np.intp).reshape(-1, 2)
-    if not len(pairs):
-        return face
-    frame = face_frame(face, lay)
-    crossed = frame[pairs[:, 0], 1] > frame[pairs[:, 1], 1]
-    if not np.any(crossed):
-        return face
-    out = face.copy()
-    upper, lower = pairs[crossed, 0], pairs[crossed, 1]
-    middle = 0.5 * (face[upper] + face[lower])
-    out[upper] = middle
-    out[lower] = middle
-    return out
+    def within(self, neutral: np.ndarray, faces: np.ndarray) -> np.ndarray:
+        """For a face (N, 2) -> bool, or a batch (T, N, 2) -> (T,) bools."""
+        batch = np.asarray(faces, dtype=float).reshape((-1,) + neutral.shape)
+        ok = self.inside(self.coefficients(neutral, batch))
+        return ok if np.ndim(faces) == 3 else bool(ok[0])
+
+    def nodes_outside(self, z: np.ndarray) -> tuple[str, ...]:
+        """The nodes whose range coefficients ``z`` (M,) of one face leave."""
+        out = (z < self.low) | (z > self.high)
+        return tuple(dict.fromkeys(self.row_nodes[out].tolist()))
 
 
-def is_natural(bounds: PriorBounds, layout, neutral: np.ndarray, face: np.ndarray) -> bool:
-    if not bounds.within(neutral, face):
-        return False
-    return not any(violations(face, layout).values())
+class NaturalnessTest:
+    """Is a face natural for one neutral?  Built once per neutral (the editor: once per photo).
 
-
-def closest_natural(solve, natural, steps: int = FRACTION_STEPS) -> tuple[np.ndarray, float]:
-    """The face of the largest fraction t in [0, 1] of the drag for which ``solve(t)`` is ``natural``.
-
-    ``solve(t)`` propagates with every control moved the fraction t of the way from its
-    neutral position to its target.  Found by bisection; returns the face and t.
+    Parameters
+    ----------
+    bounds : PriorBounds of this neutral
+    layout : the faces' layout
+    neutral : (N, 2) the person's neutral
     """
-    face = solve(1.0)
-    if natural(face):
-        return face, 1.0
-    lo, hi = 0.0, 1.0
-    best, best_t = None, 0.0
-    for _ in range(steps):
-        mid = 0.5 * (lo + hi)
-        candidate = solve(mid)
-        if natural(candidate):
-            lo, best, best_t = mid, candidate, mid
-        else:
-            hi = mid
-    if best is None:
-        best = solve(0.0)
-    return best, best_t
+
+    def __init__(self, bounds: PriorBounds, layout, neutral: np.ndarray):
+        self.bounds = bounds
+        self.layout = get_layout(layout)
+        self.neutral = np.asarray(neutral, dtype=float)
+        self.allowed = allowed_overlaps(self.neutral, self.layout)
+        pairs = [p for name in CONTACTS for p in self.layout.opposing.get(name, ())]
+        self.contact_pairs = np.array(pairs, dtype=np.intp).reshape(-1, 2)
+        f = frame_coordinates(self.neutral, self.layout)
+        self.contact_allowed = np.maximum(f[self.contact_pairs[:, 0], 1] - f[self.contact_pairs[:, 1], 1], 0.0)
+        points = np.unique(self.contact_pairs)
+        self.contact_columns = np.ravel(np.column_stack([2 * points, 2 * points + 1]))
+        self.contact_matrix_t = np.ascontiguousarray(bounds.matrix_t[self.contact_columns])
+
+    def resolve_contacts(self, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+        """Opposing inner-lip and lid points pressed through each other further than in the
+        neutral are moved to where they touch.  ``faces`` (T, N, 2) -> (faces, the same in
+        their eye frames, whether any moved); the eye corners do not move, nor does the frame."""
+        f = frame_coordinates(faces, self.layout)
+        if not len(self.contact_pairs):
+            return faces, f, False
+        upper, lower = self.contact_pairs[:, 0], self.contact_pairs[:, 1]
+        crossed = f[:, upper, 1] - f[:, lower, 1] > self.contact_allowed        # (T, P)
+        if not crossed.any():
+            return faces, f, False
+        faces, f = faces.copy(), f.copy()
+        t, p = np.nonzero(crossed)
+        for points in (faces, f):
+            middle = 0.5 * (points[t, upper[p]] + points[t, lower[p]])
+            points[t, upper[p]] = middle
+            points[t, lower[p]] = middle
+        return faces, f, True
+
+    def geometry_failures(self, in_frame: np.ndarray) -> np.ndarray:
+        """(T, N, 2) faces in their eye frames -> (T, len(CHECKS)) booleans."""
+        return failed_in_frame(in_frame, self.allowed, self.layout)
+
+    def judge(self, faces: np.ndarray, in_frame: np.ndarray | None = None) -> np.ndarray:
+        """(T, N, 2) -> (T, len(REASONS)) booleans: which reasons make each face unnatural."""
+        if in_frame is None:
+            in_frame = frame_coordinates(faces, self.layout)
+        failed = np.empty((len(faces), len(REASONS)), dtype=bool)
+        failed[:, :-1] = self.geometry_failures(in_frame)
+        failed[:, -1] = ~self.bounds.within(self.neutral, faces)
+        return failed
+
+    def is_natural(self, face: np.ndarray) -> bool:
+        return not self.judge(np.asarray(face, dtype=float)[None]).any()
+
+
+@dataclass(frozen=True)
+class NaturalFace:
+    """The result of ``closest_natural``.
+
+    Attributes
+    ----------
+    face : (N, 2) the natural face found
+    followed : float, the fraction t of the way from ``start`` to ``end`` it lies at
+    reasons : why ``end`` itself was refused (``REASONS``); empty when it was natural
+    nodes : the tree nodes whose motion range ``end`` left
+    natural : False only when not even ``start`` is natural (the face returned is ``start``)
+    """
+
+    face: np.ndarray
+    followed: float
+    reasons: tuple[str, ...] = ()
+    nodes: tuple[str, ...] = ()
+    natural: bool = True
+
+
+def _largest_natural(test: NaturalnessTest, start: np.ndarray, step: np.ndarray, z_start: np.ndarray,
+                     z_step: np.ndarray, ts: np.ndarray):
+    """Among the faces ``start + t step``, the last of the leading run that is natural.
+
+    The motion coefficients are linear along the line (``z_start + t z_step``), corrected
+    only where contacts were resolved, so the batch costs no full matrix product.
+    """
+    raw = start[None] + ts[:, None, None] * step[None]
+    faces, in_frame, moved = test.resolve_contacts(raw)
+    z = z_start[None] + ts[:, None] * z_step[None]
+    if moved:
+        delta = (faces - raw).reshape(len(ts), -1)[:, test.contact_columns]
+        z = z + delta @ test.contact_matrix_t
+    ok = ~test.geometry_failures(in_frame).any(1) & test.bounds.inside(z)
+    run = int(np.argmin(ok)) if not ok.all() else len(ok)        # the leading run of natural faces
+    return (None, -1) if run == 0 else (faces[run - 1], run - 1)
+
+
+def closest_natural(start: np.ndarray, end: np.ndarray, test: NaturalnessTest) -> NaturalFace:
+    """The natural face furthest along ``f(t) = start + t (end - start)``, t in [0, 1].
+
+    The propagation is affine in the control displacements, so with ``start`` and ``end``
+    the faces of the controls at two positions, f(t) is the face of the controls moved the
+    fraction t of the way.  A natural ``end`` is returned as it is (contacts resolved).
+    """
+    full, in_frame, _ = test.resolve_contacts(end[None])
+    geometry = test.geometry_failures(in_frame)[0]
+    z_full = test.bounds.coefficients(test.neutral, full)[0]
+    nodes = test.bounds.nodes_outside(z_full)
+    if not geometry.any() and not nodes:
+        return NaturalFace(full[0], 1.0)
+    reasons = tuple(r for r, f in zip(CHECKS, geometry) if f) + ((MOTION_RANGE,) if nodes else ())
+    step = end - start
+    z_start = test.bounds.coefficients(test.neutral, start[None])[0]
+    z_step = test.bounds.coefficients(test.neutral, end[None])[0] - z_start
+    coarse = np.linspace(0.0, 1.0, GRID + 1)[:-1]
+    face, k = _largest_natural(test, start, step, z_start, z_step, coarse)
+    if face is None:
+        return NaturalFace(test.resolve_contacts(start[None])[0][0], 0.0, reasons, nodes, natural=False)
+    fine = coarse[k] + np.linspace(0.0, 1.0 / GRID, GRID + 1)[1:-1]
+    better, j = _largest_natural(test, start, step, z_start, z_step, fine)
+    if better is None:
+        return NaturalFace(face, float(coarse[k]), reasons, nodes)
+    return NaturalFace(better, float(fine[j]), reasons, nodes)
+
+
+# Which parts of the face each reason involves (components of ``Layout``).
+PARTS = {"brow_crosses_eye": ("RB", "LB", "RE", "LE"), "lids_cross": ("RE", "LE"), "lips_cross": ("MS",),
+         "contour_folds": ("FC", "MS")}
+
+
+def involved_points(result: NaturalFace, layout) -> np.ndarray:
+    """The points of every part that made the full drag unnatural (bool (N,)): the parts of
+    each failed check, and every point of each node whose motion range was left."""
+    lay = get_layout(layout)
+    mask = np.zeros(lay.n_points, dtype=bool)
+    for reason in result.reasons:
+        for part in PARTS.get(reason, ()):
+            mask[list(lay.components[part])] = True
+    for node in result.nodes:
+        mask[lay.node_indices(node)] = True
+    return mask

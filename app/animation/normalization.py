@@ -21,30 +21,15 @@ import numpy as np
 from app.geometry import Similarity, fit_similarity, procrustes_mean
 from app.landmarks import Layout
 
-EYE_CORNERS = ("right_eye_outer", "right_eye_inner", "left_eye_inner", "left_eye_outer")
-
-
-def eye_corner_indices(layout: Layout) -> np.ndarray:
-    return layout.anatomical(*EYE_CORNERS)
-
-
 def align_expressions(neutral: np.ndarray, expression: np.ndarray, layout: Layout) -> np.ndarray:
     """Expressions (K, N, 2) aligned onto their neutrals by the eye corners."""
-    corners = eye_corner_indices(layout)
-    return fit_similarity(expression[:, corners], neutral[:, corners]).apply(expression)
+    return layout.align_by_eye_corners(expression, neutral)
 
 
 def mean_neutral_shape(neutrals: np.ndarray, layout: Layout) -> np.ndarray:
     """Procrustes mean of the neutrals, upright, centred, outer-eye-corner distance 1."""
     mean, _ = procrustes_mean(neutrals)
-    right, left = layout.eye_corner_indices()
-    across = mean[left] - mean[right]
-    scale = np.linalg.norm(across)
-    angle = np.arctan2(across[1], across[0])
-    c, s = np.cos(-angle) / scale, np.sin(-angle) / scale
-    upright = Similarity(np.float64(c), np.float64(s), np.zeros(2))
-    centred = upright.apply(mean)
-    return centred - 0.5 * (centred[right] + centred[left])
+    return layout.eye_frame(mean).apply(mean)
 
 
 def node_transforms(neutral: np.ndarray, node_indices: np.ndarray, node_mean: np.ndarray) -> Similarity:
@@ -62,34 +47,61 @@ def check_face(neutral: np.ndarray, layout: Layout, what: str = "neutral") -> np
         raise ValueError(f"{what} must be ({layout.n_points}, 2) for layout {layout.name}, got shape {x.shape}")
     if not np.all(np.isfinite(x)):
         raise ValueError(f"{what} contains NaN or infinite coordinates")
-    right, left = layout.eye_corner_indices()
+    right, left = layout.outer_eye_corners()
     spread = np.ptp(x, axis=0).max()
     if spread <= 1e-9 or np.linalg.norm(x[left] - x[right]) <= 1e-6 * max(spread, 1.0):
         raise ValueError(f"{what} is degenerate (all points equal or eye corners coincide)")
     return x
 
 
-def check_controls(controls, n_points: int) -> dict[int, np.ndarray]:
-    """Validate drags {point index: (x, y)}: integer indices in range, finite pairs."""
+def check_controls(controls, n_points: int) -> tuple[np.ndarray, np.ndarray]:
+    """Validate drags {point index: (x, y)}: integer indices in range, finite pairs.
+
+    Returns the indices, sorted, and their targets ``(K,), (K, 2)``.  A drag of the editor
+    checks a dozen controls on every mouse move, so the common case is a few array
+    operations; anything odd is re-read item by item for a message that names it.
+    """
     if not isinstance(controls, dict):
         try:
             controls = dict(controls)
         except (TypeError, ValueError):
             raise ValueError("controls must be a dict {point index: (x, y)}") from None
+    if not controls:
+        return np.zeros(0, dtype=np.intp), np.zeros((0, 2))
+    try:
+        index = np.fromiter(controls.keys(), dtype=np.intp, count=len(controls))
+        targets = np.array(list(controls.values()), dtype=float)
+        exact = all(type(k) is int or isinstance(k, np.integer) for k in controls)
+    except (TypeError, ValueError, OverflowError):
+        exact = False
+    if (exact and targets.shape == (len(index), 2) and index.min() >= 0 and index.max() < n_points
+            and np.isfinite(targets).all()):
+        order = np.argsort(index)
+        return index[order], targets[order]
+    return _check_controls_one_by_one(controls, n_points)
+
+
+def _check_controls_one_by_one(controls: dict, n_points: int) -> tuple[np.ndarray, np.ndarray]:
     checked = {}
     for key, value in controls.items():
         try:
             index = int(key)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             raise ValueError(f"control index {key!r} is not an integer") from None
         if index != key and not (isinstance(key, (np.integer, float)) and float(key) == index):
             raise ValueError(f"control index {key!r} is not an integer")
         if not 0 <= index < n_points:
             raise ValueError(f"control index {index} is out of range (0-{n_points - 1})")
-        pos = np.asarray(value, dtype=float).reshape(-1)
+        try:
+            pos = np.asarray(value, dtype=float).reshape(-1)
+        except (TypeError, ValueError, OverflowError):
+            raise ValueError(f"control {index} must be an (x, y) pair, got {value!r}") from None
         if pos.shape != (2,):
             raise ValueError(f"control {index} must be an (x, y) pair, got {value!r}")
         if not np.all(np.isfinite(pos)):
             raise ValueError(f"control {index} has a NaN or infinite coordinate")
+        if index in checked:
+            raise ValueError(f"control {index} is given twice")
         checked[index] = pos
-    return checked
+    order = sorted(checked)
+    return np.array(order, dtype=np.intp), np.array([checked[i] for i in order], dtype=float).reshape(-1, 2)

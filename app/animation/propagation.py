@@ -278,6 +278,10 @@ class CompiledPropagation:
         const = ((const_node.reshape(n, 2) - t) @ m_inv.T).reshape(-1)
         return jac, const
 
+    def at_rest(self) -> np.ndarray:
+        """The face (N, 2) with every control at its neutral position."""
+        return self.b.reshape(self.pattern.n_points, 2)
+
     def solve(self, targets: np.ndarray) -> np.ndarray:
         """The face (N, 2) for control targets (K, 2) in the order of the pattern's controls."""
         displacement = (np.asarray(targets, dtype=float) - self.neutral_targets).reshape(-1)

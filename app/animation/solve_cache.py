@@ -2,7 +2,7 @@
 
 * node bases: each node's control-free solve (kept for the model's life);
 * patterns: the node operators for one set of control indices (shared by every face);
-* per face: the node frames, the compiled propagation of each pattern, the prior bounds.
+* per face: the node frames, the compiled propagation of each pattern, the naturalness test.
 
 A drag in the editor keeps the face and the control indices fixed, so after the
 first mouse move every answer is a matrix-vector product.
@@ -15,20 +15,20 @@ from dataclasses import replace
 
 import numpy as np
 
-from app.animation.naturalness import PriorBounds
+from app.animation.methods import get_method
+from app.animation.naturalness import NaturalnessTest, PriorBounds
 from app.animation.node_solver import SolverSettings, node_base, pattern_operator
 from app.animation.propagation import CompiledPropagation, NodeFrames, PropagationPattern, Schedule
 from app.geometry import Similarity, fit_similarity
 
 CACHE_SIZE = 64          # compiled entries kept (faces x control patterns, patterns, frames)
-KIND = {"map-mp": "map", "map-global": "map", "no-motion-prior": "no-motion-prior",
-        "no-shape-prior": "no-shape-prior", "hpca-mp": "hpca"}
 
 
 class SolveCache:
-    def __init__(self, nodes: dict, n_points: int):
+    def __init__(self, nodes: dict, layout):
         self.nodes = nodes
-        self.n_points = n_points
+        self.layout = layout
+        self.n_points = layout.n_points
         self._lru: OrderedDict = OrderedDict()
         self._bases: dict = {}
 
@@ -78,11 +78,12 @@ class SolveCache:
         key = ("pattern", method, schedule, controls.tobytes(), settings)
         pattern = self._get(key)
         if pattern is None:
+            kind = get_method(method).node_kind
             operators = {}
             for name in dict.fromkeys(schedule.first + schedule.later):
                 local = np.nonzero(np.isin(self.nodes[name].indices, controls))[0]
                 coords = np.ravel(np.column_stack([2 * local, 2 * local + 1]))
-                operators[name] = pattern_operator(self.node_base(name, KIND[method], settings), coords,
+                operators[name] = pattern_operator(self.node_base(name, kind, settings), coords,
                                                    settings.sigma_control)
             pattern = self._put(key, PropagationPattern(operators, self.nodes, schedule, controls,
                                                         self.n_points))
@@ -98,9 +99,11 @@ class SolveCache:
                                                           neutral, tolerance, max_sweeps, scale))
         return compiled
 
-    def prior_bounds(self, neutral: np.ndarray) -> PriorBounds:
-        key = ("bounds", neutral.tobytes())
-        bounds = self._get(key)
-        if bounds is None:
-            bounds = self._put(key, PriorBounds(self.nodes, self.frames(neutral, tuple(self.nodes)), self.n_points))
-        return bounds
+    def naturalness(self, neutral: np.ndarray) -> NaturalnessTest:
+        """The naturalness test of drags on this neutral (its prior bounds and its own overlaps)."""
+        key = ("naturalness", neutral.tobytes())
+        test = self._get(key)
+        if test is None:
+            bounds = PriorBounds(self.nodes, self.frames(neutral, tuple(self.nodes)), self.n_points)
+            test = self._put(key, NaturalnessTest(bounds, self.layout, neutral))
+        return test

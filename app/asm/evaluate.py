@@ -31,8 +31,7 @@ def shared_points(layout: str) -> tuple[np.ndarray, np.ndarray]:
 def point_errors(points80: np.ndarray, truth: np.ndarray, layout: str) -> np.ndarray:
     """Per shared point: distance / the annotation's outer-eye-corner distance."""
     a, b = shared_points(layout)
-    i, j = get_layout(layout).eye_corner_indices()
-    norm = np.linalg.norm(truth[i] - truth[j])
+    norm = get_layout(layout).eye_corner_distance(truth)
     return np.linalg.norm(np.asarray(points80)[a] - np.asarray(truth)[b], axis=1) / norm
 
 

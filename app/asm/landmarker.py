@@ -267,7 +267,7 @@ class Landmarker:
             raise ValueError(f"{p}: landmarker model is missing {exc.args[0]!r}") from None
         from app.landmarks import get_layout
 
-        frame = ReferenceFrame(shape_model.mean_, get_layout("face80").eye_corner_indices(), float(eye_px),
+        frame = ReferenceFrame(shape_model.mean_, get_layout("face80").outer_eye_corners(), float(eye_px),
                                int(n_levels))
         return cls(shape_model, frame, local, start, schedule, info=info)
 

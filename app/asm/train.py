@@ -85,7 +85,7 @@ def train_models(greys: list[np.ndarray], shapes: np.ndarray, options: TrainOpti
     if options.mirror:
         all_shapes += [mirror_shape(s, g.shape[1]) for g, s in zip(greys, shapes)]
     shape_model = ShapeModel().fit(np.array(all_shapes))
-    frame = ReferenceFrame(shape_model.mean_, layout.eye_corner_indices(), options.eye_corner_px,
+    frame = ReferenceFrame(shape_model.mean_, layout.outer_eye_corners(), options.eye_corner_px,
                            options.n_levels)
     if options.local == "patch":
         local = PatchExperts(options.n_levels, layout.n_points, **options.extra).begin()

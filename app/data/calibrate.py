@@ -20,7 +20,6 @@ from __future__ import annotations
 import numpy as np
 
 from app.data.pairs import PairsArchive
-from app.geometry import fit_similarity
 from app.landmarks import convert, get_layout
 
 CALIBRATION_POINTS = ("mouth_right", "mouth_left", "upper_lip_top", "lower_lip_bottom",
@@ -36,11 +35,8 @@ STILL_TOLERANCE = 0.012
 def normalised_motion(pairs: PairsArchive) -> np.ndarray:
     """Displacements (K, N, 2) after eye-corner alignment, in units of eye-corner distance."""
     layout = get_layout(pairs.layout)
-    corners = layout.anatomical("right_eye_outer", "right_eye_inner", "left_eye_inner", "left_eye_outer")
-    aligned = fit_similarity(pairs.expression[:, corners], pairs.neutral[:, corners]).apply(pairs.expression)
-    outer = layout.eye_corner_indices()
-    iod = np.linalg.norm(pairs.neutral[:, outer[0]] - pairs.neutral[:, outer[1]], axis=1)
-    return (aligned - pairs.neutral) / iod[:, None, None]
+    aligned = layout.align_by_eye_corners(pairs.expression, pairs.neutral)
+    return (aligned - pairs.neutral) / layout.eye_corner_distance(pairs.neutral)[:, None, None]
 
 
 def _angle_between(u: np.ndarray, v: np.ndarray) -> float:

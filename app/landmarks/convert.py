@@ -42,11 +42,6 @@ def _jaw(shape: np.ndarray, indices, n: int) -> np.ndarray:
     return np.vstack([right, left[1:]])
 
 
-def _eye_corner_distance(shape: np.ndarray, layout_name: str) -> float:
-    i, j = get_layout(layout_name).eye_corner_indices()
-    return float(np.linalg.norm(shape[i] - shape[j]))
-
-
 def _lower_brow_edge(upper: np.ndarray, eye_centre: np.ndarray, scale: float) -> np.ndarray:
     """Synthesised lower brow edge for layouts that mark only the upper edge.
 
@@ -72,18 +67,11 @@ def _ala(alar_base: np.ndarray, subnasale: np.ndarray, tip: np.ndarray) -> np.nd
     return alar_base + 0.15 * (alar_base - subnasale) + 0.5 * (tip - subnasale)
 
 
-def _face_up_direction(shape: np.ndarray, right_eye: int, left_eye: int) -> tuple[np.ndarray, np.ndarray]:
-    across = shape[left_eye] - shape[right_eye]
-    across = across / (np.linalg.norm(across) + 1e-12)
-    down = np.array([-across[1], across[0]])  # image y grows downwards
-    return across, down
-
-
-def _contour_at_height(contour: np.ndarray, level_point: np.ndarray, across: np.ndarray,
-                       down: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Where the two halves of the jaw contour cross the face-horizontal line through a point."""
+def _contour_at_height(contour: np.ndarray, level_point: np.ndarray, frame) -> tuple[np.ndarray, np.ndarray]:
+    """Where the two halves of the jaw contour cross the face-horizontal line through a point
+    (horizontal in the face's eye ``frame``)."""
     dense = smooth_curve(contour, samples_per_segment=16)
-    height = (dense - level_point) @ down
+    height = frame.apply(dense)[:, 1] - frame.apply(level_point[None])[0, 1]
     half = len(dense) // 2
     out = []
     for part_slice in (slice(0, half + 1), slice(half, None)):
@@ -101,7 +89,7 @@ def _contour_at_height(contour: np.ndarray, level_point: np.ndarray, across: np.
 @_register("ibug68", "face80")
 def _ibug68_to_face80(s: np.ndarray) -> np.ndarray:
     out = np.zeros((80, 2))
-    d = _eye_corner_distance(s, "ibug68")
+    d = get_layout("ibug68").eye_corner_distance(s)
     out[0:15] = _jaw(s, range(0, 17), 15)
     right_upper = s[17:22]                                   # outer -> inner
     out[15:20] = right_upper
@@ -180,9 +168,8 @@ def _face80_to_ar22(s: np.ndarray) -> np.ndarray:
             12: 44, 13: 14, 14: 52, 15: 55, 16: 57, 17: 63, 18: 69, 19: 7}
     for i, j in take.items():
         out[i] = s[j]
-    across, down = _face_up_direction(s, 31, 44)
     mouth_level = 0.5 * (s[60] + s[66])
-    out[20], out[21] = _contour_at_height(s[0:15], mouth_level, across, down)
+    out[20], out[21] = _contour_at_height(s[0:15], mouth_level, get_layout("face80").eye_frame(s))
     return out
 
 

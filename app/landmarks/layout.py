@@ -17,7 +17,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from app.geometry import Similarity, fit_similarity, similarity_from_two_points
+
 COMPONENTS = ("LE", "RE", "LB", "RB", "NS", "MS", "FC")
+# Where the outer eye corners sit in a face's eye frame (``Layout.eye_frame``).
+_FRAME_RIGHT, _FRAME_LEFT = np.array([-0.5, 0.0]), np.array([0.5, 0.0])
 
 # The face tree of Sect. 4.2.  The nose sits in the lower face: its moving parts
 # (alae, nostrils, tip) move with the upper lip (AU9 nose wrinkler, AU10 upper-lip
@@ -143,9 +147,52 @@ class Layout:
             raise ValueError(f"layout {self.name!r} has no anatomical point {missing[0]!r}")
         return np.asarray([self.anatomy[n] for n in names], dtype=np.intp)
 
-    def eye_corner_indices(self) -> np.ndarray:
+    def _named_points(self, *names: str) -> np.ndarray:
+        """``anatomical(*names)``, built once (read-only): frames are built on every drag."""
+        key = ("named",) + names
+        cached = self._node_cache.get(key)
+        if cached is None:
+            cached = self.anatomical(*names)
+            cached.setflags(write=False)
+            self._node_cache[key] = cached
+        return cached
+
+    def outer_eye_corners(self) -> np.ndarray:
         """Outer eye corners (right, left): the normaliser of every error measure here."""
-        return self.anatomical("right_eye_outer", "left_eye_outer")
+        return self._named_points("right_eye_outer", "left_eye_outer")
+
+    def eye_corners(self) -> np.ndarray:
+        """All four eye corners (right outer, right inner, left inner, left outer).
+
+        They do not move with expression, so they align an expression onto its neutral (Sect. 5).
+        """
+        return self._named_points("right_eye_outer", "right_eye_inner", "left_eye_inner", "left_eye_outer")
+
+    def align_by_eye_corners(self, shapes: np.ndarray, onto: np.ndarray) -> np.ndarray:
+        """``shapes`` (K, N, 2) moved onto ``onto`` (K, N, 2) by the least-squares similarity of
+        their four eye corners: an expression onto its neutral, head motion removed (Sect. 5)."""
+        corners = self.eye_corners()
+        shapes = np.asarray(shapes, dtype=float)
+        return fit_similarity(shapes[..., corners, :], np.asarray(onto, dtype=float)[..., corners, :]).apply(shapes)
+
+    def eye_corner_distance(self, shape: np.ndarray):
+        """Distance between the outer eye corners of a shape (N, 2) -> float, or a batch (..., N, 2) -> array."""
+        right, left = self.outer_eye_corners()
+        shape = np.asarray(shape, dtype=float)
+        distance = np.linalg.norm(shape[..., left, :] - shape[..., right, :], axis=-1)
+        return float(distance) if distance.ndim == 0 else distance
+
+    def eye_frame(self, shape: np.ndarray) -> Similarity:
+        """The similarity into the face's own frame: origin between the outer eye corners, x from
+        the subject's right corner to the left one, y down (image-like), unit their distance.
+
+        Every test and measure that must hold at any scale and in-plane rotation runs in it.
+        Works on one shape (N, 2) or a batch (K, N, 2); raises ``ValueError`` when the two
+        corners coincide.
+        """
+        right, left = self.outer_eye_corners()
+        shape = np.asarray(shape, dtype=float)
+        return similarity_from_two_points(shape[..., right, :], shape[..., left, :], _FRAME_RIGHT, _FRAME_LEFT)
 
     # -- checks -------------------------------------------------------------
     def _validate(self) -> None:

@@ -1,14 +1,33 @@
-"""Is a face geometrically possible?  The checks behind the naturalness test (``--wild``).
+"""Is a face geometrically possible, and did a change make it less so?
 
-A face is implausible when a brow crosses into its eye, an upper lid falls
-below its lower lid, the lips cross, or the jaw contour folds.  All tests run
-in the face's own frame (x along the eye-corner line, y down), so they hold at
-any rotation and scale, and use the layout's components, ``opposing`` pairs and
-anatomy, so they work for every built-in layout.
+A face is implausible when a brow crosses into its eye, an upper lid falls below its
+lower lid, the lips cross, or the jaw contour folds.  Every test measures an *overlap*
+(how far one part has gone through another, in outer-eye-corner distances, positive when
+crossed) in the face's own eye frame (``Layout.eye_frame``), so it holds at any rotation
+and scale.  The tests read the layout's curves, ``opposing`` pairs and anatomy, so they
+work for every built-in layout.
+
+* **Brow into eye**, per side: at each x where brow and eye overlap, the lowest point of
+  the brow outline against the highest point of the eye outline *at the same x*.  (A test
+  of the brow's lowest point against the eye's highest point anywhere fails on real
+  people whose brow tail runs down beside the eye: 2 % of HELEN's annotated faces and 12 %
+  of the landmarker's detections; at the same x it fails on 0.1 % of either -- see
+  docs/expression-model.md.)
+* **Lids, lips**: the upper point of each opposing pair against its lower point.
+* **Contour**: self-crossings, a segment turning back on the one before it, the chin
+  above the lower lip.
+
+``violations(face)`` judges a face absolutely (``tolerance`` absorbs marking noise: a
+touching lip is fine, one a millimetre through its partner is not).
+``violations(face, neutral=x0)`` judges what a change did: a part that already overlaps
+in the neutral (a landmarker's brow a hair into the eye) may not go further than it
+already was, by more than the tolerance; every other part as before.  The second form is
+the one an editor needs -- a drag is refused for what it does, not for the photo.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -16,95 +35,189 @@ import numpy as np
 from app.landmarks.registry import get_layout
 
 CHECKS = ("brow_crosses_eye", "lids_cross", "lips_cross", "contour_folds")
+TOLERANCE = 0.01                 # eye-corner distances: about a millimetre
+TURN_BACK_COSINE = -0.5          # consecutive jaw segments more opposed than this fold
+NO_OVERLAP = -1.0                # the overlap of parts that do not meet at all
 
 
-def face_frame(shape: np.ndarray, layout) -> np.ndarray:
-    """``shape`` rotated so the outer eye corners are level, in units of their distance."""
-    lay = get_layout(layout)
-    right, left = lay.eye_corner_indices()
-    across = shape[left] - shape[right]
-    iod = np.linalg.norm(across)
-    if iod < 1e-9:
-        return np.zeros_like(shape)
-    c, s = across / iod
-    rot = np.array([[c, s], [-s, c]])
-    return (shape - 0.5 * (shape[left] + shape[right])) @ rot.T / iod
+@dataclass(frozen=True, eq=False)
+class _Plan:
+    """Index arrays of one layout's tests, and which check each overlap column belongs to.
+
+    Everything is laid out so that a batch of faces is tested in a few array operations
+    (the naturalness guard tests up to 64 candidate faces per drag).
+    """
+
+    outline_segments: np.ndarray  # (S, 2, M, 2) per side: brow then eye outline segments
+    outline_points: np.ndarray    # (S, 2, P) per side: brow then eye outline points
+    pairs: np.ndarray             # (P, 2) upper, lower: lids then lips
+    contour: np.ndarray | None    # jaw point indices, in order
+    crossing_points: tuple        # point indices of the jaw's crossing test (``_crossing_points``)
+    chin_lip: tuple | None        # (chin, lower lip bottom)
+    checks: np.ndarray            # check index of each overlap column
+    starts: np.ndarray            # first column of each check present (for ``reduceat``)
+    present: np.ndarray           # indices into CHECKS of those checks
+
+
+# Brow heights are maxima of y, eye heights maxima of -y: one reduction serves both.
+_OUTLINE_SIGN = np.array([1.0, -1.0])[:, None, None]
+
+
+def _segments(curve) -> np.ndarray:
+    idx = list(curve.indices)
+    ends = idx[1:] + idx[:1] if curve.closed else idx[1:]
+    return np.array(list(zip(idx[:len(ends)], ends)), dtype=np.intp).reshape(-1, 2)
+
+
+def _padded(rows: list[np.ndarray]) -> np.ndarray:
+    """Rows of different lengths as one array, short rows padded with their last entry
+    (a repeated segment or point changes no maximum or minimum)."""
+    width = max(len(r) for r in rows)
+    return np.stack([np.concatenate([r, np.repeat(r[-1:], width - len(r), axis=0)]) for r in rows])
 
 
 @lru_cache(maxsize=None)
-def _plan(layout_name: str):
-    """Index arrays of the checks for one layout (built once)."""
+def _plan(layout_name: str) -> _Plan:
     lay = get_layout(layout_name)
-    sides = [(np.array(lay.components[b]), np.array(lay.components[e])) for b, e in (("RB", "RE"), ("LB", "LE"))]
-    lid_pairs = np.array([p for name, pairs in lay.opposing.items() if "lids" in name for p in pairs],
-                         dtype=np.intp).reshape(-1, 2)
-    lip_pairs = np.array([p for name, pairs in lay.opposing.items() if "lids" not in name for p in pairs],
-                         dtype=np.intp).reshape(-1, 2)
-    curve = next((c for c in lay.curves if c.name == "contour"), None)
-    contour = np.array(curve.indices) if curve is not None and len(curve.indices) >= 4 else None
+    curves = {c.name: c for c in lay.curves}
+    sides = [side for side in ("right", "left") if f"{side}_brow" in curves and f"{side}_eye" in curves]
+    outlines = [_segments(curves[f"{side}_{part}"]) for side in sides for part in ("brow", "eye")]
+    if sides:
+        segments = _padded(outlines).reshape(len(sides), 2, -1, 2)
+        points = _padded([np.unique(o) for o in outlines]).reshape(len(sides), 2, -1)
+    else:
+        segments, points = np.zeros((0, 2, 1, 2), np.intp), np.zeros((0, 2, 1), np.intp)
+    lid_pairs = [p for name, pairs in lay.opposing.items() if "lids" in name for p in pairs]
+    lip_pairs = [p for name, pairs in lay.opposing.items() if "lids" not in name for p in pairs]
+    contour = curves.get("contour")
+    contour = np.array(contour.indices) if contour is not None and len(contour.indices) >= 4 else None
     chin_lip = ((lay.anatomy["chin"], lay.anatomy["lower_lip_bottom"])
                 if "chin" in lay.anatomy and "lower_lip_bottom" in lay.anatomy else None)
-    return lay, sides, lid_pairs, lip_pairs, contour, chin_lip
+    checks = [0] * len(sides) + [1] * len(lid_pairs) + [2] * len(lip_pairs)
+    checks += [3] * ((2 if contour is not None else 0) + (1 if chin_lip is not None else 0))
+    checks = np.array(checks, dtype=np.intp)
+    present, starts = np.unique(checks, return_index=True)
+    crossing = _crossing_points(contour) if contour is not None else ()
+    return _Plan(segments, points, np.array(lid_pairs + lip_pairs, dtype=np.intp).reshape(-1, 2), contour,
+                 crossing, chin_lip, checks, starts, present)
 
 
-def violations(shape: np.ndarray, layout="face80", tolerance: float = 0.01) -> dict[str, bool]:
-    """Which checks ``shape`` fails (``tolerance`` in eye-corner distances, about 1 mm).
+def _brow_overlaps(f: np.ndarray, plan: _Plan) -> np.ndarray:
+    """(K, S): how far each brow's outline dips below its eye's outline at the same x.
 
-    The tolerance absorbs marking noise: touching lips or a closed eye are fine, a
-    lid or lip more than a millimetre through its opposite is not.
+    The difference of two polylines is largest at a vertex of one of them, so the outlines
+    are compared at the x of every brow and eye point inside their common x range (and at
+    its ends): exact, not sampled.
     """
-    lay, sides, lid_pairs, lip_pairs, contour, chin_lip = _plan(get_layout(layout).name)
-    f = face_frame(np.asarray(shape, dtype=float), lay)
-    out = {name: False for name in CHECKS}
-    for brow_idx, eye_idx in sides:
-        # The brow's lowest point must stay above the eye's highest point where they overlap in x.
-        b, e = f[brow_idx], f[eye_idx]
-        lo, hi = max(b[:, 0].min(), e[:, 0].min()), min(b[:, 0].max(), e[:, 0].max())
-        if hi > lo:
-            b_in = b[(b[:, 0] >= lo) & (b[:, 0] <= hi), 1]
-            e_in = e[(e[:, 0] >= lo) & (e[:, 0] <= hi), 1]
-            if len(b_in) and len(e_in) and b_in.max() > e_in.min() + tolerance:
-                out["brow_crosses_eye"] = True
-    if len(lid_pairs):
-        out["lids_cross"] = bool(np.any(f[lid_pairs[:, 0], 1] > f[lid_pairs[:, 1], 1] + tolerance))
-    if len(lip_pairs):
-        out["lips_cross"] = bool(np.any(f[lip_pairs[:, 0], 1] > f[lip_pairs[:, 1], 1] + tolerance))
-    out["contour_folds"] = _contour_folds(f, contour, chin_lip)
+    px = f[:, plan.outline_points, 0]                                        # (K, S, 2, P)
+    lo = px.min(-1).max(-1)
+    hi = px.max(-1).min(-1)
+    xs = np.clip(px.reshape(px.shape[:2] + (-1,)), lo[..., None], hi[..., None])      # (K, S, Q)
+    p, q = f[:, plan.outline_segments[..., 0]], f[:, plan.outline_segments[..., 1]]  # (K, S, 2, M, 2)
+    dx = q[..., 0] - p[..., 0]
+    dx = np.where(np.abs(dx) < 1e-12, 1e-12, dx)                            # vertical: only its ends
+    t = (xs[:, :, None, :, None] - p[:, :, :, None, :, 0]) / dx[:, :, :, None, :]    # (K, S, 2, Q, M)
+    y = (p[:, :, :, None, :, 1] + t * (q[..., 1] - p[..., 1])[:, :, :, None, :]) * _OUTLINE_SIGN
+    height = np.where((t >= 0.0) & (t <= 1.0), y, -np.inf).max(-1)          # (K, S, 2, Q)
+    gap = (height[:, :, 0] + height[:, :, 1]).max(-1)                        # brow bottom - eye top
+    return np.where((hi > lo) & np.isfinite(gap), gap, NO_OVERLAP)
+
+
+def _contour_overlaps(f: np.ndarray, plan: _Plan) -> np.ndarray:
+    """(K, 2): the number of self-crossings of the jaw, and how far a segment turns back.
+
+    Segments i and j cross when each one's ends lie on opposite sides of the other: the four
+    cross products (j's line with i's two ends, i's line with j's two ends) for every pair
+    of segments that are not neighbours, in one expression.
+    """
+    origin, ahead, other = plan.crossing_points
+    o = f[:, origin]
+    d, r = f[:, ahead] - o, f[:, other] - o
+    side = (d[..., 0] * r[..., 1] - d[..., 1] * r[..., 0]).reshape(len(f), 4, -1)
+    crossings = ((side[:, 0] * side[:, 1] < 0) & (side[:, 2] * side[:, 3] < 0)).sum(1)
+    c = f[:, plan.contour]
+    seg = c[:, 1:] - c[:, :-1]
+    squared = (seg * seg).sum(-1)
+    cosines = (seg[:, :-1] * seg[:, 1:]).sum(-1) / np.sqrt(squared[:, :-1] * squared[:, 1:] + 1e-24)
+    return np.column_stack([crossings, TURN_BACK_COSINE - cosines.min(1)])
+
+
+def _crossing_points(contour: np.ndarray) -> tuple:
+    """Point indices for ``_contour_overlaps``: per test, the line's start, its end and the point tested."""
+    i, j = np.triu_indices(len(contour) - 1, k=2)       # segment k runs from point k to k + 1
+    line = np.concatenate([j, j, i, i])
+    tested = np.concatenate([i, i + 1, j, j + 1])
+    return contour[line], contour[line + 1], contour[tested]
+
+
+def frame_coordinates(shapes: np.ndarray, layout="face80") -> np.ndarray:
+    """Shapes (N, 2) or (K, N, 2) in their own eye frames (``Layout.eye_frame``)."""
+    shapes = np.asarray(shapes, dtype=float)
+    return get_layout(layout).eye_frame(shapes).apply(shapes)
+
+
+def overlaps_in_frame(f: np.ndarray, layout="face80") -> np.ndarray:
+    """``overlaps`` of faces (K, N, 2) already in their eye frames -> (K, E)."""
+    plan = _plan(get_layout(layout).name)
+    cols = []
+    if len(plan.outline_segments):
+        cols.append(_brow_overlaps(f, plan))
+    if len(plan.pairs):
+        cols.append(f[:, plan.pairs[:, 0], 1] - f[:, plan.pairs[:, 1], 1])
+    if plan.contour is not None:
+        cols.append(_contour_overlaps(f, plan))
+    if plan.chin_lip is not None:
+        chin, lip = plan.chin_lip
+        cols.append((f[:, lip, 1] - f[:, chin, 1])[:, None])
+    return np.concatenate(cols, axis=1) if cols else np.zeros((len(f), 0))
+
+
+def overlaps(shapes: np.ndarray, layout="face80") -> np.ndarray:
+    """Every test's overlap for a face (N, 2) -> (E,) or a batch (K, N, 2) -> (K, E).
+
+    Positive where one part went through another (in eye-corner distances; the jaw's
+    entries count crossings and turned-back cosine); ``checks_of(layout)`` names the columns.
+    """
+    f = frame_coordinates(shapes, layout)
+    out = overlaps_in_frame(f if f.ndim == 3 else f[None], layout)
+    return out if f.ndim == 3 else out[0]
+
+
+def failed_in_frame(f: np.ndarray, allowed: np.ndarray, layout="face80") -> np.ndarray:
+    """(K, N, 2) faces in their eye frames -> (K, len(CHECKS)): which checks each fails."""
+    plan = _plan(get_layout(layout).name)
+    excess = overlaps_in_frame(f, layout) - allowed
+    out = np.zeros((len(f), len(CHECKS)), dtype=bool)
+    if excess.shape[1]:
+        out[:, plan.present] = np.maximum.reduceat(excess, plan.starts, axis=1) > 0
     return out
 
 
-def is_plausible(shape: np.ndarray, layout="face80") -> bool:
-    return not any(violations(shape, layout).values())
+def checks_of(layout="face80") -> np.ndarray:
+    """The check (an index into ``CHECKS``) each column of ``overlaps`` belongs to."""
+    return _plan(get_layout(layout).name).checks
 
 
-def _any_segments_cross(c: np.ndarray) -> bool:
-    """Does the open polyline ``c`` (M, 2) cross itself (non-adjacent segments only)?"""
-    p1, p2 = c[:-1], c[1:]
-    n = len(p1)
-    i, j = np.triu_indices(n, k=2)
-    a1, a2, b1, b2 = p1[i], p2[i], p1[j], p2[j]
-
-    def orient(p, q, r):
-        return (q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0])
-
-    d1, d2 = orient(b1, b2, a1), orient(b1, b2, a2)
-    d3, d4 = orient(a1, a2, b1), orient(a1, a2, b2)
-    return bool(np.any((d1 * d2 < 0) & (d3 * d4 < 0)))
+def allowed_overlaps(neutral: np.ndarray | None, layout="face80", tolerance: float = TOLERANCE) -> np.ndarray:
+    """How far each part may overlap: the tolerance, or beyond what the neutral already had."""
+    if neutral is None:
+        return np.full(len(checks_of(layout)), tolerance)
+    return np.maximum(overlaps(neutral, layout), 0.0) + tolerance
 
 
-def _contour_folds(f: np.ndarray, contour, chin_lip) -> bool:
-    """The jaw folds when it intersects itself, turns back on itself, or rises above the lower lip."""
-    if contour is None:
-        return False
-    c = f[contour]
-    if _any_segments_cross(c):
-        return True
-    seg = np.diff(c, axis=0)
-    # Turning back: consecutive segments pointing in opposite directions.
-    norms = np.linalg.norm(seg, axis=1)
-    dots = (seg[:-1] * seg[1:]).sum(1) / (norms[:-1] * norms[1:] + 1e-12)
-    if np.any(dots < -0.5):
-        return True
-    if chin_lip is not None and f[chin_lip[0], 1] < f[chin_lip[1], 1]:
-        return True
-    return False
+def failed_checks(shapes: np.ndarray, allowed: np.ndarray, layout="face80") -> np.ndarray:
+    """Which of ``CHECKS`` a face fails -> (4,), or each face of a batch -> (K, 4)."""
+    f = frame_coordinates(shapes, layout)
+    out = failed_in_frame(f if f.ndim == 3 else f[None], allowed, layout)
+    return out if f.ndim == 3 else out[0]
+
+
+def violations(shape: np.ndarray, layout="face80", tolerance: float = TOLERANCE,
+               neutral: np.ndarray | None = None) -> dict[str, bool]:
+    """Which checks ``shape`` fails: absolutely, or (given ``neutral``) compared with the neutral."""
+    failed = failed_checks(shape, allowed_overlaps(neutral, layout, tolerance), layout)
+    return {name: bool(v) for name, v in zip(CHECKS, failed)}
+
+
+def is_plausible(shape: np.ndarray, layout="face80", neutral: np.ndarray | None = None) -> bool:
+    return not any(violations(shape, layout, neutral=neutral).values())

@@ -13,8 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from app.geometry import similarity_from_two_points
-
-OUTER_EYE_CORNERS = (31, 44)   # face80: right and left outer canthi
+from app.landmarks import get_layout
 
 
 def simulated_motion(label: str, intensity: float = 1.0, seed: int = 0):
@@ -37,6 +36,6 @@ def transfer_expression(target_neutral: np.ndarray, label: str, intensity: float
     """``target_neutral`` (80, 2) plus a simulated person's ``label`` motion, aligned by the outer eye corners."""
     target = np.asarray(target_neutral, dtype=float)
     neutral, expression = simulated_motion(label, intensity, seed)
-    a, b = OUTER_EYE_CORNERS
+    a, b = get_layout("face80").outer_eye_corners()
     align = similarity_from_two_points(neutral[a], neutral[b], target[a], target[b])
     return target + align.apply_vectors(expression - neutral)

@@ -41,6 +41,7 @@ class Canvas:
         self._ghost_items: dict[str, int] = {}
         self._points: list[int] = []
         self._controls: list[int] = []
+        self._links: list[int] = []
         self._tracks: list[int] = []
         self._hover = dpg.draw_circle((0, 0), 7, color=theme.HOVER, thickness=2, parent=self._layers["overlay"],
                                       show=False)
@@ -144,6 +145,7 @@ class Canvas:
                 if name not in lines:
                     dpg.configure_item(item, show=False)
         self._draw_points(scene.points if show_points else None)
+        self._draw_links(scene)
         self._draw_controls(scene, active)
         self._draw_tracks(scene)
         self.drawn_points = scene.points
@@ -186,6 +188,19 @@ class Canvas:
             else:
                 dpg.configure_item(rect, pmin=(x - half, y - half), pmax=(x + half, y + half),
                                    fill=(0, 0, 0, 0), color=theme.PRESET_CONTROL, thickness=1.5, show=True)
+
+    def _draw_links(self, scene: Scene) -> None:
+        """A line from each held-back control to where its point stopped."""
+        dpg = self.dpg
+        while len(self._links) < len(scene.links):
+            self._links.append(dpg.draw_line((0, 0), (1, 1), color=theme.HELD_LINK, thickness=1.5,
+                                             parent=self._layers["controls"]))
+        for k, item in enumerate(self._links):
+            if k < len(scene.links):
+                (x0, y0), (x1, y1) = scene.links[k]
+                dpg.configure_item(item, p1=(float(x0), float(y0)), p2=(float(x1), float(y1)), show=True)
+            else:
+                dpg.configure_item(item, show=False)
 
     def _draw_tracks(self, scene: Scene) -> None:
         dpg = self.dpg

@@ -3,7 +3,8 @@
 None of these touch the screen or files; the ones that change the expression take
 a ``solver`` (``app.ui.solver.ModelSolver`` or any object with the same two methods):
 
-* ``solver.propagate(neutral, controls, method) -> (N, 2)``
+* ``solver.propagate(neutral, controls, method) -> Propagation`` (``app.animation``: the
+  face, and how much of the drag it follows and why)
 * ``solver.preset_controls(neutral, label, intensity) -> {index: (x, y)}``
 
 so tests can run them with the real model or with a stand-in.  Commands that make
@@ -18,7 +19,8 @@ from dataclasses import replace
 import numpy as np
 
 from app.ui.state import (
-    EDITOR_METHODS, MODES, Control, EditorState, KeyframeSpec, PhotoInfo, Preset, Settings, frozen_points,
+    EDITOR_METHODS, MODES, Control, EditorState, HeldBack, KeyframeSpec, PhotoInfo, Preset, Settings,
+    frozen_points,
 )
 
 TRACK_STEP = 1.5          # photo pixels between recorded points of a drag track
@@ -42,10 +44,13 @@ def _check_index(state: EditorState, index: int) -> int:
 def solve(state: EditorState, solver) -> EditorState:
     """Recompute the expression for the present neutral, drags and method."""
     if not state.ready:
-        return replace(state, face=None)
+        return replace(state, face=None, held_back=None)
     controls = state.control_map()
-    face = state.neutral if not controls else solver.propagate(state.neutral, controls, state.method)
-    return replace(state, face=frozen_points(face))
+    if not controls:
+        return replace(state, face=frozen_points(state.neutral), held_back=None)
+    result = solver.propagate(state.neutral, controls, state.method)
+    held = HeldBack(result.followed, result.reasons) if result.held_back else None
+    return replace(state, face=frozen_points(result.face), held_back=held)
 
 
 # -- photo and landmarks -----------------------------------------------------
@@ -72,17 +77,15 @@ def set_mode(state: EditorState, mode: str) -> EditorState:
     return replace(state, mode=mode)
 
 
-def _face_axis(points: np.ndarray) -> np.ndarray:
-    """Unit vector from the subject's right eye to the left one (the face's horizontal)."""
-    from app.landmarks import get_layout
-
-    layout = get_layout("face80") if len(points) == 80 else None
-    if layout is None:
-        return np.array([1.0, 0.0])
-    a, b = points[layout.eye_corner_indices()]
-    d = b - a
-    n = float(np.hypot(*d))
-    return d / n if n > 1e-9 else np.array([1.0, 0.0])
+def _mirrored(delta: np.ndarray, neutral: np.ndarray, layout) -> np.ndarray:
+    """``delta`` reflected across the face's midline (in its eye frame); unchanged if the eye
+    corners coincide and the face has no midline."""
+    try:
+        frame = layout.eye_frame(neutral)
+    except ValueError:
+        return delta
+    local = frame.apply_vectors(delta[None]) * np.array([-1.0, 1.0])
+    return frame.inverse().apply_vectors(local)[0]
 
 
 def move_landmark(state: EditorState, index: int, position) -> EditorState:
@@ -101,10 +104,10 @@ def move_landmark(state: EditorState, index: int, position) -> EditorState:
     if state.settings.mirror and len(points) == 80:
         from app.landmarks import get_layout
 
-        twin = int(get_layout("face80").mirror[index])
+        layout = get_layout("face80")
+        twin = int(layout.mirror[index])
         if twin != index:
-            u = _face_axis(state.neutral)
-            points[twin] += delta - 2.0 * np.dot(delta, u) * u       # reflected across the face's midline
+            points[twin] += _mirrored(delta, np.asarray(state.neutral), layout)
     return replace(state, neutral=frozen_points(points))
 
 
@@ -215,7 +218,7 @@ def _solved_keyframe(key: KeyframeSpec, neutral, solver) -> KeyframeSpec:
     if preset is not None:
         drags.update(solver.preset_controls(neutral, preset.label, preset.intensity))
     drags.update({c.index: c.position for c in key.controls})
-    face = neutral if not drags else solver.propagate(neutral, drags, key.method)
+    face = neutral if not drags else solver.propagate(neutral, drags, key.method).face
     return replace(key, face=frozen_points(face))
 
 

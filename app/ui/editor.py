@@ -448,7 +448,18 @@ class Editor:
         if ok:
             g.moved = True
             self.move_ms.append(ms)
+            if g.mode == "expression":
+                self._say_held(f"Dragging {self._name(g.index)}")
         return ms
+
+    def _say_held(self, text: str) -> None:
+        """``text`` on the status line, with how far the face follows when it is held back
+        (a warning then); the line is only rewritten when it changes."""
+        held = self.state.held_back
+        status = Status(f"{text}: {held.describe()}", "warning") if held else Status(text)
+        if status != self.status:
+            self.status = status
+            self.revision += 1
 
     def pointer_up(self) -> None:
         g = self.gesture
@@ -460,9 +471,10 @@ class Editor:
             if g.moved:
                 self._restart_sketch()
         self.revision += 1
-        if g.moved:
-            self.say(f"Moved {self._name(g.index)}" + (" (mirrored)" if self.state.settings.mirror
-                                                         and g.mode == "landmarks" else ""))
+        if g.moved and g.mode == "expression":
+            self._say_held(f"Moved {self._name(g.index)}")
+        elif g.moved:
+            self.say(f"Moved {self._name(g.index)}" + (" (mirrored)" if self.state.settings.mirror else ""))
 
     def _restart_sketch(self) -> None:
         if self.photo is not None and self.state.neutral is not None:
@@ -495,13 +507,13 @@ class Editor:
         ok = self.do(commands.apply_preset, label, intensity, self.solver,
                      merge=("preset", label) if continuing else None)
         if ok:
-            self.say(f"{label.capitalize()} at {intensity:.2f} ({self.solver.last_ms:.1f} ms)")
+            self._say_held(f"{label.capitalize()} at {intensity:.2f} ({self.solver.last_ms:.1f} ms)")
         return ok
 
     def set_method(self, method: str) -> bool:
         ok = self.do(commands.set_method, method, self.solver)
         if ok:
-            self.say(f"Method {method}: solved in {self.solver.last_ms:.2f} ms")
+            self._say_held(f"Method {method}: solved in {self.solver.last_ms:.2f} ms")
         return ok
 
     def set_mode(self, mode: str) -> bool:

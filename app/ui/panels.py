@@ -11,14 +11,13 @@ import numpy as np
 
 from app.ui import theme
 from app.ui.preview import PREVIEW_SIZE
+from app.animation.methods import get_method
 from app.ui.state import EDITOR_METHODS, EXPORT_FORMATS
 
 FORMAT_LABELS = {"gif": "GIF animation", "mp4": "MP4 video (H.264)", "png": "PNG frames (folder)",
                  "svg": "SVG frames (folder)"}
 INTERPOLATION_LABELS = {"controls": "re-solve", "faces": "blend"}
-METHOD_LABELS = {"map-mp": "map-mp (MAP + propagation)", "hpca-mp": "hpca-mp (hierarchical PCA)",
-                 "tps": "tps (thin-plate spline)", "no-shape-prior": "no-shape-prior",
-                 "no-motion-prior": "no-motion-prior"}
+METHOD_LABELS = {m: get_method(m).label for m in EDITOR_METHODS}
 
 
 def _title(dpg, text: str, fonts: dict) -> None:

@@ -8,7 +8,7 @@ so it is vectorised and cached per layout.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
@@ -17,6 +17,7 @@ from app.ui.canvas_view import CanvasView
 from app.ui.state import EditorState
 
 SAMPLES_PER_SEGMENT = 6
+LINK_MIN_PX = 2.0        # a held-back control further than this from its point is linked to it
 
 
 @dataclass(frozen=True)
@@ -29,7 +30,8 @@ class ControlMark:
 @dataclass(frozen=True, eq=False)
 class Scene:
     """Canvas-pixel geometry: ``curves`` / ``ghost`` (name -> (K, 2) polyline, closed ones
-    repeat their first point), ``points`` (N, 2), ``controls``, ``tracks`` (index -> (K, 2))."""
+    repeat their first point), ``points`` (N, 2), ``controls``, ``tracks`` (index -> (K, 2)),
+    ``links`` (K, 2, 2): from each held-back control to where its point stopped."""
 
     curves: dict
     ghost: dict
@@ -37,6 +39,7 @@ class Scene:
     controls: tuple[ControlMark, ...]
     tracks: dict
     neutral_points: np.ndarray | None
+    links: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 2)))
 
 
 @lru_cache(maxsize=4)
@@ -68,7 +71,8 @@ def build_scene(state: EditorState, view: CanvasView, face: np.ndarray | None = 
     ghost = {}
     if s.show_ghost and expression and state.neutral is not None:
         ghost = {k: view.to_canvas(v) for k, v in curve_polylines(state.neutral).items()}
-    marks, tracks = (), {}
+    marks, tracks, links = (), {}, np.zeros((0, 2, 2))
+    points = view.to_canvas(face)
     if expression:
         user = {c.index for c in state.controls}
         marks = tuple(ControlMark(i, tuple(float(v) for v in view.to_canvas(p)), i in user)
@@ -76,5 +80,8 @@ def build_scene(state: EditorState, view: CanvasView, face: np.ndarray | None = 
         if s.show_tracks:
             tracks = {c.index: view.to_canvas(np.asarray(c.track + (c.position,)))
                       for c in state.controls if c.track}
+        if state.held_back is not None and marks:
+            ends = np.array([[m.center, points[m.index]] for m in marks])
+            links = ends[np.hypot(*(ends[:, 0] - ends[:, 1]).T) > LINK_MIN_PX]
     neutral = view.to_canvas(state.neutral) if state.neutral is not None else None
-    return Scene(curves, ghost, view.to_canvas(face), marks, tracks, neutral)
+    return Scene(curves, ghost, points, marks, tracks, neutral, links)

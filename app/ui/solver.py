@@ -13,7 +13,6 @@ import time
 import numpy as np
 
 PRESET_CONTROLS = "paper15"     # the points a preset drags (the paper's 15 controls, Sect. 5.4)
-PRESET_METHOD = "map-mp"        # presets are defined with the full model whatever the selected method
 
 
 class ModelSolver:
@@ -32,20 +31,23 @@ class ModelSolver:
         self.model = model
         self.lock = threading.RLock()
         self.last_ms = 0.0
-        self._preset_index = model.layout_.control_set(PRESET_CONTROLS)
 
-    def propagate(self, neutral, controls: dict, method: str) -> np.ndarray:
+    def propagate(self, neutral, controls: dict, method: str):
+        """The ``app.animation.Propagation`` of ``controls`` on ``neutral`` by ``method``."""
         with self.lock:
             t = time.perf_counter()
-            out = self.model.propagate(neutral, controls, method=method)
+            out = self.model.propagator(method).propagate(neutral, controls)
             self.last_ms = (time.perf_counter() - t) * 1000.0
         return out
 
     def preset_controls(self, neutral, label: str, intensity: float) -> dict:
-        """The drags that stand for a trained expression: its face at the paper's 15 controls."""
+        """The drags that stand for a trained expression: its motion added to this face at the
+        paper's 15 controls (``ExpressionModel.preset_targets``).  They are the preset's full
+        targets; when a part of the face cannot follow them, the propagation holds it back
+        and says so, as for the user's own drags."""
         with self.lock:
-            face = self.model.expression(neutral, label, float(intensity), method=PRESET_METHOD)
-        return {int(i): tuple(float(v) for v in face[i]) for i in self._preset_index}
+            drags = self.model.preset_targets(neutral, label, float(intensity), PRESET_CONTROLS)
+        return {int(i): tuple(float(v) for v in p) for i, p in drags.items()}
 
     def labels(self) -> tuple[str, ...]:
         from app.data.pairs import EXPRESSIONS

@@ -12,11 +12,12 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from app.animation.methods import EDITOR_METHODS  # noqa: F401  (the methods a state may name)
+
 MODES = ("expression", "landmarks")
 STYLES = ("sketch", "photo", "both")
 EXPORT_FORMATS = ("gif", "mp4", "png", "svg")
 INTERPOLATIONS = ("controls", "faces")
-EDITOR_METHODS = ("map-mp", "hpca-mp", "tps", "no-shape-prior", "no-motion-prior")
 
 
 def frozen_points(points) -> np.ndarray:
@@ -83,6 +84,22 @@ class KeyframeSpec:
 
 
 @dataclass(frozen=True)
+class HeldBack:
+    """The face follows only ``followed`` (0-1) of the drags: they would make it unnatural
+    (``reasons``: ``app.animation.naturalness.REASONS``)."""
+
+    followed: float
+    reasons: tuple[str, ...]
+
+    def describe(self) -> str:
+        """The status line: "followed 35 %: the brow would cross the eye"."""
+        from app.animation.naturalness import REASON_TEXT
+
+        why = " and ".join(REASON_TEXT.get(r, r) for r in self.reasons) or "the face would be unnatural"
+        return f"followed {self.followed:.0%}: {why}"
+
+
+@dataclass(frozen=True)
 class Settings:
     """What a session remembers besides the faces: display toggles and export choices."""
 
@@ -131,6 +148,7 @@ class EditorState:
     preset : Preset or None; ``preset_controls`` are the drags it stands for
     controls : the user's dragged controls (they override preset drags of the same point)
     face : (N, 2) or None -- the propagated expression for the present controls
+    held_back : HeldBack or None -- set when the face does not follow the drags all the way
     keyframes : tuple of KeyframeSpec, in play order; ``selected`` is one of them or None
     settings : Settings
     """
@@ -145,6 +163,7 @@ class EditorState:
     preset_controls: tuple[Control, ...] = ()
     controls: tuple[Control, ...] = ()
     face: np.ndarray | None = None
+    held_back: HeldBack | None = None
     keyframes: tuple[KeyframeSpec, ...] = ()
     selected: int | None = None
     settings: Settings = field(default_factory=Settings)

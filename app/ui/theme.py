@@ -38,6 +38,7 @@ CONTROL = (255, 86, 48, 255)
 CONTROL_EDGE = (255, 255, 255, 255)
 PRESET_CONTROL = (255, 196, 60, 255)
 TRACK = (255, 120, 70, 210)
+HELD_LINK = (255, 230, 90, 230)       # a held-back control to where its point stopped
 KEYFRAME = (255, 196, 60, 255)
 PLAYHEAD = (255, 86, 48, 255)
 

@@ -58,7 +58,7 @@ def build_timeline(state: EditorState, solver):
             keys.append(Keyframe(t, controls=drags) if drags else Keyframe(t, geometry=np.asarray(state.neutral)))
     method = state.method
     return Timeline(keys, neutral=np.asarray(state.neutral),
-                    solver=lambda neutral, controls: solver.propagate(neutral, controls, method),
+                    solver=lambda neutral, controls: solver.propagate(neutral, controls, method).face,
                     ease=state.settings.ease)
 
 

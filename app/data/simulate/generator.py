@@ -20,7 +20,6 @@ from app.data.simulate.actions import action_displacement, enforce_anatomy
 from app.data.simulate.identity import Identity, sample_identity
 from app.data.simulate.prototypes import POSE_HABIT, Style, sample_style
 from app.landmarks import get_layout
-from app.landmarks.plausibility import face_frame
 
 CAMERA_DISTANCE_MM = 650.0
 POSE_SD_DEG = (5.0, 4.0, 3.0)          # yaw, pitch, roll of a person's neutral photo
@@ -116,7 +115,7 @@ def annotate(points2d: np.ndarray, camera: Camera, rng: np.random.Generator) -> 
     sd[VAGUE_POINTS] *= VAGUE_FACTOR
     marked = points2d + rng.standard_normal(points2d.shape) * sd[:, None]
     layout = get_layout("face80")
-    frame = face_frame(marked, layout)
+    frame = layout.eye_frame(marked).apply(marked)
     for name in ("right_lids", "left_lids", "inner_lips"):
         for upper, lower in layout.opposing[name]:
             if frame[upper, 1] > frame[lower, 1]:

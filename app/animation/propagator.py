@@ -1,0 +1,213 @@
+"""``Propagator``: one method's way of answering drags with a trained model, and its result.
+
+The model (``ExpressionModel``) holds what was learned; a propagator holds how it is used
+-- the method, the tree mode, the guard, the solver settings -- and what it compiled for
+the faces it has seen; a ``Propagation`` says what it did.  As in menpofit: model, fitter,
+result.
+
+>>> propagator = Propagator(model, "map-mp")
+>>> result = propagator.propagate(neutral, {60: (x, y)})
+>>> result.face, result.followed, result.reasons      # (N, 2), 0.35, ('brow_crosses_eye',)
+
+The propagation is the paper's MAP (Eq. 15) over the face tree (Sect. 4.2), compiled once
+per face and control pattern into an affine map of the control displacements
+(``propagation.CompiledPropagation``), so a mouse move costs one matrix-vector product;
+guarded methods then run the naturalness test (``naturalness.closest_natural``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from app.animation.methods import get_method
+from app.animation.naturalness import closest_natural, involved_points
+from app.animation.node_solver import SolverSettings
+from app.animation.normalization import check_controls, check_face
+from app.animation.propagation import DEFAULT_MAX_SWEEPS, DEFAULT_TOLERANCE, propagate_explicit, sweep_schedule
+from app.animation.solve_cache import SolveCache
+from app.animation.tps import tps_warp
+
+MODES = ("full", "two-subtree")
+SOLVERS = ("exact", "paper-gd")
+SETTING_NAMES = ("sigma_control", "sigma_estimate", "sigma_x0", "keep_identity", "read_out")
+
+
+@dataclass(frozen=True, eq=False)
+class Propagation:
+    """What a propagation did.
+
+    Attributes
+    ----------
+    face : (N, 2) array, the propagated face in the neutral's pixels
+    followed : float
+        The share of the drag the face follows: 1 when the drag is natural, less when the
+        guard held it back (the controls moved that fraction of the way to their targets).
+    natural : bool or None
+        Whether the face is natural for the neutral; None when the method is not guarded.
+    reasons : tuple of str
+        Why the whole drag was refused (``naturalness.REASONS``); empty when it was not.
+    sweeps : int
+        Propagation sweeps made (1 for the compiled fixed point and single-node methods).
+    """
+
+    face: np.ndarray
+    followed: float = 1.0
+    natural: bool | None = None
+    reasons: tuple[str, ...] = ()
+    sweeps: int = 0
+
+    @property
+    def held_back(self) -> bool:
+        return self.followed < 1.0
+
+
+class Propagator:
+    """Propagates dragged controls through a fitted ``ExpressionModel`` with one method.
+
+    Parameters
+    ----------
+    model : ExpressionModel, fitted
+    method : str, one of ``methods.METHODS``
+    mode : ``"full"`` (default) or ``"two-subtree"`` (upper/lower face as separate roots)
+    natural : bool or None
+        Return the closest natural face when a drag is unnatural; None: the method's default
+        (on for ``map-mp`` and ``map-global``).  Never for ``tps`` and ``controls-only``.
+    solver : ``"exact"`` (default) or ``"paper-gd"`` (the paper's alternating gradient descent)
+    settings : SolverSettings, default the model's
+    tolerance, max_sweeps : stopping rule of the propagation
+    """
+
+    def __init__(self, model, method: str = "map-mp", mode: str = "full", natural: bool | None = None,
+                 solver: str = "exact", settings: SolverSettings | None = None,
+                 tolerance: float = DEFAULT_TOLERANCE, max_sweeps: int = DEFAULT_MAX_SWEEPS):
+        model._check_fitted()
+        self.model = model
+        self.method = get_method(method)
+        if mode not in MODES:
+            raise ValueError(f"unknown mode {mode!r} (known: {', '.join(MODES)})")
+        if solver not in SOLVERS:
+            raise ValueError(f"unknown solver {solver!r} (known: {', '.join(SOLVERS)})")
+        self.mode = mode
+        self.solver = solver
+        self.natural = (self.method.guarded if natural is None else bool(natural)) and self.method.node_kind is not None
+        self.settings = settings or model.settings
+        self.tolerance = float(tolerance)
+        self.max_sweeps = 1 if self.method.single_node else int(max_sweeps)
+        self._cache = SolveCache(model.nodes_, model.layout_)
+        self._schedules: dict = {}
+        self._last_neutral: tuple = (None, None, 1.0)
+
+    @classmethod
+    def from_options(cls, model, method: str = "map-mp", **options) -> "Propagator":
+        """A propagator from the keyword options of ``ExpressionModel.propagate`` (the solver
+        settings ``sigma_control`` ... ``read_out`` among them, overriding the model's)."""
+        fields = {k: options.pop(k) for k in list(options) if k in SETTING_NAMES}
+        allowed = ("mode", "natural", "solver", "tolerance", "max_sweeps")
+        unknown = [k for k in options if k not in allowed]
+        if unknown:
+            raise ValueError(f"unknown option {sorted(unknown)[0]!r} for propagate")
+        settings = replace(model.settings, **fields) if fields else None
+        return cls(model, method, settings=settings, **options)
+
+    def clear_cache(self) -> None:
+        """Forget compiled solves (benchmarks use it to time a first drag)."""
+        self._cache.clear()
+
+    def _schedule(self, controls: np.ndarray):
+        key = controls.tobytes()
+        schedule = self._schedules.get(key)
+        if schedule is None:
+            layout = self.model.layout_
+            if self.method.single_node:            # one MAP at the root node: a single solve
+                schedule = sweep_schedule({layout.root: ()}, (layout.root,), {layout.root})
+            else:
+                roots = (layout.root,) if self.mode == "full" else tuple(layout.tree[layout.root])
+                used = set(controls.tolist())
+                control_nodes = {n for n in layout.leaves() if set(layout.components[n]) & used}
+                schedule = sweep_schedule(layout.tree, roots, control_nodes)
+            if len(self._schedules) > 256:
+                self._schedules.clear()
+            schedule = self._schedules.setdefault(key, schedule)
+        return schedule
+
+    def _checked_neutral(self, neutral) -> tuple[np.ndarray, float]:
+        """The neutral, validated, and its eye-corner distance (remembered for the last face:
+        a drag sends the same neutral on every mouse move)."""
+        layout = self.model.layout_
+        x = np.asarray(neutral, dtype=float)
+        key = x.tobytes() if x.shape == (layout.n_points, 2) else None
+        if key is None or key != self._last_neutral[0]:
+            x = check_face(x, layout)
+            x.setflags(write=False)
+            self._last_neutral = (key, x, layout.eye_corner_distance(x))
+        return self._last_neutral[1], self._last_neutral[2]
+
+    def propagate(self, neutral, controls) -> Propagation:
+        """Propagate ``controls`` {point index: (x, y)} dragged on ``neutral`` (N, 2), both in pixels."""
+        x0, scale = self._checked_neutral(neutral)
+        idx, targets = check_controls(controls, len(x0))
+        if not len(idx):
+            return Propagation(x0.copy(), natural=True if self.natural else None)
+        if self.method.node_kind is None:
+            return Propagation(self._without_priors(x0, idx, targets))
+        schedule = self._schedule(idx)
+        if self.solver == "paper-gd":
+            names = tuple(dict.fromkeys(schedule.first + schedule.later))
+            frames = self._cache.frames(x0, names)
+
+            def solve(moved):
+                moved = x0[idx] if moved is None else moved
+                return propagate_explicit(self.model.nodes_, schedule, frames, x0, dict(zip(idx.tolist(), moved)),
+                                          self.method.node_kind, self.settings, solver="paper-gd",
+                                          tolerance=self.tolerance, max_sweeps=self.max_sweeps, scale=scale)
+        else:
+            compiled = self._cache.compiled(x0, self.method.name, schedule, idx, self.settings, self.tolerance,
+                                            self.max_sweeps, scale)
+
+            def solve(moved):
+                if moved is None:
+                    return compiled.at_rest(), compiled.sweeps
+                return compiled.solve(moved), compiled.sweeps
+        face, sweeps = solve(targets)
+        if not self.natural:
+            result = Propagation(face, sweeps=sweeps)
+        else:
+            result = self._closest_natural(x0, idx, targets, face, solve, sweeps)
+        if not np.all(np.isfinite(result.face)):
+            raise ValueError("propagation did not produce a finite face (degenerate input?)")
+        return result
+
+    def _closest_natural(self, x0, idx, targets, face, solve, sweeps) -> Propagation:
+        """The guard: the drag as far as it keeps the face natural.
+
+        When only some parts make it unnatural (a brow pressed into the eye by Anger while
+        the mouth is fine), only the controls on those parts are held back and the rest of
+        the drag is followed in full; otherwise every control is moved the same fraction of
+        the way.  Both are searches along a line of the affine propagation.
+        """
+        test = self._cache.naturalness(x0)
+        at_rest, _ = solve(None)
+        whole = closest_natural(at_rest, face, test)
+        if not whole.reasons:
+            return Propagation(whole.face, 1.0, True, (), sweeps)
+        wanted = ((targets - x0[idx]) ** 2).sum(1)
+        share = np.full(len(idx), whole.followed)
+        best = whole
+        involved = involved_points(whole, self.model.layout_)[idx]
+        if involved.any() and not involved.all():
+            at_free, _ = solve(np.where(involved[:, None], x0[idx], targets))
+            part = closest_natural(at_free, face, test)
+            part_share = np.where(involved, part.followed, 1.0)
+            if part.natural and part_share @ wanted > share @ wanted:
+                best, share = part, part_share
+        followed = float(share @ wanted / wanted.sum()) if wanted.sum() > 0 else 1.0
+        return Propagation(best.face, followed, best.natural, whole.reasons, sweeps)
+
+    def _without_priors(self, x0: np.ndarray, idx: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        if self.method.name == "tps":
+            return tps_warp(x0[idx], targets, x0)
+        out = x0.copy()                 # controls-only
+        out[idx] = targets
+        return out
