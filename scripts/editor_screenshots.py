@@ -7,6 +7,8 @@ Each picture is one scripted session in its own process, driven by xdotool
 
 * ``editor_expression.png`` -- both mouth corners and a brow dragged; controls as
   squares with their tracks, the neutral face as a ghost, the live sketch;
+* ``editor_held_back.png``  -- a brow pulled through its eye: the face stops where it would
+  become unnatural, a line links the control to its point, the status line says why;
 * ``editor_landmarks.png``  -- landmark mode, zoomed on the eyes, mirror editing on;
 * ``editor_timeline.png``   -- four keyframes on the timeline, one selected, an
   export under way.
@@ -58,6 +60,25 @@ def expression(app, report):
     yield from screenshot(app, Path(os.environ["MIEN_SCENARIO_DIR"]) / "editor_expression.png")
 
 
+def held_back(app, report):
+    ed, dpg = app.editor, app.dpg
+    yield from wait_idle(app)
+    app.act(ed.set_setting, show_ghost=True)
+    face = np.asarray(ed.state.neutral)
+    lo, hi = face.min(0) - (40, 70), face.max(0) + (40, 25)
+    app.canvas.fit((lo[0], lo[1], hi[0], hi[1]))
+    app._canvas_rev = -1
+    yield from wait_frames(3)
+    start = app.screen_point(25)                 # the left brow pulled down through its eye
+    end = app.canvas.to_screen(face[46] + (face[46] - face[25]) * 0.3)
+    yield from run_xdo(drag_commands(start, (int(end[0]), int(end[1])), steps=16), pause=0.03)
+    yield from wait_frames(3)
+    yield from _drag(app, 66, 22, -18)           # a mouth corner: followed in full
+    yield from wait_until(lambda: app._preview_key is not None, 10, "the preview")
+    yield from wait_frames(10)
+    yield from screenshot(app, Path(os.environ["MIEN_SCENARIO_DIR"]) / "editor_held_back.png")
+
+
 def landmarks(app, report):
     ed, dpg = app.editor, app.dpg
     yield from wait_idle(app)
@@ -105,7 +126,7 @@ def timeline(app, report):
     yield from wait_until(lambda: ed.export_job is None, 60, "the export to finish")
 
 
-SCENARIOS = {f.__name__: f for f in (expression, landmarks, timeline)}
+SCENARIOS = {f.__name__: f for f in (expression, held_back, landmarks, timeline)}
 
 
 def main() -> int:

@@ -252,7 +252,38 @@ def recover(app, report):
 
 recover.options = {"open_sample": False}
 
-SCENARIOS = {f.__name__: f for f in (drag, session, errors, crash, recover)}
+def held(app, report):
+    """A brow dragged through its eye with the mouse: the face stops, the control square stays
+    under the mouse, a line links the two and the status line says how far and why."""
+    ed, dpg = app.editor, app.dpg
+    yield from wait_idle(app)
+    brow, lid = 25, 46                               # left brow middle, left lower lid
+    neutral = np.asarray(ed.state.neutral)
+    start = app.screen_point(brow)
+    below = app.canvas.to_screen(neutral[lid] + (neutral[lid] - neutral[brow]) * 0.3)
+    yield from run_xdo(drag_commands(start, (int(below[0]), int(below[1])), steps=20), pause=0.04)
+    yield from wait_frames(4)
+    s = ed.state
+    report["status"] = ed.status.text
+    report["level"] = ed.status.level
+    report["followed"] = s.held_back.followed if s.held_back else 1.0
+    report["control_screen"] = list(app.canvas.to_screen(s.controls[0].position)) if s.controls else None
+    report["point_screen"] = list(app.canvas.to_screen(np.asarray(s.face)[brow]))
+    report["end_screen"] = [int(below[0]), int(below[1])]
+    links = [dpg.get_item_configuration(item) for item in app.canvas._links]
+    report["links"] = [[list(c["p1"]), list(c["p2"])] for c in links if c["show"]]      # canvas pixels
+    report["control_canvas"] = app.canvas.view.to_canvas(s.controls[0].position).tolist() if s.controls else None
+    report["point_canvas"] = app.canvas.view.to_canvas(np.asarray(s.face)[brow]).tolist()
+    shot = _dir() / "held.png"
+    yield from screenshot(app, shot)
+    image = _png(shot)
+    p, q = np.asarray(report["point_screen"]), np.asarray(report["control_screen"])
+    mid = np.round(0.5 * (p + q)).astype(int)
+    patch = image[mid[1] - 2:mid[1] + 3, mid[0] - 2:mid[0] + 3]
+    report["link_pixels"] = int(np.all(np.abs(patch - np.asarray(theme.HELD_LINK[:3])) <= 50, axis=-1).sum())
+
+
+SCENARIOS = {f.__name__: f for f in (drag, session, errors, crash, recover, held)}
 
 class StoredLandmarksOnly:
     """A landmarker that finds no face, so the sample opens on its stored hand-marked landmarks:

@@ -109,3 +109,16 @@ def test_crash_then_recovery(display, state_dir, tmp_path_factory):
     r = run("recover", display, state_dir, folder)
     assert "closed without saving" in r["dialog_text"]
     assert r["preset"] == "surprise" and r["dirty"], "the crashed editor's work is back, still unsaved"
+
+
+def test_a_held_back_drag_is_shown(display, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("held")
+    r = run("held", display, tmp_path_factory.mktemp("state-held"), folder)
+    assert 0.0 < r["followed"] < 0.9
+    assert r["level"] == "warning" and "followed" in r["status"] and "the brow would cross the eye" in r["status"]
+    assert np.hypot(*np.subtract(r["control_screen"], r["end_screen"])) <= 2.5, "the square stays under the mouse"
+    assert np.hypot(*np.subtract(r["control_screen"], r["point_screen"])) > 10, "the point stopped short"
+    assert len(r["links"]) == 1, r["links"]
+    (x0, y0), (x1, y1) = r["links"][0]
+    assert np.allclose([x0, y0], r["control_canvas"], atol=1.5) and np.allclose([x1, y1], r["point_canvas"], atol=1.5)
+    assert r["link_pixels"] >= 3, "the link is drawn"

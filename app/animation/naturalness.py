@@ -66,7 +66,7 @@ class PriorBounds:
     """
 
     def __init__(self, nodes: dict, frames, n_points: int):
-        rows, offsets, lows, highs, owners = [], [], [], [], []
+        rows, offsets, lows, highs = [], [], [], []
         for name, node in nodes.items():
             m = frames.forward[name].matrix
             scale = 1.0 / np.sqrt(node.motion.eigenvalues_)
@@ -80,13 +80,11 @@ class PriorBounds:
             margin = bound_margin(node.motion.n_samples_)
             lows.append(margin * node.motion_low)
             highs.append(margin * node.motion_high)
-            owners += [name] * len(scale)
         self.matrix = np.vstack(rows)
         self.matrix_t = np.ascontiguousarray(self.matrix.T)
         self.offset = np.concatenate(offsets)
         self.low = np.concatenate(lows)
         self.high = np.concatenate(highs)
-        self.row_nodes = np.array(owners)
 
     def coefficients(self, neutral: np.ndarray, faces: np.ndarray) -> np.ndarray:
         """Every node's normalised motion coefficients of faces (T, N, 2) -> (T, M)."""
@@ -101,11 +99,6 @@ class PriorBounds:
         batch = np.asarray(faces, dtype=float).reshape((-1,) + neutral.shape)
         ok = self.inside(self.coefficients(neutral, batch))
         return ok if np.ndim(faces) == 3 else bool(ok[0])
-
-    def nodes_outside(self, z: np.ndarray) -> tuple[str, ...]:
-        """The nodes whose range coefficients ``z`` (M,) of one face leave."""
-        out = (z < self.low) | (z > self.high)
-        return tuple(dict.fromkeys(self.row_nodes[out].tolist()))
 
 
 class NaturalnessTest:
@@ -176,14 +169,12 @@ class NaturalFace:
     face : (N, 2) the natural face found
     followed : float, the fraction t of the way from ``start`` to ``end`` it lies at
     reasons : why ``end`` itself was refused (``REASONS``); empty when it was natural
-    nodes : the tree nodes whose motion range ``end`` left
     natural : False only when not even ``start`` is natural (the face returned is ``start``)
     """
 
     face: np.ndarray
     followed: float
     reasons: tuple[str, ...] = ()
-    nodes: tuple[str, ...] = ()
     natural: bool = True
 
 
@@ -205,47 +196,37 @@ def _largest_natural(test: NaturalnessTest, start: np.ndarray, step: np.ndarray,
     return (None, -1) if run == 0 else (faces[run - 1], run - 1)
 
 
-def closest_natural(start: np.ndarray, end: np.ndarray, test: NaturalnessTest) -> NaturalFace:
+def judge_drag(end: np.ndarray, test: NaturalnessTest) -> tuple[np.ndarray, tuple[str, ...]]:
+    """The face of a whole drag with its contacts resolved, and why it is not natural (empty
+    when it is)."""
+    full, in_frame, _ = test.resolve_contacts(end[None])
+    geometry = test.geometry_failures(in_frame)[0]
+    inside = test.bounds.inside(test.bounds.coefficients(test.neutral, full))[0]
+    return full[0], tuple(r for r, f in zip(CHECKS, geometry) if f) + (() if inside else (MOTION_RANGE,))
+
+
+def closest_natural(start: np.ndarray, end: np.ndarray, test: NaturalnessTest,
+                    reasons: tuple[str, ...] | None = None) -> NaturalFace:
     """The natural face furthest along ``f(t) = start + t (end - start)``, t in [0, 1].
 
     The propagation is affine in the control displacements, so with ``start`` and ``end``
     the faces of the controls at two positions, f(t) is the face of the controls moved the
-    fraction t of the way.  A natural ``end`` is returned as it is (contacts resolved).
+    fraction t of the way.  A natural ``end`` is returned as it is (contacts resolved);
+    ``reasons`` are ``judge_drag``'s for ``end`` when the caller has them already.
     """
-    full, in_frame, _ = test.resolve_contacts(end[None])
-    geometry = test.geometry_failures(in_frame)[0]
-    z_full = test.bounds.coefficients(test.neutral, full)[0]
-    nodes = test.bounds.nodes_outside(z_full)
-    if not geometry.any() and not nodes:
-        return NaturalFace(full[0], 1.0)
-    reasons = tuple(r for r, f in zip(CHECKS, geometry) if f) + ((MOTION_RANGE,) if nodes else ())
+    if reasons is None:
+        full, reasons = judge_drag(end, test)
+        if not reasons:
+            return NaturalFace(full, 1.0)
     step = end - start
     z_start = test.bounds.coefficients(test.neutral, start[None])[0]
     z_step = test.bounds.coefficients(test.neutral, end[None])[0] - z_start
     coarse = np.linspace(0.0, 1.0, GRID + 1)[:-1]
     face, k = _largest_natural(test, start, step, z_start, z_step, coarse)
     if face is None:
-        return NaturalFace(test.resolve_contacts(start[None])[0][0], 0.0, reasons, nodes, natural=False)
+        return NaturalFace(test.resolve_contacts(start[None])[0][0], 0.0, reasons, natural=False)
     fine = coarse[k] + np.linspace(0.0, 1.0 / GRID, GRID + 1)[1:-1]
     better, j = _largest_natural(test, start, step, z_start, z_step, fine)
     if better is None:
-        return NaturalFace(face, float(coarse[k]), reasons, nodes)
-    return NaturalFace(better, float(fine[j]), reasons, nodes)
-
-
-# Which parts of the face each reason involves (components of ``Layout``).
-PARTS = {"brow_crosses_eye": ("RB", "LB", "RE", "LE"), "lids_cross": ("RE", "LE"), "lips_cross": ("MS",),
-         "contour_folds": ("FC", "MS")}
-
-
-def involved_points(result: NaturalFace, layout) -> np.ndarray:
-    """The points of every part that made the full drag unnatural (bool (N,)): the parts of
-    each failed check, and every point of each node whose motion range was left."""
-    lay = get_layout(layout)
-    mask = np.zeros(lay.n_points, dtype=bool)
-    for reason in result.reasons:
-        for part in PARTS.get(reason, ()):
-            mask[list(lay.components[part])] = True
-    for node in result.nodes:
-        mask[lay.node_indices(node)] = True
-    return mask
+        return NaturalFace(face, float(coarse[k]), reasons)
+    return NaturalFace(better, float(fine[j]), reasons)

@@ -22,7 +22,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from app.animation.methods import get_method
-from app.animation.naturalness import closest_natural, involved_points
+from app.animation.naturalness import closest_natural, judge_drag
 from app.animation.node_solver import SolverSettings
 from app.animation.normalization import check_controls, check_face
 from app.animation.propagation import DEFAULT_MAX_SWEEPS, DEFAULT_TOLERANCE, propagate_explicit, sweep_schedule
@@ -98,6 +98,10 @@ class Propagator:
         self._cache = SolveCache(model.nodes_, model.layout_)
         self._schedules: dict = {}
         self._last_neutral: tuple = (None, None, 1.0)
+        leaves = model.layout_.leaves()
+        self._leaf_of = np.zeros(model.layout_.n_points, dtype=np.intp)     # each point's part of the face
+        for k, leaf in enumerate(leaves):
+            self._leaf_of[list(model.layout_.components[leaf])] = k
 
     @classmethod
     def from_options(cls, model, method: str = "map-mp", **options) -> "Propagator":
@@ -182,28 +186,36 @@ class Propagator:
     def _closest_natural(self, x0, idx, targets, face, solve, sweeps) -> Propagation:
         """The guard: the drag as far as it keeps the face natural.
 
-        When only some parts make it unnatural (a brow pressed into the eye by Anger while
-        the mouth is fine), only the controls on those parts are held back and the rest of
-        the drag is followed in full; otherwise every control is moved the same fraction of
-        the way.  Both are searches along a line of the affine propagation.
+        The controls are grouped by the part of the face they sit on (the tree's leaves).
+        With one group, every control moves the same fraction of the way.  With several,
+        each part's drag is first followed as far as it stays natural on its own, then all of
+        them together as far as they stay natural together -- so a brow pulled into the eye
+        stops while the mouth dragged with it follows in full.  Every step is a search along
+        a line of the affine propagation; the better of the two answers is kept.
         """
         test = self._cache.naturalness(x0)
+        resolved, reasons = judge_drag(face, test)
+        if not reasons:
+            return Propagation(resolved, 1.0, True, (), sweeps)
         at_rest, _ = solve(None)
-        whole = closest_natural(at_rest, face, test)
-        if not whole.reasons:
-            return Propagation(whole.face, 1.0, True, (), sweeps)
         wanted = ((targets - x0[idx]) ** 2).sum(1)
-        share = np.full(len(idx), whole.followed)
-        best = whole
-        involved = involved_points(whole, self.model.layout_)[idx]
-        if involved.any() and not involved.all():
-            at_free, _ = solve(np.where(involved[:, None], x0[idx], targets))
-            part = closest_natural(at_free, face, test)
-            part_share = np.where(involved, part.followed, 1.0)
-            if part.natural and part_share @ wanted > share @ wanted:
-                best, share = part, part_share
+        best, share = None, np.zeros(len(idx))
+        groups = self._leaf_of[idx]
+        if len(np.unique(groups)) > 1:
+            fractions = np.ones(len(idx))
+            for g in np.unique(groups):
+                alone, _ = solve(np.where((groups == g)[:, None], targets, x0[idx]))
+                fractions[groups == g] = closest_natural(at_rest, alone, test).followed
+            joint, _ = solve(x0[idx] + fractions[:, None] * (targets - x0[idx]))
+            together = closest_natural(at_rest, joint, test)
+            if together.natural:
+                best, share = together, together.followed * fractions
+        if best is None or best.followed < 1.0:       # every part as far as the whole stays natural
+            whole = closest_natural(at_rest, face, test, reasons)
+            if best is None or whole.followed * wanted.sum() > share @ wanted:
+                best, share = whole, np.full(len(idx), whole.followed)
         followed = float(share @ wanted / wanted.sum()) if wanted.sum() > 0 else 1.0
-        return Propagation(best.face, followed, best.natural, whole.reasons, sweeps)
+        return Propagation(best.face, min(followed, 1.0 - 1e-9), best.natural, reasons, sweeps)
 
     def _without_priors(self, x0: np.ndarray, idx: np.ndarray, targets: np.ndarray) -> np.ndarray:
         if self.method.name == "tps":

@@ -23,7 +23,7 @@ from app.landmarks import get_layout
 PRESET_SHARE = 0.5
 DRAG_SHARE = 0.7
 DRAG_LENGTH = 0.05
-_UP_OUT = np.array([0.7071, -0.7071])          # in the eye frame: x towards the subject's left, y down
+_UP_OUT = np.array([1.0, -1.0]) / np.sqrt(2.0)  # in the eye frame: x towards the subject's left, y down
 # Small natural drags: (name, anatomical point, direction in the eye frame of a subject's-left point).
 SIMPLE_DRAGS = (
     ("mouth corner up and out (right)", "mouth_right", _UP_OUT * (-1, 1)),

@@ -5,6 +5,12 @@ that face and control pattern compiles the propagation), then every mouse move
 solves for new targets -- 120 of them, a 2-second drag at 60 events a second.  Figures: median and p99 over all calls, and separately
 over first calls ("cold") and moves ("move"), for 1, 5 and 15 controls in both
 propagation modes.
+
+The guard (``guard``): what the naturalness test costs on top of the raw MAP.  The model's
+mean face at 250 px between the outer eye corners, the 15 controls each jittered by
+N(0, 4 px) on every call, the pattern compiled once; the same calls with ``natural=False``
+and with the guard, interleaved, so both see the same load.  ``held_back`` is the share of
+those calls the guard held back (they run its line search).
 """
 
 from __future__ import annotations
@@ -27,6 +33,32 @@ def _faces(count: int):
 def _percentiles(times: list[float]) -> dict:
     ms = np.asarray(times) * 1e3
     return {"median_ms": float(np.median(ms)), "p99_ms": float(np.percentile(ms, 99)), "calls": int(len(ms))}
+
+
+def _guard(model, calls: int) -> dict:
+    from app.animation.evaluation import ranked_controls
+
+    face = model.mean_neutral() * 250.0 + 320.0
+    controls = ranked_controls("face80", 15)
+    raw, guarded = model.propagator("map-mp", natural=False), model.propagator("map-mp")
+    rng = np.random.default_rng(0)
+    times = {"raw": [], "guarded": []}
+    held = 0
+    for k in range(calls + 1):
+        drags = {int(i): face[i] + rng.normal(0.0, 4.0, 2) for i in controls}
+        for name, propagator in (("raw", raw), ("guarded", guarded)):
+            start = time.perf_counter()
+            result = propagator.propagate(face, drags)
+            if k:                           # the first call compiles the pattern
+                times[name].append(time.perf_counter() - start)
+        held += bool(k and result.held_back)
+    out = {}
+    for name, t in times.items():
+        ms = np.asarray(t) * 1e3
+        out[name] = {"median_ms": float(np.median(ms)), "p90_ms": float(np.percentile(ms, 90)),
+                     "p99_ms": float(np.percentile(ms, 99)), "calls": int(len(ms))}
+    out["held_back"] = held / calls
+    return out
 
 
 def run(quick: bool = False) -> dict:
@@ -56,6 +88,7 @@ def run(quick: bool = False) -> dict:
                     (cold if step == 0 else warm).append(elapsed)
             results[f"{mode}/{n}_controls"] = {"all": _percentiles(all_times), "cold": _percentiles(cold),
                                                "move": _percentiles(warm)}
+    results["guard"] = _guard(model, 500 if quick else 5000)
     # Presets: the six expressions on a new face (nothing compiled before).
     times = []
     for label in ("happy", "anger", "disgust", "fear", "sadness", "surprise"):

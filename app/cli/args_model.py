@@ -21,10 +21,16 @@ def register(sub) -> None:
     p.add_argument("path", nargs="?", default=None)
     p.set_defaults(handler="app.cli.model_cmd:info")
 
-    p = sub.add_parser("evaluate", help="Reproduce the paper's experiments on a pairs archive.",
+    p = sub.add_parser("evaluate", help="Reproduce the paper's experiments on a pairs archive; "
+                                        "measure whether user actions take effect on photos.",
                        description="Train on the training folds, drag the controls to the true expression, "
-                                   "score the other points (NME: mean distance / outer-eye-corner distance).")
-    p.add_argument("--pairs", required=True, help="test pairs archive (.npz)")
+                                   "score the other points (NME: mean distance / outer-eye-corner distance). "
+                                   "With --actions: landmark photos with the shipped landmarker and apply "
+                                   "every preset and a few small natural drags to each.")
+    p.add_argument("--pairs", default=None, help="test pairs archive (.npz)")
+    p.add_argument("--actions", default=None, metavar="PHOTOS",
+                   help="a folder of photos: how often a preset or a small natural drag has no effect")
+    p.add_argument("--limit", type=int, default=None, metavar="N", help="with --actions: the first N photos")
     p.add_argument("--train-pairs", default=None,
                    help="train on this archive and test on --pairs (no folds; layouts converted)")
     p.add_argument("--layout", default=None, help="evaluate in this layout (pairs are converted)")

@@ -90,10 +90,59 @@ def _table(summary: dict) -> str:
 
 
 def evaluate(args) -> int:
-    import numpy as np
-
-    from app.animation import evaluation as ev
     from app.atomic import write_text
+
+    if not args.pairs and not args.actions:
+        raise MienError("give --pairs (the paper's experiments) or --actions PHOTOS (or both)")
+    report: dict = {}
+    if args.actions:
+        report["actions"] = _actions(args.actions, args.limit)
+    if args.pairs:
+        report.update(_pairs_experiments(args))
+    if args.json_out:
+        write_text(args.json_out, json.dumps(report, indent=1) + "\n")
+        print(f"wrote {args.json_out}")
+    if args.plot and args.pairs:
+        from app.animation.plots import evaluation_plot
+
+        evaluation_plot(report, args.plot)
+        print(f"wrote {args.plot}")
+    return 0
+
+
+def _actions(folder: str, limit: int | None) -> dict:
+    """Landmark the photos, then apply every preset and the small natural drags to each face."""
+    from app.animation import default_model
+    from app.animation.responsiveness import responsiveness
+    from app.asm import Landmarker, NoFaceFound
+    from app.data.readers import photo_paths
+
+    if limit is not None and limit < 1:
+        raise MienError("--limit must be a positive number of photos")
+    photos = photo_paths(folder)[:limit]
+    landmarker = Landmarker.default()
+    neutrals, missed = [], 0
+    bar = _progress("landmarking")
+    for k, photo in enumerate(photos):
+        try:
+            neutrals.append(landmarker.fit(str(photo)).points)
+        except NoFaceFound:
+            missed += 1
+        bar(k + 1, len(photos))
+    if not neutrals:
+        raise MienError(f"{folder}: the landmarker found no face in {len(photos)} photos")
+    result = responsiveness(default_model(), neutrals, progress=_progress("actions"))
+    result["photos"], result["no_face"] = len(photos), missed
+    print(f"{result['faces']} faces of {len(photos)} photos (no face found in {missed}): "
+          f"{result['failed']} of {result['cases']} actions had no effect ({result['failed_share']:.2%})")
+    for action, figures in result["actions"].items():
+        print(f"  {action:40s} no effect {figures['failed_share']:6.1%}   median share {figures['median_share']:.2f}")
+    return result
+
+
+def _pairs_experiments(args) -> dict:
+    """The paper's experiments on ``--pairs``: accuracy, the Fig. 7 sweep, wild drags."""
+    from app.animation import evaluation as ev
     from app.data.pairs import PairsArchive
 
     methods = _methods(args.methods)
@@ -149,16 +198,7 @@ def evaluate(args) -> int:
             print(f"  {m:16s} implausible {fig['implausible']:6.1%}  (" +
                   ", ".join(f"{c} {v:.1%}" for c, v in fig.items() if c != "implausible") + ")")
         report["wild"] = wild
-
-    if args.json_out:
-        write_text(args.json_out, json.dumps(report, indent=1) + "\n")
-        print(f"wrote {args.json_out}")
-    if args.plot:
-        from app.animation.plots import evaluation_plot
-
-        evaluation_plot(report, args.plot)
-        print(f"wrote {args.plot}")
-    return 0
+    return report
 
 
 def _int(text: str, what: str) -> int:

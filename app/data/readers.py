@@ -78,13 +78,20 @@ def read_muct_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     return np.array(names), shapes_arr, available
 
 
+def photo_paths(folder: str | Path) -> list[Path]:
+    """The photos of a folder (by their suffix), in name order."""
+    folder = _require_dir(Path(folder), "photos")
+    photos = [p for p in sorted(folder.iterdir()) if p.suffix.lower() in IMAGE_SUFFIXES and p.is_file()]
+    if not photos:
+        raise ValueError(f"{folder}: no photos ({', '.join(IMAGE_SUFFIXES)})")
+    return photos
+
+
 def read_photo_folder(folder: str | Path, n_points: int | None = None) -> list[tuple[Path, np.ndarray]]:
     """Photos with a same-named ``.pts`` (or ``.json``) shape beside them (300-W style)."""
     folder = _require_dir(Path(folder), "photos with .pts files")
     items = []
-    for image in sorted(folder.iterdir()):
-        if image.suffix.lower() not in IMAGE_SUFFIXES:
-            continue
+    for image in photo_paths(folder):
         for suffix in (".pts", ".json"):
             shape_file = image.with_suffix(suffix)
             if shape_file.is_file():

@@ -38,6 +38,7 @@ CHECKS = ("brow_crosses_eye", "lids_cross", "lips_cross", "contour_folds")
 TOLERANCE = 0.01                 # eye-corner distances: about a millimetre
 TURN_BACK_COSINE = -0.5          # consecutive jaw segments more opposed than this fold
 NO_OVERLAP = -1.0                # the overlap of parts that do not meet at all
+JAW_VIEWPOINT = np.array([0.0, 0.5])   # eye frame: between the nose and the mouth, inside every jaw
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,27 +124,42 @@ def _brow_overlaps(f: np.ndarray, plan: _Plan) -> np.ndarray:
     return np.where((hi > lo) & np.isfinite(gap), gap, NO_OVERLAP)
 
 
-def _contour_overlaps(f: np.ndarray, plan: _Plan) -> np.ndarray:
-    """(K, 2): the number of self-crossings of the jaw, and how far a segment turns back.
+def _crossings(f: np.ndarray, plan: _Plan) -> np.ndarray:
+    """(K,): how many pairs of jaw segments that are not neighbours cross.
 
     Segments i and j cross when each one's ends lie on opposite sides of the other: the four
     cross products (j's line with i's two ends, i's line with j's two ends) for every pair
-    of segments that are not neighbours, in one expression.
+    of segments, in one expression.
     """
     origin, ahead, other = plan.crossing_points
     o = f[:, origin]
     d, r = f[:, ahead] - o, f[:, other] - o
     side = (d[..., 0] * r[..., 1] - d[..., 1] * r[..., 0]).reshape(len(f), 4, -1)
-    crossings = ((side[:, 0] * side[:, 1] < 0) & (side[:, 2] * side[:, 3] < 0)).sum(1)
+    return ((side[:, 0] * side[:, 1] < 0) & (side[:, 2] * side[:, 3] < 0)).sum(1).astype(float)
+
+
+def _surely_simple(f: np.ndarray, plan: _Plan) -> np.ndarray:
+    """(K,) True where the jaw cannot cross itself: seen from a point inside the face its
+    polar angle grows (or falls) at every step and in all by less than a turn, so every ray
+    from that point meets it once.  A few operations instead of the crossing test."""
+    v = f[:, plan.contour] - JAW_VIEWPOINT
+    cross = v[:, :-1, 0] * v[:, 1:, 1] - v[:, :-1, 1] * v[:, 1:, 0]
+    dot = (v[:, :-1] * v[:, 1:]).sum(-1)
+    turn = np.arctan2(cross, dot).sum(1)
+    return ((cross > 0).all(1) | (cross < 0).all(1)) & (np.abs(turn) < 2 * np.pi)
+
+
+def _turn_back(f: np.ndarray, plan: _Plan) -> np.ndarray:
+    """(K,): how far a jaw segment turns back on the one before it (cosine beyond the limit)."""
     c = f[:, plan.contour]
     seg = c[:, 1:] - c[:, :-1]
     squared = (seg * seg).sum(-1)
     cosines = (seg[:, :-1] * seg[:, 1:]).sum(-1) / np.sqrt(squared[:, :-1] * squared[:, 1:] + 1e-24)
-    return np.column_stack([crossings, TURN_BACK_COSINE - cosines.min(1)])
+    return TURN_BACK_COSINE - cosines.min(1)
 
 
 def _crossing_points(contour: np.ndarray) -> tuple:
-    """Point indices for ``_contour_overlaps``: per test, the line's start, its end and the point tested."""
+    """Point indices for ``_crossings``: per test, the line's start, its end and the point tested."""
     i, j = np.triu_indices(len(contour) - 1, k=2)       # segment k runs from point k to k + 1
     line = np.concatenate([j, j, i, i])
     tested = np.concatenate([i, i + 1, j, j + 1])
@@ -156,16 +172,29 @@ def frame_coordinates(shapes: np.ndarray, layout="face80") -> np.ndarray:
     return get_layout(layout).eye_frame(shapes).apply(shapes)
 
 
-def overlaps_in_frame(f: np.ndarray, layout="face80") -> np.ndarray:
-    """``overlaps`` of faces (K, N, 2) already in their eye frames -> (K, E)."""
+def overlaps_in_frame(f: np.ndarray, layout="face80", screen: np.ndarray | None = None) -> np.ndarray:
+    """``overlaps`` of faces (K, N, 2) already in their eye frames -> (K, E).
+
+    With ``screen`` (the allowed overlap of each column), the two costly tests are first
+    bounded cheaply -- a brow entirely above its eye, a jaw that cannot cross itself -- and
+    run in full only where the bound exceeds what is allowed: the result then decides every
+    test exactly, but below the allowed values it may hold bounds instead of overlaps.
+    """
     plan = _plan(get_layout(layout).name)
     cols = []
     if len(plan.outline_segments):
-        cols.append(_brow_overlaps(f, plan))
+        brows = None
+        if screen is not None:      # the brow's lowest point against the eye's highest: an upper bound
+            brows = f[:, plan.outline_points[:, 0], 1].max(-1) - f[:, plan.outline_points[:, 1], 1].min(-1)
+            if (brows > screen[:brows.shape[1]]).any():
+                brows = None
+        cols.append(_brow_overlaps(f, plan) if brows is None else brows)
     if len(plan.pairs):
         cols.append(f[:, plan.pairs[:, 0], 1] - f[:, plan.pairs[:, 1], 1])
     if plan.contour is not None:
-        cols.append(_contour_overlaps(f, plan))
+        simple = screen is not None and _surely_simple(f, plan).all()
+        cols.append((np.zeros(len(f)) if simple else _crossings(f, plan))[:, None])
+        cols.append(_turn_back(f, plan)[:, None])
     if plan.chin_lip is not None:
         chin, lip = plan.chin_lip
         cols.append((f[:, lip, 1] - f[:, chin, 1])[:, None])
@@ -186,7 +215,7 @@ def overlaps(shapes: np.ndarray, layout="face80") -> np.ndarray:
 def failed_in_frame(f: np.ndarray, allowed: np.ndarray, layout="face80") -> np.ndarray:
     """(K, N, 2) faces in their eye frames -> (K, len(CHECKS)): which checks each fails."""
     plan = _plan(get_layout(layout).name)
-    excess = overlaps_in_frame(f, layout) - allowed
+    excess = overlaps_in_frame(f, layout, screen=allowed) - allowed
     out = np.zeros((len(f), len(CHECKS)), dtype=bool)
     if excess.shape[1]:
         out[:, plan.present] = np.maximum.reduceat(excess, plan.starts, axis=1) > 0

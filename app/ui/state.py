@@ -92,11 +92,11 @@ class HeldBack:
     reasons: tuple[str, ...]
 
     def describe(self) -> str:
-        """The status line: "followed 35 %: the brow would cross the eye"."""
+        """The status line: "drags followed 35 %: the brow would cross the eye"."""
         from app.animation.naturalness import REASON_TEXT
 
         why = " and ".join(REASON_TEXT.get(r, r) for r in self.reasons) or "the face would be unnatural"
-        return f"followed {self.followed:.0%}: {why}"
+        return f"drags followed {self.followed:.0%}: {why}"
 
 
 @dataclass(frozen=True)

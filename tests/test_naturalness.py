@@ -1,0 +1,230 @@
+"""Naturalness judged against the person's own neutral, the Propagator and its Propagation."""
+
+import numpy as np
+import pytest
+
+from app.animation import METHODS, ExpressionModel, Propagator, default_model, get_method
+from app.animation.evaluation import ranked_controls, wild_drag
+from app.animation.methods import EDITOR_METHODS, GUARDED
+from app.animation.naturalness import CONTACTS
+from app.animation.responsiveness import drag_targets, mean_motion, preset_reference, respond, responsiveness
+from app.data.simulate.generator import simulate_database
+from app.landmarks import convert, get_layout
+from app.landmarks.plausibility import overlaps, violations
+
+LAYOUT = get_layout("face80")
+LEFT_BROW = list(LAYOUT.components["LB"])
+LEFT_BROW_COLUMN = 1              # overlaps(): the right brow's, then the left brow's
+LEFT_EYE_TOP = [41, 42, 43]
+
+
+@pytest.fixture(scope="module")
+def model():
+    return default_model()
+
+
+def _in_frame(shape):
+    return LAYOUT.eye_frame(shape).apply(shape)
+
+
+def _from_frame(frame_points, like):
+    return LAYOUT.eye_frame(like).inverse().apply(frame_points)
+
+
+def low_brow_face(model, into_eye=0.013, size=250.0):
+    """The model's mean face at ``size`` px, its left brow's lower edge pushed ``into_eye``
+    eye-corner distances below the top of the eye (as the landmarker placed it on astronaut.png)."""
+    face = model.mean_neutral() * size + np.array([320.0, 300.0])
+    f = _in_frame(face)
+    f[LEFT_BROW, 1] += into_eye - overlaps(face)[LEFT_BROW_COLUMN]     # the brow moved straight down
+    return _from_frame(f, face)
+
+
+def test_eye_frame_puts_the_outer_corners_at_plus_minus_half():
+    rng = np.random.default_rng(0)
+    face = default_model().mean_neutral()
+    for _ in range(3):
+        angle, scale, shift = rng.uniform(-1, 1), rng.uniform(20, 400), rng.uniform(-500, 500, 2)
+        rot = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+        moved = face @ rot.T * scale + shift
+        f = _in_frame(moved)
+        assert np.allclose(f[LAYOUT.outer_eye_corners()], [[-0.5, 0.0], [0.5, 0.0]])
+        assert np.allclose(f, _in_frame(face), atol=1e-9)          # the frame undoes rotation and scale
+        assert LAYOUT.eye_corner_distance(moved) == pytest.approx(scale)
+    batch = np.stack([face, face * 3.0])
+    assert np.allclose(LAYOUT.eye_corner_distance(batch), [1.0, 3.0])
+    with pytest.raises(ValueError, match="degenerate"):
+        LAYOUT.eye_frame(np.zeros((80, 2)))
+
+
+def test_brow_is_compared_with_the_eye_at_the_same_x(model):
+    face = model.mean_neutral()
+    f = _in_frame(face)
+    # The brow tail runs down beside the eye, below the top of the eye but above the lid where
+    # it is: real people look like this; the old test (the brow's lowest point against the
+    # eye's highest point anywhere) called it a brow inside the eye.
+    tail_x = f[44, 0] - 0.03                                # just inside the outer eye corner
+    lid_there = np.interp(tail_x, f[[42, 43, 44], 0], f[[42, 43, 44], 1])
+    f[27] = f[28] = (tail_x, 0.5 * (f[42:45, 1].min() + lid_there))
+    tail = _from_frame(f, face)
+    assert f[27, 1] > f[LEFT_EYE_TOP, 1].min() + 0.01       # lower than the top of the eye ...
+    assert not violations(tail)["brow_crosses_eye"]         # ... but never inside it
+    f[27, 1] = f[28, 1] = lid_there + 0.02                  # now through the lid where it is
+    assert violations(_from_frame(f, face))["brow_crosses_eye"]
+
+
+def test_a_part_that_already_overlaps_may_not_go_further(model):
+    low = low_brow_face(model)
+    assert violations(low)["brow_crosses_eye"]                       # absolutely: a flaw of the photo
+    assert not any(violations(low, neutral=low).values())            # against itself: nothing changed
+    f = _in_frame(low)
+    f[23:31, 1] += 0.005                                             # within the tolerance
+    assert not violations(_from_frame(f, low), neutral=low)["brow_crosses_eye"]
+    f[23:31, 1] += 0.02                                              # further into the eye
+    assert violations(_from_frame(f, low), neutral=low)["brow_crosses_eye"]
+    # A plausible neutral is judged exactly as the absolute test judges.
+    mean = model.mean_neutral()
+    assert overlaps(mean).max() <= 0
+    assert violations(low, neutral=mean) == violations(low)
+
+
+def test_presets_and_small_drags_work_on_a_neutral_whose_brow_is_in_the_eye(model):
+    # The bug of issue 13 without shared data: on such a neutral every drag used to be
+    # bisected to ~0 % of its way and Happy, Anger and Disgust moved nothing.
+    low = low_brow_face(model)
+    reference = preset_reference(model)
+    results = respond(model, low, reference)
+    assert all(r.took_effect for r in results), [(r.action, round(r.share, 2)) for r in results if not r.took_effect]
+    for label in ("happy", "anger", "disgust"):
+        share = mean_motion(model.expression(low, label), low, LAYOUT) / reference[label]
+        assert share > 0.5, label            # Anger cannot lower this brow: it is already in the eye
+
+
+def test_natural_drags_on_plausible_faces_give_exactly_the_raw_map(model):
+    pairs = simulate_database(people=3, seed=5, intensities=(0.7, 1.0))
+    truth = LAYOUT.align_by_eye_corners(pairs.expression, pairs.neutral)
+    guarded, raw = model.propagator("map-mp"), model.propagator("map-mp", natural=False)
+    pairs_of_contacts = [p for name in CONTACTS for p in LAYOUT.opposing[name]]
+    contacts = {i for p in pairs_of_contacts for i in p}
+    for k in range(len(pairs)):
+        drags = {int(i): truth[k, i] for i in ranked_controls(LAYOUT)}
+        result = guarded.propagate(pairs.neutral[k], drags)
+        assert result.followed == 1.0 and result.reasons == () and result.natural is True
+        # The raw MAP itself, but where it pressed closed lips or lids a hair through each
+        # other: those pairs are put where they touch.
+        face, raw_face = result.face, raw.propagate(pairs.neutral[k], drags).face
+        changed = np.nonzero(np.any(face != raw_face, axis=1))[0]
+        assert set(changed) <= contacts
+        for upper, lower in pairs_of_contacts:
+            if upper in changed:
+                assert np.array_equal(face[upper], face[lower])
+
+
+def test_an_unnatural_drag_says_how_far_it_was_followed_and_why(model):
+    face = model.mean_neutral() * 200 + 300
+    iod = LAYOUT.eye_corner_distance(face)
+    brow = LAYOUT.anatomy["left_brow_middle"]
+    target = face[LAYOUT.anatomy["left_lower_lid"]] + (0, 0.1 * iod)     # the brow through the eye
+    result = Propagator(model).propagate(face, {brow: target})
+    assert 0.0 < result.followed < 0.8 and result.held_back
+    assert "brow_crosses_eye" in result.reasons and result.natural
+    assert not any(violations(result.face, neutral=face).values())
+    moved = np.dot(result.face[brow] - face[brow], target - face[brow]) / np.dot(target - face[brow],
+                                                                                 target - face[brow])
+    assert moved == pytest.approx(result.followed, abs=0.05)      # controls are met within sigma_control
+    raw = Propagator(model, natural=False).propagate(face, {brow: target})
+    assert raw.followed == 1.0 and raw.natural is None and violations(raw.face)["brow_crosses_eye"]
+
+
+def test_only_the_parts_that_would_become_unnatural_are_held_back(model):
+    low = low_brow_face(model, into_eye=0.0)
+    drags = model.preset_targets(low, "anger", 1.0)
+    result = model.propagator("map-mp").propagate(low, drags)
+    assert result.held_back and "brow_crosses_eye" in result.reasons
+    mouth = [i for i in drags if i in LAYOUT.components["MS"]]
+    reached = [np.linalg.norm(result.face[i] - drags[i]) for i in mouth]
+    assert max(reached) < 0.01 * LAYOUT.eye_corner_distance(low)        # the mouth is angry in full
+    assert result.followed > 0.5
+
+
+def test_wild_drags_give_faces_the_independent_check_accepts(model):
+    pairs = simulate_database(people=4, seed=11, intensities=(1.0,))
+    rng = np.random.default_rng(7)
+    raw_bad = 0
+    for _ in range(40):
+        neutral = pairs.neutral[rng.integers(len(pairs))]
+        _, drags = wild_drag(neutral, LAYOUT, rng)
+        result = model.propagator("map-mp").propagate(neutral, drags)
+        assert not any(violations(result.face, neutral=neutral).values())
+        assert result.natural and (result.followed == 1.0) == (not result.reasons)
+        raw_bad += any(violations(model.propagate(neutral, drags, natural=False), neutral=neutral).values())
+    assert raw_bad > 8
+
+
+def test_one_table_of_methods():
+    assert set(EDITOR_METHODS) <= set(METHODS) and set(GUARDED) == {"map-mp", "map-global"}
+    assert EDITOR_METHODS[0] == "map-mp"
+    with pytest.raises(ValueError, match="unknown method 'magic' \\(known: map-mp"):
+        get_method("magic")
+    model = ExpressionModel().fit_pairs(simulate_database(people=6, seed=1, intensities=(1.0,)))
+    face = model.mean_neutral() * 100
+    for name in METHODS:
+        result = Propagator(model, name).propagate(face, {60: face[60] + (-3, -2)})
+        assert result.face.shape == (80, 2) and np.all(np.isfinite(result.face))
+        assert (result.natural is not None) == get_method(name).guarded
+
+
+def test_propagator_rejects_bad_input(model):
+    face = model.mean_neutral() * 100
+    p = Propagator(model)
+    for controls, message in (({80: (1, 2)}, "out of range"), ({60: (np.nan, 1)}, "NaN"),
+                              ({"x": (1, 2)}, "not an integer"), ({60: (1, 2, 3)}, "pair"),
+                              ({2.5: (1, 2)}, "not an integer"), ([1, 2], "dict")):
+        with pytest.raises(ValueError, match=message):
+            p.propagate(face, controls)
+    assert np.array_equal(p.propagate(face, {60.0: (1, 2)}).face, p.propagate(face, {60: (1, 2)}).face)
+    with pytest.raises(ValueError, match="unknown mode"):
+        Propagator(model, mode="sideways")
+    with pytest.raises(ValueError, match="degenerate"):
+        p.propagate(np.zeros((80, 2)), {60: (1, 2)})
+
+
+def test_the_check_rarely_fails_on_annotated_people(helen_dir, muct_dir):
+    # A check that fails on real people is wrong, not the people: HELEN's and MUCT's manual
+    # annotations (MUCT marks both brow edges) almost never cross a brow into an eye.
+    from app.asm.evaluate import read_annotated
+    from app.data.readers import read_muct_csv
+
+    items, layout = read_annotated(helen_dir)
+    truth = np.array([s for _, s in items])
+    helen = np.mean([violations(s, layout)["brow_crosses_eye"] for s in truth])
+    _, shapes, available = read_muct_csv(muct_dir / "muct76-opencv-derived.csv")
+    muct = np.mean([violations(s, "muct76")["brow_crosses_eye"] for s in shapes[available.all(1)]])
+    converted = np.mean([violations(convert(s, layout, "face80"))["brow_crosses_eye"] for s in truth])
+    assert helen <= 0.005 and muct <= 0.005 and converted <= 0.015
+
+
+def test_actions_take_effect_on_landmarked_photos(helen_dir):
+    # Issue 13's target on a spread of HELEN photos with the shipped landmarker (docs give
+    # the whole set): at most 1 % of (face, action) cases without effect.
+    from app.asm import Landmarker, NoFaceFound
+    from app.data.readers import photo_paths
+
+    photos = photo_paths(helen_dir)[::29]
+    landmarker, neutrals = Landmarker.default(), []
+    for photo in photos:
+        try:
+            neutrals.append(landmarker.fit(str(photo)).points)
+        except NoFaceFound:
+            pass
+    result = responsiveness(default_model(), neutrals)
+    assert len(neutrals) >= 0.9 * len(photos) and result["failed_share"] <= 0.01, result["actions"]
+
+
+def test_drag_targets_are_small_and_natural(model):
+    face = model.mean_neutral() * 180 + 40
+    iod = LAYOUT.eye_corner_distance(face)
+    for name, index, target in drag_targets(face, LAYOUT):
+        assert np.linalg.norm(target - face[index]) == pytest.approx(0.05 * iod)
+        if "up" in name:
+            assert target[1] < face[index][1]
