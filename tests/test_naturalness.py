@@ -228,3 +228,13 @@ def test_drag_targets_are_small_and_natural(model):
         assert np.linalg.norm(target - face[index]) == pytest.approx(0.05 * iod)
         if "up" in name:
             assert target[1] < face[index][1]
+
+
+def test_a_preset_on_a_face_that_already_smiles_adds_to_the_smile(model):
+    mean = model.mean_neutral() * 200 + 300
+    smiling = model.expression(mean, "happy", 1.0)
+    reference = mean_motion(model.expression(mean, "happy"), mean, LAYOUT)
+    more = model.expression(smiling, "happy", 1.0)
+    assert mean_motion(more, smiling, LAYOUT) > 0.5 * reference
+    up = -LAYOUT.eye_frame(mean).apply_vectors((more - smiling)[[60, 66]])[:, 1]
+    assert np.all(up > 0), "the corners go up further"
