@@ -164,13 +164,19 @@ def detail_strokes(image: np.ndarray, geometry: np.ndarray, features=(), unit: f
 
 
 def _smooth_path(path: np.ndarray, sigma: float) -> np.ndarray:
-    """Gaussian smoothing of a traced path along its length (pixel staircases become curves)."""
-    from scipy.ndimage import gaussian_filter1d
+    """Gaussian smoothing of a traced path along its length (pixel staircases become curves).
+
+    The kernel reaches four sigmas and the ends repeat, as ``scipy.ndimage.gaussian_filter1d``
+    with ``mode="nearest"`` (the same values to 1e-14); OpenCV's, because ``scipy.ndimage``
+    costs 0.3 s to import on a one-photo command.
+    """
+    import cv2
 
     if len(path) < 4 or sigma <= 0:
         return path.astype(float)
-    return np.column_stack([gaussian_filter1d(path[:, k].astype(float), sigma, mode="nearest")
-                            for k in range(2)])
+    radius = int(4.0 * sigma + 0.5)
+    return cv2.GaussianBlur(np.ascontiguousarray(path, dtype=float), (1, 2 * radius + 1), sigmaX=0,
+                            sigmaY=sigma, borderType=cv2.BORDER_REPLICATE)
 
 
 def _hysteresis(response: np.ndarray, strong: np.ndarray, weak_ratio: float) -> np.ndarray:

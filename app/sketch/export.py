@@ -117,44 +117,77 @@ def write_gif(frames: Iterable[np.ndarray], path: str | os.PathLike, fps: float,
               progress: Callable | None = None) -> int:
     """An endlessly looping animated GIF of BGR frames at ``fps``; returns the frame count.
 
-    Encoded with Pillow (a dependency of the pinned Matplotlib): OpenCV 5.1's GIF
-    writer quantises even a grey ramp to 20 colours with colour casts.  Grey frames
-    (a sketch) get the exact 256-grey palette; colour frames share one adaptive
-    palette taken from five frames spread over the animation (no palette flicker),
-    Floyd-Steinberg dithered.  Frames are written one by one through Pillow's
-    ``getheader``/``getdata``, because its ``save_all`` merges identical frames
-    (the held expression), and the file must have the frames asked for.
+    Streamed: each frame is encoded as it comes and only the previous one is kept, so an
+    animation of any length needs the memory of two frames.  After the first, a frame
+    stores only the rectangle that changed since the one before (the rest stays on screen,
+    disposal 1), as GIF optimisers do: a face animation changes around the face, so most of
+    the picture is encoded once.  Encoded with Pillow (a dependency of the pinned
+    Matplotlib): OpenCV 5.1's GIF writer quantises even a grey ramp to 20 colours with
+    colour casts.  Grey frames (a sketch) get the exact 256-grey palette; colour frames one
+    adaptive palette taken from the first frame (the later ones warp the same photo: no
+    palette flicker), Floyd-Steinberg dithered.  Frames are written one by one through
+    Pillow's ``getheader``/``getdata``, because its ``save_all`` merges identical frames (the
+    held expression), and the file must have the frames asked for.
     """
     from PIL import GifImagePlugin, Image
 
-    images = []
-    for i, frame in enumerate(frames):
-        images.append(np.ascontiguousarray(frame[..., 2::-1]))     # BGR(A) -> RGB
-        _tick(progress, i + 1)
-    if not images:
-        raise ValueError("no frames to write")
     delay = max(10, int(round(1000.0 / fps / 10.0)) * 10)      # GIF stores hundredths of a second
-    probe = np.stack([images[i] for i in np.linspace(0, len(images) - 1, 5).astype(int)])
-    grey = int((probe.max(-1).astype(np.int16) - probe.min(-1)).max()) <= 8
-    if grey:
-        pictures = [Image.fromarray(im).convert("L") for im in images]
-    else:
-        mosaic = Image.fromarray(np.concatenate(list(probe), axis=0))
-        palette = mosaic.quantize(colors=256, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
-        pictures = [Image.fromarray(im).quantize(palette=palette, dither=Image.Dither.FLOYDSTEINBERG)
-                    for im in images]
-    header, _ = GifImagePlugin.getheader(pictures[0], None, {"loop": 0})
+    count = 0
     with atomic_path(path, suffix=".gif") as tmp:
         with open(tmp, "wb") as fh:
-            for chunk in header:
-                fh.write(chunk)
-            for picture in pictures:
-                for chunk in GifImagePlugin.getdata(picture, duration=delay, disposal=1):
+            picture_of = previous = None
+            for frame in frames:
+                rgb = np.ascontiguousarray(np.asarray(frame)[..., 2::-1])          # BGR(A) -> RGB
+                if picture_of is None:
+                    picture_of = _gif_pictures(rgb)
+                    picture = picture_of(rgb)
+                    header, _ = GifImagePlugin.getheader(picture, None, {"loop": 0})
+                    for chunk in header:
+                        fh.write(chunk)
+                else:
+                    picture = picture_of(rgb)
+                    if picture.size != (previous.shape[1], previous.shape[0]):
+                        raise ValueError(f"frame {count} is {picture.size[0]} x {picture.size[1]}, the first "
+                                         f"{previous.shape[1]} x {previous.shape[0]}")
+                indices = np.asarray(picture)
+                box = _changed_box(previous, indices)
+                for chunk in GifImagePlugin.getdata(picture.crop(box), offset=box[:2], duration=delay,
+                                                    disposal=1):
                     fh.write(chunk)
+                previous = indices
+                count += 1
+                _tick(progress, count)
+            if count == 0:
+                raise ValueError("no frames to write")
             fh.write(b";")                                      # GIF trailer
             fh.flush()
             os.fsync(fh.fileno())
-    return len(images)
+    return count
+
+
+def _gif_pictures(first_rgb: np.ndarray):
+    """How every frame becomes a GIF picture, decided on the first: grey, or one colour palette."""
+    from PIL import Image
+
+    grey = int((first_rgb.max(-1).astype(np.int16) - first_rgb.min(-1)).max()) <= 8
+    if grey:
+        return lambda rgb: Image.fromarray(rgb).convert("L")
+    palette = Image.fromarray(first_rgb).quantize(colors=256, method=Image.Quantize.FASTOCTREE,
+                                                   dither=Image.Dither.NONE)
+    return lambda rgb: Image.fromarray(rgb).quantize(palette=palette, dither=Image.Dither.FLOYDSTEINBERG)
+
+
+def _changed_box(previous: np.ndarray | None, current: np.ndarray) -> tuple[int, int, int, int]:
+    """(left, top, right, bottom) of the pixels that differ; the whole frame for the first, one
+    pixel when nothing changed (a GIF frame cannot be empty)."""
+    h, w = current.shape[:2]
+    if previous is None:
+        return 0, 0, w, h
+    changed = previous != current
+    rows, cols = np.flatnonzero(changed.any(1)), np.flatnonzero(changed.any(0))
+    if not len(rows):
+        return 0, 0, 1, 1
+    return int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1
 
 
 def h264_available() -> bool:

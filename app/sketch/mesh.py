@@ -204,17 +204,37 @@ def outer_frame(canvas_size, ring: np.ndarray) -> np.ndarray:
                      [hi[0], hi[1]], [mid[0], hi[1]], [lo[0], hi[1]], [lo[0], mid[1]]])
 
 
+def delaunay_triangles(points: np.ndarray) -> np.ndarray:
+    """The Delaunay triangulation of distinct points (M, 2): vertex indices (T, 3).
+
+    OpenCV's ``Subdiv2D`` (the library already loaded for every picture) rather than
+    SciPy's: ``scipy.spatial`` costs 0.3 s to import, a quarter of the budget of a whole
+    ``mien animate`` run.  ``Subdiv2D`` keeps its points in float32 and reports triangles
+    by their corners, which are mapped back to the points they were inserted as.
+    """
+    import cv2
+
+    p = np.asarray(points, dtype=float)
+    lo, hi = np.floor(p.min(0)) - 2, np.ceil(p.max(0)) + 2
+    subdiv = cv2.Subdiv2D((int(lo[0]), int(lo[1]), int(hi[0] - lo[0]) + 1, int(hi[1] - lo[1]) + 1))
+    subdiv.insert([(float(x), float(y)) for x, y in p])
+    corners = subdiv.getTriangleList().reshape(-1, 2).astype(np.float32)
+    index = {pt: k for k, pt in enumerate(map(tuple, p.astype(np.float32)))}
+    try:
+        return np.array([index[tuple(c)] for c in corners], dtype=np.int64).reshape(-1, 3)
+    except KeyError:
+        raise ValueError("mesh points must be distinct at float32 precision") from None
+
+
 def build_mesh(rest_geometry: np.ndarray, canvas_size, layout: str | None = "face80") -> FaceMesh:
     """Mesh of a neutral face ``rest_geometry`` (N, 2) on a canvas of ``(width, height)`` pixels."""
-    from scipy.spatial import Delaunay
-
     g = np.asarray(rest_geometry, dtype=float)
     if g.ndim != 2 or g.shape[1] != 2 or len(g) < 3 or not np.all(np.isfinite(g)):
         raise ValueError(f"rest geometry must be a finite N x 2 array, got shape {g.shape}")
     weights = _moving_vertices(len(g), layout)
     ring = head_ring(g)
     rest = np.vstack([_separate_coincident(weights @ g), ring, outer_frame(canvas_size, ring)])
-    tri = Delaunay(rest).simplices.astype(np.int64)
+    tri = delaunay_triangles(rest)
     mesh = FaceMesh(rest, weights, tri)
     areas = mesh.signed_areas(rest)
     tri[areas < 0] = tri[areas < 0][:, [0, 2, 1]]           # every triangle of positive signed area

@@ -168,8 +168,6 @@ def bridge_gaps(paths: list[np.ndarray], max_gap: float, min_cos: float = 0.8) -
     crossing a highlight).  Two ends are joined when each one's outward direction
     points at the other (cosine above ``min_cos``); closest pairs first, each end once.
     """
-    from scipy.spatial import cKDTree
-
     open_paths = [p for p in paths if len(p) >= 2 and not np.array_equal(p[0], p[-1])]
     loops = [p for p in paths if not (len(p) >= 2 and not np.array_equal(p[0], p[-1]))]
     if len(open_paths) < 2:
@@ -177,19 +175,17 @@ def bridge_gaps(paths: list[np.ndarray], max_gap: float, min_cos: float = 0.8) -
     ends = np.array([p[0] for p in open_paths] + [p[-1] for p in open_paths], dtype=float)
     dirs = np.array([_direction(p, True) for p in open_paths] + [_direction(p, False) for p in open_paths])
     n = len(open_paths)
-    pairs = []
-    for i, j in cKDTree(ends).query_pairs(max_gap):
-        if i % n == j % n:
-            continue
-        gap = ends[j] - ends[i]
-        dist = float(np.linalg.norm(gap))
-        if dist == 0:
-            continue
-        u = gap / dist
-        if dirs[i] @ u >= min_cos and dirs[j] @ -u >= min_cos:
-            pairs.append((dist, i, j))
+    # Every pair of ends at once: a few hundred ends, so the (2n, 2n) table is small.
+    gap = ends[None, :, :] - ends[:, None, :]                       # gap[i, j] = ends[j] - ends[i]
+    dist = np.sqrt((gap ** 2).sum(-1))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        u = gap / dist[..., None]
+    facing = ((dirs[:, None, :] * u).sum(-1) >= min_cos) & ((dirs[None, :, :] * -u).sum(-1) >= min_cos)
+    i_idx, j_idx = np.nonzero(np.triu(facing & (dist <= max_gap) & (dist > 0), k=1))
+    keep = i_idx % n != j_idx % n                                    # not the two ends of one path
+    pairs = sorted(zip(dist[i_idx, j_idx][keep].tolist(), i_idx[keep].tolist(), j_idx[keep].tolist()))
     partner: dict[tuple[int, bool], tuple[int, bool]] = {}
-    for _, i, j in sorted(pairs):
+    for _, i, j in pairs:
         a, b = (i % n, i < n), (j % n, j < n)
         if a not in partner and b not in partner:
             partner[a], partner[b] = b, a
