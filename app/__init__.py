@@ -3,43 +3,9 @@
 Implements Yang et al., "Interactive Facial-Geometric-Feature Animation for
 Generating Expressions of Novel Faces", IEICE Trans. Inf. & Syst. E94-D(5), 2011.
 
-The package imports nothing heavy at start-up; subpackages load numpy, OpenCV,
-scikit-learn or Dear PyGui only where they need them.
+The package imports nothing heavy at start-up and changes no process setting;
+subpackages load NumPy, OpenCV, scikit-learn or Dear PyGui only where they need them.
+Mien's own programs set their process up in ``app.runtime``.
 """
 
-import os as _os
-
 __version__ = "0.1.0"
-
-# Mien's matrices are small (a few hundred rows at most): BLAS threads only add start-up cost
-# and, on a busy 2-core machine, contention -- measured: a first solve of a drag took 250-300 ms
-# with OpenBLAS's threads and 6-9 ms with one.  Set before NumPy loads; a user's setting wins.
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    _os.environ.setdefault(_var, "1")
-
-
-def _keep_freed_memory() -> None:
-    """Let glibc's malloc keep freed blocks of up to tens of MB for reuse.
-
-    A landmark search makes a few hundred temporary arrays of 0.1-4 MB.  By default glibc
-    maps the larger ones afresh, or gives the top of its heap back to the system, on every
-    free; each next array then page-faults its memory in again: ~2200 page faults and 4-5 ms
-    of system time per search, measured.  With these thresholds (the process keeps at most
-    64 MB of freed memory) there are none and the search is 15-25 % faster.  Nothing changes
-    where the C library has no ``mallopt`` (macOS, Windows) or the user set glibc's
-    ``MALLOC_*_`` variables.
-    """
-    if any(k.startswith("MALLOC_") and k.endswith("_") for k in _os.environ):
-        return
-    try:
-        import ctypes
-
-        mallopt = ctypes.CDLL(None).mallopt
-    except (OSError, AttributeError, TypeError):
-        return
-    m_trim_threshold, m_mmap_threshold = -1, -3     # glibc's <malloc.h>
-    mallopt(m_mmap_threshold, 32 << 20)             # both: setting one alone turns off
-    mallopt(m_trim_threshold, 64 << 20)             # glibc's adaptive thresholds (worse)
-
-
-_keep_freed_memory()

@@ -26,6 +26,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from app.runtime import configure_process  # noqa: E402
+
+configure_process()                        # as ``mien edit`` does, before NumPy loads
+
 import numpy as np  # noqa: E402
 
 from app.ui.scripted import (  # noqa: E402

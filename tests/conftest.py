@@ -1,8 +1,16 @@
-"""Shared fixtures: the optional ../shared/data folder, a temporary output folder."""
+"""Shared fixtures: the optional ../shared/data folder, a temporary output folder.
+
+The suite runs with the process settings of Mien's own programs (``app.runtime``), made
+before NumPy loads; subprocesses (the CLI, the editor scenarios) inherit them.
+"""
 
 from __future__ import annotations
 
-import pytest
+from app.runtime import configure_process
+
+configure_process()
+
+import pytest  # noqa: E402
 
 from app.paths import shared_data_dir
 

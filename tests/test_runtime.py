@@ -1,4 +1,4 @@
-"""Process-wide settings made when ``app`` is imported."""
+"""Process-wide settings made by Mien's entry points (``app.runtime``), and only by them."""
 
 import subprocess
 import sys
@@ -8,7 +8,8 @@ import pytest
 # A landmark search in a fresh process, after a warm-up fit: minor page faults per search.
 SEARCH_FAULTS = """
 import resource, sys
-import app
+from app.runtime import configure_process
+configure_process()
 from app.asm import Landmarker
 from app.paths import sample_photo
 lm = Landmarker.default()
@@ -36,3 +37,16 @@ def test_a_search_reuses_freed_memory_instead_of_faulting_it_in():
     if default < 200:
         pytest.skip(f"this C library reuses freed memory by default ({default:.0f} faults per search)")
     assert _faults_per_search({}) < 0.1 * default
+
+
+def test_importing_the_library_changes_no_process_setting():
+    import os
+
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS",
+                                                           "MKL_NUM_THREADS")}
+    code = "import os, app.animation, app.asm; print(os.environ.get('OPENBLAS_NUM_THREADS'))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    assert out.stdout.strip() == "None"
+    code = "import os; from app.cli.main import main; main(['layouts']); print(os.environ['OPENBLAS_NUM_THREADS'])"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    assert out.stdout.strip().splitlines()[-1] == "1"

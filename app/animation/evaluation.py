@@ -59,15 +59,20 @@ def nme(predicted: np.ndarray, truth: np.ndarray, neutral: np.ndarray, layout, s
 
 
 def subject_folds(subjects: np.ndarray, folds: str | int) -> list[np.ndarray]:
-    """Test-subject groups: one per subject (``"subject"``) or K groups of whole subjects."""
+    """Test-subject groups: one per subject (``"subject"``, scikit-learn's ``LeaveOneGroupOut``)
+    or K groups of whole subjects (``GroupKFold``, shuffled with seed 0)."""
+    from sklearn.model_selection import GroupKFold, LeaveOneGroupOut
+
+    subjects = np.asarray(subjects)
     unique = np.unique(subjects)
     if folds == "subject":
-        return [np.array([s]) for s in unique]
-    k = int(folds)
-    if not 2 <= k <= len(unique):
-        raise ValueError(f"--folds must be 'subject' or between 2 and {len(unique)} (the number of subjects)")
-    order = np.random.default_rng(0).permutation(unique)
-    return [order[i::k] for i in range(k)]
+        splitter = LeaveOneGroupOut()
+    else:
+        k = int(folds)
+        if not 2 <= k <= len(unique):
+            raise ValueError(f"--folds must be 'subject' or between 2 and {len(unique)} (the number of subjects)")
+        splitter = GroupKFold(n_splits=k, shuffle=True, random_state=0)
+    return [np.unique(subjects[test]) for _, test in splitter.split(np.zeros(len(subjects)), groups=subjects)]
 
 
 @dataclass

@@ -38,6 +38,9 @@ def _resolve(handler: str):
 
 
 def main(argv: list[str] | None = None) -> int:
+    from app.runtime import configure_process
+
+    configure_process()                  # before any command loads NumPy
     parser = build_parser()
     args = parser.parse_args(argv)
     handler = getattr(args, "handler", None)

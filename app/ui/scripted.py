@@ -151,6 +151,9 @@ def run_in_subprocess(module: str, name: str, env: dict, timeout: float = 90.0, 
 
 def scenario_main(scenarios: dict, argv=None, editor_kwargs=None) -> int:
     """The ``__main__`` of a scenario module: run ``scenarios[name](app, report)`` and write the report."""
+    from app.runtime import configure_process
+
+    configure_process()                     # as ``mien edit`` does (BLAS threads: set by the parent)
     from app.paths import sample_photo
     from app.ui.app import EditorApp
     from app.ui.editor import Editor

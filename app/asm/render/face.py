@@ -22,7 +22,7 @@ from app.asm.render.paint import (
 from app.asm.render.scene import background, body, camera_effects, glasses, occluder
 from app.asm.render.surface import HeadSurface, inverse_map
 from app.data.pairs import EXPRESSIONS
-from app.data.simulate.generator import Camera, _rotation, project, sample_person
+from app.data.simulate.generator import Camera, head_rotation, project, sample_person
 
 POSE_SD_DEG = (14.0, 9.0, 9.0)       # yaw, pitch, roll: wider than the simulator's posed photos
 POSE_LIMIT_DEG = (32.0, 22.0, 35.0)
@@ -176,7 +176,7 @@ def render_face(rng: np.random.Generator, person=None, label: str | None = None,
     surface = HeadSurface.build(p3, canvas, rng)
     look = sample_look(rng, person.identity.sex)
     light = sample_light(rng)
-    rot = _rotation(camera.yaw, camera.pitch, camera.roll)
+    rot = head_rotation(camera.yaw, camera.pitch, camera.roll)
     maps = Maps(canvas.blank(3), canvas.blank(), canvas.blank(value=1.0), canvas.blank(3), canvas.blank())
     paint_skin(maps, canvas, p3, look, rng, surface.head)
     right = p3[0:8]

@@ -41,12 +41,12 @@ class Camera:
     centre: np.ndarray  # image position of the canonical origin (between the inner canthi)
 
 
-def _rotation(yaw: float, pitch: float, roll: float) -> np.ndarray:
-    y, p, r = np.radians([yaw, pitch, roll])
-    ry = np.array([[np.cos(y), 0, np.sin(y)], [0, 1, 0], [-np.sin(y), 0, np.cos(y)]])
-    rx = np.array([[1, 0, 0], [0, np.cos(p), -np.sin(p)], [0, np.sin(p), np.cos(p)]])
-    rz = np.array([[np.cos(r), -np.sin(r), 0], [np.sin(r), np.cos(r), 0], [0, 0, 1]])
-    return rz @ rx @ ry
+def head_rotation(yaw: float, pitch: float, roll: float) -> np.ndarray:
+    """The 3 x 3 rotation of a head turned by ``yaw`` (about y), then pitched (about x), then
+    rolled (about z), in degrees about the fixed camera axes: R = Rz Rx Ry."""
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_euler("yxz", [yaw, pitch, roll], degrees=True).as_matrix()
 
 
 HEAD_CENTRE = np.array([0.0, 35.0, -85.0])   # rotation centre of the head (neck pivot), mm
@@ -54,7 +54,7 @@ HEAD_CENTRE = np.array([0.0, 35.0, -85.0])   # rotation centre of the head (neck
 
 def project(points3d: np.ndarray, camera: Camera) -> np.ndarray:
     """Image pixels (N, 2) of canonical 3-D points seen by ``camera`` (weak perspective)."""
-    rot = _rotation(camera.yaw, camera.pitch, camera.roll)
+    rot = head_rotation(camera.yaw, camera.pitch, camera.roll)
     posed = (points3d - HEAD_CENTRE) @ rot.T + HEAD_CENTRE
     depth = CAMERA_DISTANCE_MM - posed[:, 2]
     factor = CAMERA_DISTANCE_MM / depth
