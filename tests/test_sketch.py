@@ -12,7 +12,7 @@ from app.sketch.mesh import build_mesh
 from app.sketch.outline import stroke_outlines
 from app.sketch.pipeline import sample_landmarks
 from app.sketch.render import render
-from app.sketch.simulated import transfer_expression
+from app.data.simulate.transfer import transfer_expression
 from app.sketch.stroke import Sketch, Stroke
 from app.sketch.svg import parse_path, read_svg, sketch_to_svg, svg_to_sketch
 from app.sketch.trace import link_paths, trace_skeleton

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from app.paths import assets_dir, sample_photo
-from app.sketch.animation import EASINGS, Keyframe, Timeline, there_and_back
+from app.sketch.keyframes import EASINGS, Keyframe, Timeline, there_and_back
 from app.sketch.export import atomic_folder, export, output_kind, write_gif, write_mp4
 
 HAND = assets_dir() / "samples" / "hopper.hand.face80.json"
@@ -214,7 +214,7 @@ class _TransferModel:
     """Stand-in expression model for CLI tests: the simulator's motion, moved onto the face."""
 
     def expression(self, neutral, label, intensity=1.0):
-        from app.sketch.simulated import transfer_expression
+        from app.data.simulate.transfer import transfer_expression
 
         return transfer_expression(neutral, label, intensity, seed=3)
 

@@ -2,7 +2,7 @@
 
 Targets (issue 5): warp + render of a 512 x 512 frame <= 8 ms; a 48-frame GIF
 export <= 2 s.  The face is the bundled sample with its landmarks; the motion is
-a simulated surprise transferred onto it (``app.sketch.simulated``), so the
+a simulated surprise transferred onto it (``app.data.simulate.transfer``), so the
 figures do not depend on the expression model.  Every figure is measured here.
 """
 
@@ -39,13 +39,13 @@ def _ms(times) -> dict:
 
 
 def run(quick: bool = False) -> dict:
-    from app.sketch.animation import there_and_back
+    from app.sketch.keyframes import there_and_back
     from app.sketch.binding import SketchBinding
     from app.sketch.export import write_gif, write_mp4
     from app.sketch.extract import sketch_from_photo
     from app.sketch.frames import FrameRenderer
     from app.sketch.pipeline import animation_view
-    from app.sketch.simulated import transfer_expression
+    from app.data.simulate.transfer import transfer_expression
 
     load_before = os.getloadavg()[0]          # other jobs on the machine inflate the timings
     photo, neutral, landmarks = _sample()

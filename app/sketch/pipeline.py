@@ -132,7 +132,7 @@ def render_frames(image: np.ndarray, neutral: np.ndarray, geometries, view: View
 def expression_timeline(neutral: np.ndarray, label: str, intensity: float, frames: int, fps: float,
                         model=None):
     """neutral -> the model's ``label`` at ``intensity`` -> neutral (a loop), as a Timeline."""
-    from app.sketch.animation import there_and_back
+    from app.sketch.keyframes import there_and_back
 
     if model is None:
         from app.animation import default_model

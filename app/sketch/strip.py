@@ -3,7 +3,7 @@
 One row per style (the sketch, the warped photo, the sketch's lines over it),
 one column per expression, captioned.  The expressions come from the shipped
 expression model (``app.animation.default_model``), or with ``--simulated``
-from the simulator's motion moved onto the sample (``app.sketch.simulated``).
+from the simulator's motion moved onto the sample (``app.data.simulate.transfer``).
 The landmarks are the landmarker's ``hopper.face80.json`` when present, else
 the hand-marked ``hopper.hand.face80.json``.
 
@@ -29,7 +29,7 @@ def strip_geometries(neutral: np.ndarray, simulated: bool = False, intensity: fl
     """Label -> face geometry for the strip's columns."""
     out = {"neutral": np.asarray(neutral, dtype=float)}
     if simulated:
-        from app.sketch.simulated import transfer_expression
+        from app.data.simulate.transfer import transfer_expression
 
         for label in LABELS[1:]:
             out[label] = transfer_expression(neutral, label, intensity, seed=3)

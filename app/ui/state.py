@@ -128,7 +128,7 @@ class Settings:
             raise ValueError(f"export fps must be in (0, 120], got {self.export_fps}")
         if not 16 <= int(self.export_size) <= 8192:
             raise ValueError(f"export size must be 16..8192 pixels, got {self.export_size}")
-        from app.sketch.animation import easing
+        from app.sketch.keyframes import easing
 
         easing(self.ease)
 

@@ -5,7 +5,7 @@ for its own duration, so the animation lasts the sum of all durations.  With
 ``interpolation == "controls"`` (the default) the drags are interpolated and every
 frame is re-solved by the model, as while dragging (the in-betweens are natural
 faces too); with ``"faces"`` the landmarks move linearly from face to face.
-Both go through ``app.sketch.animation.Timeline``; frames are rendered and
+Both go through ``app.sketch.keyframes.Timeline``; frames are rendered and
 written by ``app.sketch`` (``FrameRenderer``, ``export``: atomic files).
 """
 
@@ -41,8 +41,8 @@ def _drags(key: KeyframeSpec, neutral, solver) -> dict:
 
 
 def build_timeline(state: EditorState, solver):
-    """An ``app.sketch.animation.Timeline`` of the state's keyframes."""
-    from app.sketch.animation import Keyframe, Timeline
+    """An ``app.sketch.keyframes.Timeline`` of the state's keyframes."""
+    from app.sketch.keyframes import Keyframe, Timeline
 
     if not state.keyframes:
         raise ValueError("the timeline is empty: add a keyframe first (Add keyframe)")

@@ -1,8 +1,7 @@
 """Expression geometries for a real face from the simulator, for tests, benchmarks and pictures.
 
-Until the expression model (``app.animation``) is available, and to test the sketch
-without it, an expression of a given neutral face is made by transferring a
-simulated person's motion: the simulated neutral and expression faces are
+To test and measure the sketch without the expression model, an expression of a given
+neutral face is made by transferring a simulated person's motion: the simulated neutral and expression faces are
 projected with the same camera, the motion (expression - neutral) is rotated and
 scaled by the similarity that takes the simulated eye corners onto the target's,
 and added to the target's landmarks.
