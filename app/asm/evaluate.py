@@ -7,6 +7,10 @@ distance (the 300-W normalisation).  A face counts as a *detector failure* when
 no detection lies on it (its centre inside the annotated shape's bounding box);
 failures are counted and reported, and the error is the mean over the others.
 The detector-start error is measured on the same faces, so the two are comparable.
+
+For iBUG-68 annotations the error over the 17 points that Stasm, dlib and Mien all
+place (``ANCHOR_POINTS``) is reported as well, the figure other landmarkers are
+compared by.
 """
 
 from __future__ import annotations
@@ -19,6 +23,11 @@ import numpy as np
 from app.landmarks import correspondence, get_layout, layout_for_point_count
 
 
+# The iBUG-68 points every landmarker compared with Mien places (chin, brow ends, nose tip and
+# base, eye corners, mouth corners, lip centres, inner lip centres): the comparison figure.
+ANCHOR_POINTS = {"ibug68": (8, 17, 21, 22, 26, 30, 33, 36, 39, 42, 45, 48, 51, 54, 57, 62, 66)}
+
+
 def shared_points(layout: str) -> tuple[np.ndarray, np.ndarray]:
     """Indices ``(face80, other)`` of the anatomical points both layouts name."""
     pairs = correspondence("face80", layout)
@@ -26,6 +35,18 @@ def shared_points(layout: str) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError(f"face80 and {layout} share only {len(pairs)} named points: too few to measure error")
     a, b = np.array(pairs).T
     return a, b
+
+
+def anchor_columns(layout: str) -> np.ndarray | None:
+    """Where the layout's ``ANCHOR_POINTS`` sit among its shared points (None without anchors)."""
+    if layout not in ANCHOR_POINTS:
+        return None
+    _, other = shared_points(layout)
+    where = {int(j): k for k, j in enumerate(other)}
+    missing = [j for j in ANCHOR_POINTS[layout] if j not in where]
+    if missing:
+        raise ValueError(f"face80 does not name {layout} points {missing}")
+    return np.array([where[j] for j in ANCHOR_POINTS[layout]])
 
 
 def point_errors(points80: np.ndarray, truth: np.ndarray, layout: str) -> np.ndarray:
@@ -77,6 +98,12 @@ class Evaluation:
                         "detect_ms_median": float(np.median(self.detect_ms)),
                         "search_ms_median": float(np.median(self.search_ms)),
                         "search_ms_p90": float(np.percentile(self.search_ms, 90))})
+            columns = anchor_columns(self.layout)
+            if columns is not None:
+                anchors = np.asarray(self.point_errors)[:, columns].mean(1)
+                out.update({"anchor_points": len(columns), "anchor_error_mean": float(anchors.mean()),
+                            "anchor_error_median": float(np.median(anchors)),
+                            "anchor_error_p90": float(np.percentile(anchors, 90))})
         return out
 
 
