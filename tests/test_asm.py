@@ -75,11 +75,17 @@ def test_huge_image_points_in_original_pixels(lm, hopper):
     assert np.linalg.norm(pts / 5.0 - ref, axis=1).mean() < 0.05 * iod
 
 
-def test_all_faces_largest_first(lm, hopper):
+def _two_faces(hopper) -> np.ndarray:
+    """The sample photo and a half-size copy of it side by side on a 700 x 500 canvas."""
     small = cv2.resize(hopper, None, fx=0.5, fy=0.5)
     canvas = np.full((500, 700, 3), 120, np.uint8)
     canvas[30:470, 0:400] = hopper[:440]
     canvas[150:370, 450:650] = small[:220]
+    return canvas
+
+
+def test_all_faces_largest_first(lm, hopper):
+    canvas = _two_faces(hopper)
     fits = lm.fit(canvas, all_faces=True)
     assert isinstance(fits, list) and len(fits) >= 2
     widths = [f.box[2] for f in fits]
@@ -87,6 +93,31 @@ def test_all_faces_largest_first(lm, hopper):
     assert fits[0].points[:, 0].mean() < 400 < fits[1].points[:, 0].mean()
     single = lm.fit(canvas)
     assert np.allclose(single.points, fits[0].points)
+    assert all(0.6 <= f.score <= 1.0 for f in fits)
+    # The face the caller points at, in the image's pixels.
+    x, y, w, h = fits[1].box
+    other = lm.fit(canvas, at=(x + w / 2, y + h / 2))
+    assert np.allclose(other.points, fits[1].points)
+    with pytest.raises(NoFaceFound, match="no face at"):
+        lm.fit(canvas, at=(690, 490))
+
+
+def test_roll_comes_from_the_face(lm, hopper):
+    """A tilted head is started tilted (its five points give the roll), so the fit follows it."""
+    upright = lm.fit(hopper)
+    h, w = hopper.shape[:2]
+    for angle in (-30.0, 25.0):
+        m = cv2.getRotationMatrix2D((w / 2, h / 2), angle, 1.0)
+        tilted = cv2.warpAffine(hopper, m, (w, h), borderMode=cv2.BORDER_REPLICATE)
+        fit = lm.fit(tilted)
+        expected = upright.points @ m[:, :2].T + m[:, 2]
+        iod = np.linalg.norm(upright.points[31] - upright.points[44])
+        assert np.linalg.norm(fit.points - expected, axis=1).mean() < 0.05 * iod
+        # The start, before any search, is already tilted most of the way (YuNet's points read
+        # a 25-30 degree roll 5-8 degrees short; the search does the rest).
+        start_line, true_line = fit.start[44] - fit.start[31], expected[44] - expected[31]
+        turn = np.degrees(np.arctan2(start_line[1], start_line[0]) - np.arctan2(true_line[1], true_line[0]))
+        assert abs(turn) < 10.0
 
 
 @pytest.mark.parametrize("bad, message", [
@@ -214,6 +245,18 @@ def test_models_written_before_the_smoothing_step_and_search_radius_parameters_l
         Landmarker.load(bad)
 
 
+def test_models_for_the_haar_detector_are_refused_with_a_clear_error(lm, tmp_path):
+    path = tmp_path / "new.npz"
+    lm.save(path)
+    with np.load(path) as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays["format_version"] = np.array(1)
+    old = tmp_path / "old.npz"
+    np.savez(old, **arrays)
+    with pytest.raises(ValueError, match="Haar-cascade face detector"):
+        Landmarker.load(old)
+
+
 def test_load_rejects_other_files(tmp_path):
     junk = tmp_path / "junk.npz"
     junk.write_bytes(b"PK\x03\x04 not really")
@@ -241,6 +284,16 @@ def test_cli_landmark_writes_shape_and_overlay(tmp_path):
     pts = tmp_path / "h.pts"
     assert _mien("landmark", str(sample_photo()), "-o", str(pts)).returncode == 0
     assert pts.read_text().startswith("version: 1")
+
+
+def test_cli_landmark_all_faces_prints_boxes_and_scores(hopper, tmp_path):
+    photo = tmp_path / "two.png"
+    cv2.imwrite(str(photo), _two_faces(hopper))
+    r = _mien("landmark", str(photo), "--all-faces", "-o", str(tmp_path / "two.json"))
+    assert r.returncode == 0, r.stderr
+    lines = [line for line in r.stdout.splitlines() if line.startswith("face ")]
+    assert len(lines) >= 2 and all("detector score" in line and "box x=" in line for line in lines)
+    assert (tmp_path / "two_1.json").is_file() and (tmp_path / "two_2.json").is_file()
 
 
 def test_cli_exit_codes(tmp_path):
@@ -314,32 +367,3 @@ def test_mean_shift_is_the_gaussian_weighted_mean_of_the_response_map(step):
     expected = np.where(total > 1e-9, (w[..., None] * candidates).sum(1) / np.maximum(total, 1e-9), points)
     assert np.sum(total > 1e-9) >= 3
     np.testing.assert_allclose(moved, expected, atol=1e-3)
-
-
-def test_a_box_on_an_eye_is_rescued(lm):
-    """A cascade's false alarm on one eye (a common Haar mistake on close-ups) still gives
-    the face: the wrong-looking fit triggers the second look around the box."""
-    from app.asm.detect import Detection
-    from app.landmarks import get_layout
-
-    rescued = []
-    for r, wi, d in _detected(lm, _renders(6, 55)):
-        eye = r.points[get_layout("face80").eye_corner_indices()[0]]
-        on_eye = Detection(np.asarray(eye, float) * wi.scale, d.size * 0.35, 0.0, "frontal")
-        fit = lm.fit_detection(wi, ImagePyramid(wi.grey), on_eye)
-        if fit.second_look:
-            rescued.append(shape_error(fit.points, r.points, "face80"))
-    assert len(rescued) >= 3
-    assert np.median(rescued) < 0.08
-
-
-def test_rescue_boxes_surround_the_detection():
-    from app.asm.detect import Detection
-    from app.asm.landmarker import FRAME_SIDES, rescue_boxes
-
-    d = Detection(np.array([150.0, 120.0]), 40.0, 0.0, "frontal")
-    boxes = rescue_boxes(d, (300, 400))
-    frame = [b for b in boxes if any(np.isclose(b.size, f * 300) for f in FRAME_SIDES)]
-    assert frame and len(boxes) > len(frame) > 0
-    for b in boxes:                        # every box holds the detection's centre
-        assert np.all(np.abs(b.centre - d.centre) <= b.size / 2 + 1e-9)

@@ -4,6 +4,7 @@
 photos ship with Mien); ``Landmarker.train`` learns from any annotated photos.
 """
 
-from app.asm.landmarker import Fit, Landmarker, NoFaceFound
+from app.asm.detect import NoFaceFound
+from app.asm.landmarker import Fit, Landmarker
 
 __all__ = ["Fit", "Landmarker", "NoFaceFound"]

@@ -1,192 +1,193 @@
-"""Finding faces and eyes with OpenCV's Haar cascades (shipped in ``cv2.data``).
+"""Finding faces with YuNet (Wu, Peng and Yu 2023, libfacedetection) through ``cv2.FaceDetectorYN``.
 
-Detection runs on a copy shrunk to ``detect_side`` pixels (a full-size 512 px
-photo takes ~70 ms, the shrunk copy ~15 ms).  When the frontal cascade finds
-nothing, the second frontal cascade, then the image turned by +/- ``ROLL_STEPS``
-degrees, then the profile cascade (both ways) are tried, so a tilted or turned
-head still gets a start.  Eyes are then looked for in the upper part of each
-face box; two plausible eyes give the roll and a better scale.
+The network (``assets/detector/yunet_s_640_640.onnx``, its licence beside it) runs on a
+copy shrunk so that its longest side is at most ``working_side`` pixels (640, the size
+it was trained at; smaller images run at their own size); boxes and points come back
+in the pixels of the image passed in.  Each face has a box, a score and five points:
+the two eye centres, the nose tip and the two mouth corners, the one on the image's
+left first (the subject's right, as in face80).  A face that fills the frame is larger
+than the network's biggest anchors at 640 px (of HELEN's faces cropped to their
+landmarks, a fifth are missed there), so an image where nothing is found is looked at
+once more, framed by a grey border a quarter of its longest side wide and at half the
+working side: then every such close-up is found, and most of those cut by the frame.
 """
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
-ROLL_STEPS = (-22.0, 22.0)
-# Where the eyes usually are in a frontal face box (fractions of its side), to pick among candidates.
-EYE_IN_BOX = ((0.31, 0.38), (0.69, 0.38))
+MODEL_FILE = "yunet_s_640_640.onnx"
+WORKING_SIDE = 640
+# YuNet scores every face of the 870 HELEN photos 0.88 or more, but 17 of 2991 training renders
+# (turned, blurred, partly hidden) 0.6-0.7; at 0.6, 1 of 300 rendered backgrounds without a face
+# has a false alarm (none at 0.7).  A missed face costs more than a rare false alarm.
+SCORE_THRESHOLD = 0.6
+NMS_THRESHOLD = 0.3
+MAX_FACES = 200
+FIVE_POINTS = ("right_eye", "left_eye", "nose_tip", "mouth_right", "mouth_left")
+MIRROR = (1, 0, 2, 4, 3)          # each point's counterpart in the left-right flipped image
+
+
+class NoFaceFound(ValueError):
+    """No face was found in the image (the caller may place the mean shape by hand)."""
 
 
 @dataclass(frozen=True)
 class Detection:
-    """A face: the centre, side and roll of its (square) detector box, in working-image pixels.
+    """A face: its box ``(x, y, w, h)``, its five points ``(5, 2)`` (``FIVE_POINTS`` order) and
+    the detector's score in [0, 1], all in the pixels of the image it was found in."""
 
-    ``kind`` is ``"frontal"`` or ``"profile"``; ``eyes`` is ``(2, 2)`` (the eye on
-    the image's left first) or ``None``.
-    """
-
-    centre: np.ndarray
-    size: float
-    angle: float
-    kind: str
-    eyes: np.ndarray | None = None
-    eye_size: float = 0.0
+    box: tuple[float, float, float, float]
+    points: np.ndarray
+    score: float
 
     @property
-    def box(self) -> tuple[float, float, float, float]:
-        """Axis-aligned ``(x, y, w, h)`` of the box (before its roll)."""
-        h = self.size / 2
-        return (float(self.centre[0] - h), float(self.centre[1] - h), float(self.size), float(self.size))
+    def centre(self) -> np.ndarray:
+        x, y, w, h = self.box
+        return np.array([x + w / 2.0, y + h / 2.0])
+
+    @property
+    def size(self) -> float:
+        """The box's side (the geometric mean of its width and height)."""
+        return float(np.sqrt(self.box[2] * self.box[3]))
+
+    def scaled(self, factor: float) -> "Detection":
+        """The same face in an image ``factor`` times as large."""
+        return Detection(tuple(float(v * factor) for v in self.box), np.asarray(self.points, float) * factor,
+                         self.score)
+
+    def shifted(self, offset: float) -> "Detection":
+        """The same face with ``offset`` added to both coordinates."""
+        x, y, w, h = self.box
+        return Detection((x + offset, y + offset, w, h), np.asarray(self.points, float) + offset, self.score)
+
+    def mirrored(self, width: int) -> "Detection":
+        """The same face in the image flipped left-right (``width`` pixels wide): the points
+        renumbered so the one on the image's left still comes first."""
+        x, y, w, h = self.box
+        points = np.asarray(self.points, float)[list(MIRROR)].copy()
+        points[:, 0] = (width - 1) - points[:, 0]
+        return Detection(((width - 1) - (x + w), y, w, h), points, self.score)
+
+    def contains(self, point) -> bool:
+        x, y, w, h = self.box
+        px, py = (float(v) for v in point)
+        return x <= px <= x + w and y <= py <= y + h
 
 
-@lru_cache(maxsize=None)
-def _cascade(name: str):
+def face_at(detections: list[Detection], point) -> Detection | None:
+    """The face whose box holds ``point`` (the smallest such box: a face in front of a larger one),
+    or None."""
+    holding = [d for d in detections if d.contains(point)]
+    return min(holding, key=lambda d: d.size) if holding else None
+
+
+def choose_face(detections: list[Detection], at=None, where: str = "the image") -> Detection:
+    """The face the caller asks for: the largest, or the one at the point ``at``; ``NoFaceFound``
+    if there is none."""
+    if not detections:
+        raise NoFaceFound(f"no face found in {where} (place the landmarks by hand)")
+    if at is None:
+        return max(detections, key=lambda d: d.size)
+    chosen = face_at(detections, at)
+    if chosen is None:
+        x, y = (float(v) for v in at)
+        raise NoFaceFound(f"no face at ({x:.0f}, {y:.0f}) in {where}; {len(detections)} found elsewhere")
+    return chosen
+
+
+def default_model_path() -> Path:
+    from app.paths import assets_dir
+
+    return assets_dir() / "detector" / MODEL_FILE
+
+
+@lru_cache(maxsize=4)
+def _network(path: str):
     import cv2
 
-    path = cv2.data.haarcascades + name
-    c = cv2.CascadeClassifier(path)
-    if c.empty():
-        raise RuntimeError(f"OpenCV cascade {path} could not be loaded")
-    return c
+    if not Path(path).is_file():
+        raise ValueError(f"{path}: the face detector model is missing (it ships in assets/detector/)")
+    # OpenCV's DNN logs a warning about compute targets when the net is built: not the user's concern.
+    level = cv2.utils.logging.getLogLevel()
+    cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_ERROR)
+    try:
+        return cv2.FaceDetectorYN.create(path, "", (WORKING_SIDE, WORKING_SIDE), SCORE_THRESHOLD,
+                                         NMS_THRESHOLD, MAX_FACES)
+    except cv2.error:
+        raise ValueError(f"{path}: not a face detector model (OpenCV cannot read it)") from None
+    finally:
+        cv2.utils.logging.setLogLevel(level)
 
 
-def _rotate(grey: np.ndarray, angle: float):
-    import cv2
-
-    h, w = grey.shape
-    m = cv2.getRotationMatrix2D((w / 2.0, h / 2.0), angle, 1.0)
-    return cv2.warpAffine(grey, m, (w, h), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE), m
-
-
-def _overlap(a: Detection, b: Detection) -> bool:
-    return np.linalg.norm(a.centre - b.centre) < 0.5 * max(a.size, b.size)
+_NETWORK_LOCK = threading.Lock()   # one network object per model file; the editor detects off the main thread
 
 
 class FaceDetector:
-    """Haar-cascade face (and eye) detector.
+    """YuNet face detector (see the module docstring).
 
     Parameters
     ----------
-    detect_side : int
-        Longest side of the shrunk copy the face cascade runs on.
-    min_face : float
-        Smallest face, as a fraction of the shorter image side.
-    find_eyes : bool
-        Look for the eyes in each face box.
+    model_path : str or Path, optional
+        The ONNX model (default: the shipped one).
+    working_side : int
+        Longest side of the copy the network runs on.
+    score_threshold : float
+        Faces scored lower are dropped.
     """
 
-    def __init__(self, detect_side: int = 320, min_face: float = 0.1, find_eyes: bool = True):
-        self.detect_side = detect_side
-        self.min_face = min_face
-        self.find_eyes = find_eyes
+    def __init__(self, model_path=None, working_side: int = WORKING_SIDE, score_threshold: float = SCORE_THRESHOLD):
+        if working_side < 32:
+            raise ValueError(f"working_side must be at least 32 pixels, got {working_side}")
+        self.model_path = str(model_path or default_model_path())
+        self.working_side = int(working_side)
+        self.score_threshold = float(score_threshold)
+        _network(self.model_path)          # a missing or broken model file fails here, not mid-fit
 
-    def detect(self, grey: np.ndarray) -> list[Detection]:
-        """All faces in an 8-bit grey image, largest first."""
+    def detect(self, image: np.ndarray) -> list[Detection]:
+        """All faces in an 8-bit grey or BGR image, largest first."""
         import cv2
 
-        h, w = grey.shape
-        s = min(1.0, self.detect_side / max(h, w))
-        small = cv2.resize(grey, (max(1, round(w * s)), max(1, round(h * s))), interpolation=cv2.INTER_AREA) \
-            if s < 1 else grey
-        s = small.shape[1] / w
-        small = cv2.equalizeHist(small)
-        min_px = max(20, int(self.min_face * min(small.shape)))
-        found = self._frontal(small, min_px, "haarcascade_frontalface_default.xml")
+        bgr = cv2.cvtColor(image, cv2.COLOR_GRAY2BGR) if image.ndim == 2 else image
+        found = self._detect_at(bgr, self.working_side)
         if not found:
-            found = self._frontal(small, min_px, "haarcascade_frontalface_alt2.xml")
-        if not found:
-            for angle in ROLL_STEPS:
-                found += self._frontal(small, min_px, "haarcascade_frontalface_default.xml", angle)
-        if not found:
-            found = self._profile(small, min_px)
-        found = self._merge(found)
-        out = []
-        for d in found:
-            d = Detection(d.centre / s, d.size / s, d.angle, d.kind)
-            if self.find_eyes and d.kind == "frontal":
-                d = self._with_eyes(grey, d)
-            out.append(d)
-        return sorted(out, key=lambda d: -d.size)
+            # A close-up: framed with a border it becomes a face of a size the network knows.
+            border = max(bgr.shape[:2]) // 4
+            framed = cv2.copyMakeBorder(bgr, border, border, border, border, cv2.BORDER_CONSTANT,
+                                        value=(127, 127, 127))
+            found = [d.shifted(-border) for d in self._detect_at(framed, self.working_side // 2)]
+        return sorted(found, key=lambda d: -d.size)
 
-    # -- faces --------------------------------------------------------------
-    def _frontal(self, small, min_px, cascade, angle: float = 0.0) -> list[Detection]:
+    def _detect_at(self, bgr: np.ndarray, side: int) -> list[Detection]:
         import cv2
 
-        img, m = (small, None) if angle == 0 else _rotate(small, angle)
-        boxes = _cascade(cascade).detectMultiScale(img, scaleFactor=1.1, minNeighbors=4, minSize=(min_px, min_px))
+        h, w = bgr.shape[:2]
+        scale = min(1.0, side / max(h, w))
+        if scale < 1.0:
+            bgr = cv2.resize(bgr, (max(1, round(w * scale)), max(1, round(h * scale))), interpolation=cv2.INTER_AREA)
+            scale = bgr.shape[1] / w
+        net = _network(self.model_path)
+        with _NETWORK_LOCK:
+            net.setInputSize((bgr.shape[1], bgr.shape[0]))
+            net.setScoreThreshold(self.score_threshold)
+            _, rows = net.detect(np.ascontiguousarray(bgr))
+        if rows is None:
+            return []
         out = []
-        for x, y, bw, bh in (boxes if len(boxes) else []):
-            c = np.array([x + bw / 2.0, y + bh / 2.0])
-            if m is not None:
-                inv = cv2.invertAffineTransform(m)
-                c = inv[:, :2] @ c + inv[:, 2]
-            # cv2 turns the image by +angle counter-clockwise as displayed (y down), so an upright
-            # face in it was rolled clockwise by angle: +angle in Detection's convention
-            # (positive = x axis turning towards +y).
-            out.append(Detection(c, float(bw), angle, "frontal"))
+        for row in np.asarray(rows, float):
+            if not np.all(np.isfinite(row)) or row[2] <= 0 or row[3] <= 0:
+                continue
+            out.append(Detection(tuple(float(v) for v in row[:4]), row[4:14].reshape(5, 2), float(row[14]))
+                       .scaled(1.0 / scale))
         return out
 
-    def _profile(self, small, min_px) -> list[Detection]:
-        import cv2
 
-        out = []
-        cascade = _cascade("haarcascade_profileface.xml")
-        w = small.shape[1]
-        for flip in (False, True):
-            img = cv2.flip(small, 1) if flip else small
-            boxes = cascade.detectMultiScale(img, scaleFactor=1.1, minNeighbors=4, minSize=(min_px, min_px))
-            for x, y, bw, bh in (boxes if len(boxes) else []):
-                cx = x + bw / 2.0
-                if flip:
-                    cx = w - cx
-                out.append(Detection(np.array([cx, y + bh / 2.0]), float(bw), 0.0, "profile"))
-        return out
-
-    @staticmethod
-    def _merge(found: list[Detection]) -> list[Detection]:
-        kept: list[Detection] = []
-        for d in sorted(found, key=lambda d: -d.size):
-            if not any(_overlap(d, k) for k in kept):
-                kept.append(d)
-        return kept
-
-    # -- eyes ---------------------------------------------------------------
-    def _with_eyes(self, grey: np.ndarray, d: Detection) -> Detection:
-        """Look for each eye in its half of the upper face box (in the box's own, un-rolled frame)."""
-        import cv2
-
-        side = 96.0   # the eye search works on the face box scaled to this size
-        scale = side / d.size
-        a = np.radians(d.angle)
-        # Similarity taking the box frame (origin top-left, side 96) to the image.
-        rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]) / scale
-        origin = d.centre - rot @ np.array([side / 2, side / 2])
-        to_box = cv2.invertAffineTransform(np.column_stack([rot, origin]).astype(np.float64))
-        crop = cv2.warpAffine(grey, to_box, (int(side), int(side * 0.62)), flags=cv2.INTER_AREA,
-                              borderMode=cv2.BORDER_REPLICATE)
-        crop = cv2.equalizeHist(crop)
-        lo, hi = int(side * 0.12), int(side * 0.46)
-        centres, sizes = [], []
-        for x0, x1, expected in ((0, int(side * 0.58), EYE_IN_BOX[0]), (int(side * 0.42), int(side), EYE_IN_BOX[1])):
-            best = None
-            for name in ("haarcascade_eye.xml", "haarcascade_eye_tree_eyeglasses.xml"):
-                eyes = _cascade(name).detectMultiScale(crop[:, x0:x1], 1.05, 1, minSize=(lo, lo), maxSize=(hi, hi))
-                if len(eyes):
-                    c = np.array([[x + x0 + w / 2.0, y + h / 2.0, w] for x, y, w, h in eyes])
-                    k = int(np.argmin(np.linalg.norm(c[:, :2] - np.asarray(expected) * side, axis=1)))
-                    best = c[k]
-                    break
-            if best is None:
-                return d
-            centres.append(best[:2])
-            sizes.append(best[2])
-        c = np.array(centres)
-        dx, dy = c[1] - c[0]
-        dist = np.hypot(dx, dy)
-        if not (0.25 * side < dist < 0.65 * side) or abs(dy) > 0.3 * dist or max(sizes) > 1.8 * min(sizes):
-            return d
-        img_pts = c @ rot.T + origin
-        return Detection(d.centre, d.size, d.angle, d.kind, img_pts, float(np.mean(sizes) / scale))
+@lru_cache(maxsize=1)
+def default_detector() -> FaceDetector:
+    """The shipped detector, built once per process."""
+    return FaceDetector()

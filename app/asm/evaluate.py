@@ -66,7 +66,6 @@ class Evaluation:
     layout: str
     n_faces: int = 0
     failures: int = 0
-    second_looks: int = 0
     errors: list = field(default_factory=list)
     point_errors: list = field(default_factory=list)
     start_errors: list = field(default_factory=list)
@@ -86,8 +85,7 @@ class Evaluation:
     def summary(self) -> dict:
         e, s = np.array(self.errors), np.array(self.start_errors)
         out = {"faces": self.n_faces, "detector_failures": self.failures,
-               "failure_rate": self.failures / max(self.n_faces, 1), "shared_points": len(shared_points(self.layout)[0]),
-               "second_looks_taken": self.second_looks}
+               "failure_rate": self.failures / max(self.n_faces, 1), "shared_points": len(shared_points(self.layout)[0])}
         if len(e):
             out.update({"error_mean": float(e.mean()), "error_median": float(np.median(e)),
                         "error_p90": float(np.percentile(e, 90)),
@@ -131,6 +129,7 @@ def evaluate_items(landmarker, items, layout: str | None = None, progress=None) 
         t0 = time.perf_counter()
         detections = landmarker.detector.detect(wi.grey)
         t1 = time.perf_counter()
+        result.detect_ms.append(1000 * (t1 - t0))          # every face, found or not
         d = match_detection(detections, truth * wi.scale)
         name = str(image) if not hasattr(image, "shape") else f"#{k}"
         if d is None:
@@ -141,15 +140,11 @@ def evaluate_items(landmarker, items, layout: str | None = None, progress=None) 
         t2 = time.perf_counter()
         fit = landmarker.fit_detection(wi, pyramid, d)
         t3 = time.perf_counter()
-        result.detect_ms.append(1000 * (t1 - t0))
         result.search_ms.append(1000 * (t3 - t2))
         per_point = point_errors(fit.points, truth, layout)
         result.point_errors.append(per_point)
         result.errors.append(float(per_point.mean()))
-        # The detector start alone: the first detection's, whatever box a second look chose.
-        first_start = wi.to_original(landmarker.start.place(d))
-        result.start_errors.append(shape_error(first_start, truth, layout))
-        result.second_looks += int(fit.second_look)
+        result.start_errors.append(shape_error(fit.start, truth, layout))
         result.quality.append(fit.quality)
         result.names.append(name)
         if progress and (k + 1) % 100 == 0:
@@ -192,7 +187,6 @@ def merge(results: list[Evaluation]) -> Evaluation:
     for r in results:
         out.n_faces += r.n_faces
         out.failures += r.failures
-        out.second_looks += r.second_looks
         for name in ("errors", "point_errors", "start_errors", "quality", "detect_ms", "search_ms", "names",
                      "failed"):
             getattr(out, name).extend(getattr(r, name))

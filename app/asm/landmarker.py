@@ -13,14 +13,14 @@ it is saved as one ``.npz`` file.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
 from app.asm.appearance import PatchExperts, ProfileModel
-from app.asm.detect import Detection, FaceDetector
+from app.asm.detect import Detection, FaceDetector, choose_face, default_detector
 from app.asm.image import WorkingImage, working_image
 from app.asm.reference import ImagePyramid, ReferenceFrame
 from app.asm.search import DEFAULT_SCHEDULE, AsmSearch
@@ -28,57 +28,8 @@ from app.asm.shape_model import ShapeModel
 from app.asm.start import StartModel
 
 FORMAT = "mien-asm"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2          # 2: the start model works from YuNet's five points (1: Haar boxes and eyes)
 DEFAULT_MODEL = "face80_sim.npz"
-
-
-ROLL_ALTERNATIVES = (-15.0, 15.0)   # degrees, extra starts when no eyes were found
-# Fits that look worse than this get a second look at the face's other detector boxes.  Right
-# fits of the shipped model score 0.45-0.6 and wrong ones (a box on an eye, a box far too big)
-# under 0.35 on HELEN; a real-trained model scores right fits higher still.
-RETRY_BELOW = 0.35
-ACCEPT_ABOVE = 0.45                 # about the median quality of right fits of the shipped model
-RESCUE_SCALES = (0.7, 1.5, 2.2, 3.0)  # box sides tried around a wrong-looking detection
-RESCUE_SHIFT = 0.25                   # and shifted by this fraction of the side (scales > 1)
-RESCUE_SEARCHES = 3                   # screened boxes searched in full
-# The cascades fail most on faces that fill the frame, and then fire on an eye or the mouth:
-# also boxes of these fractions of the image's shorter side, on a 3 x 3 grid, that contain
-# the detection.
-FRAME_SIDES = (0.6, 0.9)
-FRAME_CENTRES = (0.35, 0.5, 0.65)
-
-
-def rescue_boxes(d: Detection, image_shape: tuple[int, int]) -> list[Detection]:
-    """Boxes around ``d`` at other sizes and places, and frame-filling boxes over it (upright,
-    without eyes)."""
-    out = []
-    for scale in RESCUE_SCALES:
-        side = d.size * scale
-        shifts = (-RESCUE_SHIFT, 0.0, RESCUE_SHIFT) if scale > 1 else (0.0,)
-        for dy in shifts:
-            for dx in shifts:
-                out.append(Detection(np.asarray(d.centre, float) + side * np.array([dx, dy]), side, d.angle,
-                                     "frontal"))
-    h, w = image_shape[:2]
-    for fraction in FRAME_SIDES:
-        side = fraction * min(h, w)
-        for cy in FRAME_CENTRES:
-            for cx in FRAME_CENTRES:
-                centre = np.array([cx * w, cy * h])
-                if np.all(np.abs(centre - np.asarray(d.centre, float)) < side / 2):
-                    out.append(Detection(centre, side, 0.0, "frontal"))
-    return out
-
-
-def _rolled(shape: np.ndarray, degrees: float) -> np.ndarray:
-    a = np.radians(degrees)
-    rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
-    c = shape.mean(0)
-    return (shape - c) @ rot.T + c
-
-
-class NoFaceFound(ValueError):
-    """No face was found in the image (the caller may place the mean shape by hand)."""
 
 
 @dataclass(frozen=True)
@@ -89,17 +40,17 @@ class Fit:
     ----------
     points : (80, 2) float, original image pixels, face80 layout
     quality : float in [0, 1]; see ``Landmarker.quality`` for how it is computed
-    box : (x, y, w, h) of the detector's face box the fit came from, original pixels
-    start : (80, 2) the shape the search started from (the detector-start estimate)
-    second_look : the box is not the first detection's but one a second look found
+    box : (x, y, w, h) of the detector's face box, original pixels
+    start : (80, 2) the shape the search started from (placed from the detector's five points)
+    score : the detector's confidence in the face, in [0, 1]
     """
 
     points: np.ndarray
     quality: float
     box: tuple
     start: np.ndarray
+    score: float
     layout: str = "face80"
-    second_look: bool = False
 
 
 def default_model_path() -> Path:
@@ -120,10 +71,8 @@ class Landmarker:
         self.local = local
         self.start = start
         self.schedule = tuple(tuple(int(v) for v in s) for s in schedule)
-        self.detector = detector or FaceDetector()
+        self.detector = detector or default_detector()
         self.info = dict(info or {})
-        self.retry_below = RETRY_BELOW
-        self.accept_above = ACCEPT_ABOVE
         self.search = AsmSearch(shape_model, frame, local, self.layout, self.schedule)
 
     # -- construction ---------------------------------------------------------
@@ -160,57 +109,39 @@ class Landmarker:
         return cls(shape_model, frame, local_model, start, schedule, info=meta)
 
     # -- fitting ---------------------------------------------------------------
-    def fit(self, image_or_path, all_faces: bool = False):
-        """Landmarks of the largest face (a ``Fit``), or of every face (a list, largest first).
+    def fit(self, image_or_path, all_faces: bool = False, at=None):
+        """Landmarks of one face (a ``Fit``), or of every face (a list, largest first).
 
-        Raises ``NoFaceFound`` (a ``ValueError``) when the detector finds no face and
-        ``ValueError`` for anything that is not a usable image.
+        The face is the largest one, or the one whose box holds the point ``at`` (``(x, y)``
+        in the image's pixels).  Raises ``NoFaceFound`` (a ``ValueError``) when there is no
+        such face and ``ValueError`` for anything that is not a usable image.
         """
         wi = working_image(image_or_path)
+        where = f"{image_or_path}" if isinstance(image_or_path, (str, Path)) else "the image"
         detections = self.detector.detect(wi.grey)
-        if not detections:
-            where = f"{image_or_path}" if isinstance(image_or_path, (str, Path)) else "the image"
-            raise NoFaceFound(f"no face found in {where} (place the landmarks by hand)")
+        if all_faces:
+            choose_face(detections, where=where)          # NoFaceFound when there is none
+            chosen = detections
+        else:
+            point = None if at is None else np.asarray(at, float) * wi.scale
+            chosen = [choose_face(detections, point, where)]
         pyramid = ImagePyramid(wi.grey)
-        chosen = detections if all_faces else detections[:1]
         fits = [self.fit_detection(wi, pyramid, d) for d in chosen]
         return fits if all_faces else fits[0]
 
+    def detect(self, image_or_path) -> list[Detection]:
+        """Every face the detector finds, largest first, in the image's own pixels."""
+        wi = working_image(image_or_path)
+        return [d.scaled(1.0 / wi.scale) for d in self.detector.detect(wi.grey)]
+
     def fit_detection(self, wi: WorkingImage, pyramid: ImagePyramid, detection: Detection,
                       start: np.ndarray | None = None) -> Fit:
-        """Fit one detected face.
-
-        A Haar box is sometimes on part of the face only (an eye, the mouth) or far too
-        big.  When the fit looks wrong (quality under ``retry_below``), boxes of other sizes
-        and places around the detection, and frame-filling ones over it, are screened by one
-        coarse iteration each, the most promising are searched in full, and the best of them
-        replaces the fit if it looks right (quality at least ``accept_above``).
-        """
-        fit = self._fit_box(wi, pyramid, detection, start)
-        if start is not None or fit.quality >= self.retry_below:
-            return fit
-        boxes = rescue_boxes(detection, wi.grey.shape)
-        looks = [self.search.glance(pyramid, self.start.place(box)) for box in boxes]
-        for k in np.argsort(looks)[::-1][:RESCUE_SEARCHES]:
-            other = self._fit_box(wi, pyramid, boxes[k])
-            if other.quality >= max(self.accept_above, fit.quality):
-                fit = replace(other, second_look=True)
-        return fit
-
-    def _fit_box(self, wi: WorkingImage, pyramid: ImagePyramid, detection: Detection,
-                 start: np.ndarray | None = None) -> Fit:
-        alternatives = ()
+        """Fit one detected face (from ``start`` if given, else from the detection's five points)."""
         if start is None:
             start = self.start.place(detection)
-            box_start = self.start.place(detection, use_eyes=False)
-            if detection.eyes is None:
-                # Without eyes the box says nothing about the head's roll: also try it rolled.
-                alternatives = [_rolled(start, a) for a in ROLL_ALTERNATIVES]
-            else:
-                alternatives = [box_start]
-        trace = self.search.run(pyramid, np.asarray(start, float), alternatives)
+        trace = self.search.run(pyramid, np.asarray(start, float))
         return Fit(points=wi.to_original(trace.points), quality=self.quality(trace),
-                   box=wi.box_to_original(detection.box), start=wi.to_original(start))
+                   box=wi.box_to_original(detection.box), start=wi.to_original(start), score=detection.score)
 
     def quality(self, trace) -> float:
         """Fit quality in [0, 1]: how right the landmarks look times how plausible the shape is.
@@ -253,8 +184,12 @@ class Landmarker:
             raise ValueError(f"{p}: not a landmarker model ({type(exc).__name__})") from None
         if str(arrays.get("format", "")) != FORMAT:
             raise ValueError(f"{p}: not a Mien landmarker model")
-        if int(arrays["format_version"]) > FORMAT_VERSION:
-            raise ValueError(f"{p}: model format version {int(arrays['format_version'])} is newer than this Mien")
+        version = int(arrays["format_version"])
+        if version > FORMAT_VERSION:
+            raise ValueError(f"{p}: model format version {version} is newer than this Mien")
+        if version < 2:
+            raise ValueError(f"{p}: a model for the Haar-cascade face detector of earlier versions; train it "
+                             "again (mien asm train)")
         try:
             shape_model = ShapeModel.from_arrays(arrays, "shape_")
             kind = str(arrays["local_kind"])

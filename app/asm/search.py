@@ -37,8 +37,6 @@ class AsmSearch:
     schedule : ((level, max_iterations), ...) coarse to fine
     tol : stop a level when the mean point movement (level pixels) falls below this
     prior : shape prior strength (pixel^2 of proposal noise) for ``ShapeModel.fit_points``
-    try_iterations : iterations each alternative start gets at the coarsest level before the
-        best-looking one goes on (the level's remaining iterations, then the finer levels)
     warm_fit_iterations : shape-fit alternations of every fit but a start's first, which begin
         from the previous fit's coefficients -- within a level and across levels, as the
         coefficients do not depend on the pose (0: every fit starts from the mean, with 4).  One
@@ -47,7 +45,7 @@ class AsmSearch:
 
     def __init__(self, shape_model: ShapeModel, frame: ReferenceFrame, local, layout: str = "face80",
                  schedule=DEFAULT_SCHEDULE, tol: float = 0.4, prior: float = 1.0,
-                 try_iterations: int = 1, warm_fit_iterations: int = 1):
+                 warm_fit_iterations: int = 1):
         self.shape_model = shape_model
         self.frame = frame
         self.local = local
@@ -55,7 +53,6 @@ class AsmSearch:
         self.schedule = tuple(schedule)
         self.tol = tol
         self.prior = prior
-        self.try_iterations = try_iterations
         self.warm_fit_iterations = warm_fit_iterations
 
     def _level(self, pyramid: ImagePyramid, x: np.ndarray, level: int, max_iter: int, b0=None):
@@ -83,30 +80,13 @@ class AsmSearch:
                 break
         return pose.inverse().apply(y), np.asarray(conf, float), b, done
 
-    def glance(self, pyramid: ImagePyramid, start: np.ndarray) -> float:
-        """How right the landmarks look after one iteration at the coarsest level from ``start``
-        (their median confidence): a cheap way to rank many starts."""
-        level, _ = self.schedule[0]
-        _, conf, _, _ = self._level(pyramid, np.asarray(start, float), level, 1)
-        return float(np.median(conf))
-
-    def run(self, pyramid: ImagePyramid, start: np.ndarray, alternatives=()) -> SearchTrace:
-        """Search from ``start``; ``alternatives`` are other starts tried at the coarsest level,
-        the one whose landmarks look best there (highest median confidence) going on."""
+    def run(self, pyramid: ImagePyramid, start: np.ndarray) -> SearchTrace:
+        """Search from ``start`` (image pixels)."""
         x = np.asarray(start, dtype=float)
         iterations = []
         conf = np.ones(len(x))
         b = np.zeros(self.shape_model.pca_.n_components)
         for k, (level, max_iter) in enumerate(self.schedule):
-            if k == 0 and len(alternatives):
-                # A short look from every start (most of a search's cost is per iteration).
-                first = min(self.try_iterations, max_iter)
-                tries = [self._level(pyramid, np.asarray(c, float), level, first) for c in (x, *alternatives)]
-                x, conf, b, done = max(tries, key=lambda t: float(np.median(t[1])))
-                if max_iter > first:
-                    x, conf, b, more = self._level(pyramid, x, level, max_iter - first, b)
-                    done += more
-            else:
-                x, conf, b, done = self._level(pyramid, x, level, max_iter, b if k else None)
+            x, conf, b, done = self._level(pyramid, x, level, max_iter, b if k else None)
             iterations.append(done)
         return SearchTrace(x, conf, float(self.shape_model.pca_.mahalanobis2(b)), iterations)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.asm.detect import FaceDetector
+from app.asm.detect import default_detector
 from app.asm.render import render_face
 from app.asm.train import match_detection
 
@@ -31,7 +31,7 @@ def _render_one(args):
     rng = np.random.default_rng(np.random.SeedSequence([seed, index]))
     r = render_face(rng, eye_corner_px=float(rng.uniform(*EYE_CORNER_PX)))
     grey = cv2.cvtColor(r.image, cv2.COLOR_BGR2GRAY)
-    detection = match_detection(FaceDetector().detect(grey), r.points)
+    detection = match_detection(default_detector().detect(grey), r.points)
     return grey, r.points, detection, r.meta
 
 

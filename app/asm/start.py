@@ -1,12 +1,13 @@
-"""The search's starting shape, placed from a face detection.
+"""The search's starting shape, predicted from the detector's five points.
 
-Learned, not hand-set: the detector is run on the training images and the
-model keeps the mean of the true shapes expressed in each detection's own frame
--- the box frame (origin at the box centre, unit = box side, rolled with the
-detection) and, when two eyes were found, the eye frame (origin between the
-eyes, unit = their distance, x along them).  A new detection places that mean
-back into the photo.  Profile detections have a mean of their own when the
-training set had enough of them.
+Learned, not hand-set.  The detector is run on the training images; the model keeps
+a five-point template (the Procrustes mean of the detections' eye centres, nose tip
+and mouth corners) and, in the template's frame (the similarity taking a detection's
+five points onto the template), a linear map from where the five points lie off the
+template to the face's shape.  So the similarity from the template to a new
+detection's points gives the start its scale, roll and position, and the points'
+own configuration moves its parts: a nose tip off the eyes' midline says the head
+is turned and the contour moves with it, wide mouth corners widen the mouth.
 """
 
 from __future__ import annotations
@@ -14,87 +15,66 @@ from __future__ import annotations
 import numpy as np
 
 from app.asm.detect import Detection
+from app.geometry import fit_similarity, procrustes_mean
 
-
-def _rot(angle_deg: float) -> np.ndarray:
-    a = np.radians(angle_deg)
-    return np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
-
-
-def box_frame(d: Detection) -> tuple[np.ndarray, float, np.ndarray]:
-    """(origin, unit, rotation) of a detection's box frame."""
-    return np.asarray(d.centre, float), float(d.size), _rot(d.angle)
-
-
-def eye_frame(d: Detection) -> tuple[np.ndarray, float, np.ndarray]:
-    e = np.asarray(d.eyes, float)
-    v = e[1] - e[0]
-    return e.mean(0), float(np.linalg.norm(v)), _rot(np.degrees(np.arctan2(v[1], v[0])))
-
-
-def to_frame(points: np.ndarray, frame) -> np.ndarray:
-    origin, unit, rot = frame
-    return (np.asarray(points, float) - origin) @ rot / unit
-
-
-def from_frame(points: np.ndarray, frame) -> np.ndarray:
-    origin, unit, rot = frame
-    return np.asarray(points, float) * unit @ rot.T + origin
+# Ridge of the linear map, as a fraction of the inputs' mean variance: it only matters for a
+# small training set (ten inputs; thousands of renders pin the map down without it).
+RIDGE = 0.01
 
 
 class StartModel:
-    """Mean shapes in the detector's box and eye frames.
+    """A five-point template and the linear map from the five points to the start shape.
 
     Attributes
     ----------
-    box_mean_ : (N, 2) mean shape in the frontal box frame
-    profile_mean_ : (N, 2) or None, in the profile box frame
-    eye_mean_ : (N, 2) or None, in the eye frame
-    counts_ : dict of how many training detections each mean was learned from
+    template_ : (5, 2) the detector's five points of a typical face (centred, unit RMS radius)
+    mean_ : (N, 2) the shape, in the template's frame, of a face whose five points are the template
+    weights_ : (10, 2N) the shape's change per unit change of the five points (template frame)
+    count_ : how many training detections they were learned from
     """
 
-    def __init__(self, min_count: int = 20):
-        self.min_count = min_count
-
-    def fit(self, detections: list[Detection], shapes: np.ndarray) -> "StartModel":
-        box, prof, eye = [], [], []
-        for d, s in zip(detections, shapes):
-            if d is None:
-                continue
-            (prof if d.kind == "profile" else box).append(to_frame(s, box_frame(d)))
-            if d.eyes is not None:
-                eye.append(to_frame(s, eye_frame(d)))
-        if len(box) < 3:
-            raise ValueError(f"the face detector found only {len(box)} of {len(shapes)} training faces: "
+    def fit(self, detections: list[Detection | None], shapes: np.ndarray) -> "StartModel":
+        """Learn from the detections of the training faces (None where the detector missed one)."""
+        kept = [(np.asarray(d.points, float), np.asarray(s, float)) for d, s in zip(detections, shapes)
+                if d is not None]
+        if len(kept) < 3:
+            raise ValueError(f"the face detector found only {len(kept)} of {len(shapes)} training faces: "
                              "too few to learn where a detection puts the shape")
-        self.box_mean_ = np.median(np.array(box), axis=0)
-        self.profile_mean_ = np.median(np.array(prof), axis=0) if len(prof) >= self.min_count else None
-        self.eye_mean_ = np.median(np.array(eye), axis=0) if len(eye) >= self.min_count else None
-        self.counts_ = {"box": len(box), "profile": len(prof), "eyes": len(eye)}
+        points = np.array([p for p, _ in kept])
+        template, _ = procrustes_mean(points)
+        to_template = fit_similarity(points, template)            # one similarity per face
+        offsets = (to_template.apply(points) - template).reshape(len(kept), -1)
+        targets = to_template.apply(np.array([s for _, s in kept])).reshape(len(kept), -1)
+        x = offsets - offsets.mean(0)
+        y = targets - targets.mean(0)
+        gram = x.T @ x
+        ridge = RIDGE * np.trace(gram) / len(gram)
+        self.weights_ = np.linalg.solve(gram + ridge * np.eye(len(gram)), x.T @ y)
+        self.mean_ = (targets.mean(0) - offsets.mean(0) @ self.weights_).reshape(-1, 2)
+        self.template_ = template
+        self.count_ = len(kept)
         return self
 
-    def place(self, d: Detection, use_eyes: bool = True) -> np.ndarray:
-        if use_eyes and d.eyes is not None and self.eye_mean_ is not None:
-            return from_frame(self.eye_mean_, eye_frame(d))
-        if d.kind == "profile" and self.profile_mean_ is not None:
-            return from_frame(self.profile_mean_, box_frame(d))
-        return from_frame(self.box_mean_, box_frame(d))
+    def place(self, detection: Detection) -> np.ndarray:
+        """The start shape of a detected face, in the detection's pixels."""
+        points = np.asarray(detection.points, float)
+        to_image = fit_similarity(self.template_, points)
+        offsets = (to_image.inverse().apply(points) - self.template_).reshape(-1)
+        return to_image.apply(self.mean_ + (offsets @ self.weights_).reshape(-1, 2))
 
     def to_arrays(self, prefix: str = "start_") -> dict:
-        out = {f"{prefix}box": self.box_mean_,
-               f"{prefix}counts": np.array([self.counts_["box"], self.counts_["profile"], self.counts_["eyes"]])}
-        if self.profile_mean_ is not None:
-            out[f"{prefix}profile"] = self.profile_mean_
-        if self.eye_mean_ is not None:
-            out[f"{prefix}eyes"] = self.eye_mean_
-        return out
+        return {f"{prefix}template": self.template_, f"{prefix}mean": self.mean_,
+                f"{prefix}weights": self.weights_, f"{prefix}count": np.array(self.count_)}
 
     @classmethod
     def from_arrays(cls, arrays, prefix: str = "start_") -> "StartModel":
         m = cls()
-        m.box_mean_ = np.asarray(arrays[f"{prefix}box"], float)
-        m.profile_mean_ = np.asarray(arrays[f"{prefix}profile"], float) if f"{prefix}profile" in arrays else None
-        m.eye_mean_ = np.asarray(arrays[f"{prefix}eyes"], float) if f"{prefix}eyes" in arrays else None
-        c = np.asarray(arrays[f"{prefix}counts"]).astype(int)
-        m.counts_ = {"box": int(c[0]), "profile": int(c[1]), "eyes": int(c[2])}
+        m.template_ = np.asarray(arrays[f"{prefix}template"], float)
+        m.mean_ = np.asarray(arrays[f"{prefix}mean"], float)
+        m.weights_ = np.asarray(arrays[f"{prefix}weights"], float)
+        m.count_ = int(arrays[f"{prefix}count"])
+        n = len(m.mean_)
+        if m.template_.shape != (5, 2) or m.mean_.shape != (n, 2) or m.weights_.shape != (10, 2 * n):
+            raise ValueError(f"start model arrays have shapes {m.template_.shape}, {m.mean_.shape} and "
+                             f"{m.weights_.shape}, expected (5, 2), (N, 2) and (10, 2N)")
         return m

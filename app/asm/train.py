@@ -4,7 +4,8 @@ Three models are learned from the same faces, each mirrored left-right as well
 (a flipped face is another plausible face): the point distribution model, the
 per-level appearance models (sampled in the search frame under small random
 pose errors, as search will see them) and the detector-to-shape start model
-(the face detector is run on every training image).
+(the face detector is run on every training image; a mirrored face's detection
+is its detection mirrored).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import numpy as np
 
 from app.asm.appearance import PatchExperts, ProfileModel
 from app.asm.descriptors import curve_normals
-from app.asm.detect import Detection, FaceDetector
+from app.asm.detect import Detection, FaceDetector, default_detector
 from app.asm.reference import ImagePyramid, ReferenceFrame
 from app.asm.shape_model import ShapeModel
 from app.asm.start import StartModel
@@ -112,11 +113,14 @@ def train_models(greys: list[np.ndarray], shapes: np.ndarray, options: TrainOpti
             progress(f"appearance: {k + 1}/{total} faces")
     local.finish()
     if detections is None:
-        detector = detector or FaceDetector()
+        detector = detector or default_detector()
         detections = []
         for k, (g, s) in enumerate(zip(greys, shapes)):
             detections.append(match_detection(detector.detect(g), s))
             if progress and (k + 1) % 200 == 0:
                 progress(f"detector: {k + 1}/{len(greys)} faces")
-    start = StartModel().fit(detections, shapes)
+    if options.mirror:
+        detections = list(detections) + [None if d is None else d.mirrored(g.shape[1])
+                                          for d, g in zip(detections, greys)]
+    start = StartModel().fit(detections, all_shapes)
     return shape_model, frame, local, start

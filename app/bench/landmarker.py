@@ -1,10 +1,11 @@
-"""``mien bench landmarker``: detection and ASM search time on 640 x 480 photos.
+"""``mien bench landmarker``: face detection and ASM search time on 640 x 480 photos.
 
 The photos are the bundled sample (hopper) and four rendered simulated faces
 (frozen in ``assets/bench/``), each placed on a 640 x 480 canvas; every one is
 fitted repeatedly with the shipped model.  Figures are wall-clock medians and
-90th percentiles per face, and the search's CPU time (``process_time``), which a
-busy shared machine disturbs less.
+90th percentiles per face, and the CPU time (``process_time``) of the detection
+and of the search, which a busy shared machine disturbs less; ``faces_found``
+counts the photos whose face the detector found.
 """
 
 from __future__ import annotations
@@ -34,10 +35,10 @@ def render_photos(count: int = BENCH_RENDERS, detector=None) -> list[np.ndarray]
     next ones (the bench measures search speed, not detection rate)."""
     import cv2
 
-    from app.asm.detect import FaceDetector
+    from app.asm.detect import default_detector
     from app.asm.render import render_face
 
-    detector = detector or FaceDetector()
+    detector = detector or default_detector()
     images = []
     rng = np.random.default_rng(12)
     for _ in range(20 * count):
@@ -86,36 +87,39 @@ def photos(count: int = BENCH_RENDERS + 1) -> list[np.ndarray]:
 
 def run(quick: bool = False) -> dict:
     from app.asm import Landmarker, NoFaceFound
+    from app.asm.detect import choose_face
     from app.asm.image import working_image
     from app.asm.reference import ImagePyramid
 
     lm = Landmarker.default()
     repeats = 3 if quick else 15
-    detect, search, total, search_cpu = [], [], [], []
-    faces = 0
-    second_looks = 0    # fits that looked wrong and took the second look (it is in search_ms)
+    detect, search, total, detect_cpu, search_cpu = [], [], [], [], []
+    faces = found = 0
     for image in photos(2 if quick else BENCH_RENDERS + 1):
-        lm.fit(image)   # warm-up (cascades, caches)
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            wi = working_image(image)
-            detections = lm.detector.detect(wi.grey)
-            t1 = time.perf_counter()
-            c1 = time.process_time()
-            if not detections:
-                raise NoFaceFound("benchmark photo without a detected face")
-            fit = lm.fit_detection(wi, ImagePyramid(wi.grey), detections[0])
-            t2 = time.perf_counter()
-            search_cpu.append(1000 * (time.process_time() - c1))
-            second_looks += int(fit.second_look)
-            detect.append(1000 * (t1 - t0))
-            search.append(1000 * (t2 - t1))
-            total.append(1000 * (t2 - t0))
         faces += 1
+        try:
+            lm.fit(image)   # warm-up (network, caches)
+        except NoFaceFound:
+            continue        # counted as not found; the bench times the photos whose face was found
+        found += 1
+        for _ in range(repeats):
+            t0, c0 = time.perf_counter(), time.process_time()
+            wi = working_image(image)
+            detection = choose_face(lm.detector.detect(wi.grey))
+            t1, c1 = time.perf_counter(), time.process_time()
+            lm.fit_detection(wi, ImagePyramid(wi.grey), detection)
+            t2, c2 = time.perf_counter(), time.process_time()
+            detect.append(1000 * (t1 - t0))
+            detect_cpu.append(1000 * (c1 - c0))
+            search.append(1000 * (t2 - t1))
+            search_cpu.append(1000 * (c2 - c1))
+            total.append(1000 * (t2 - t0))
+    if not found:
+        raise NoFaceFound("the detector found no face on any benchmark photo")
 
     def stats(xs):
         return {"median": float(np.median(xs)), "p90": float(np.percentile(xs, 90))}
 
-    return {"image": "640x480", "photos": faces, "fits": len(total), "detect_ms": stats(detect),
-            "search_ms": stats(search), "search_cpu_ms": stats(search_cpu), "detect_plus_search_ms": stats(total),
-            "second_looks": second_looks}
+    return {"image": "640x480", "photos": faces, "faces_found": found, "fits": len(total),
+            "detect_ms": stats(detect), "detect_cpu_ms": stats(detect_cpu), "search_ms": stats(search),
+            "search_cpu_ms": stats(search_cpu), "detect_plus_search_ms": stats(total)}

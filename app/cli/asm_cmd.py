@@ -38,7 +38,8 @@ def landmark(args) -> int:
     fits = lm.fit(image, all_faces=True) if args.all_faces else [lm.fit(image)]
     for k, fit in enumerate(fits, start=1):
         x, y, w, h = fit.box
-        print(f"face {k}: quality {fit.quality:.2f}, box x={x:.0f} y={y:.0f} w={w:.0f} h={h:.0f}")
+        print(f"face {k}: quality {fit.quality:.2f}, detector score {fit.score:.2f}, "
+              f"box x={x:.0f} y={y:.0f} w={w:.0f} h={h:.0f}")
         if out is not None:
             target = _shape_output(out, k if args.all_faces else None)
             if target.suffix.lower() == ".pts":
@@ -99,7 +100,7 @@ def train(args) -> int:
     lm.save(out)
     size = out.stat().st_size / 1e6
     print(f"wrote {out} ({size:.1f} MB) in {time.perf_counter() - t0:.0f} s; start model from "
-          f"{lm.start.counts_['box']} detections ({lm.start.counts_['eyes']} with eyes)")
+          f"{lm.start.count_} detections")
     return 0
 
 
