@@ -32,6 +32,9 @@ class FixedLandmarker:
     def fit(self, image):
         return type("Fit", (), {"points": self.points, "quality": 0.9})()
 
+    def detect(self, image):
+        return []
+
 
 @pytest.fixture(scope="module")
 def solver():

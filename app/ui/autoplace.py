@@ -1,9 +1,11 @@
 """Where a photo's landmarks come from when it is opened.
 
-In order: the automatic landmarker (``app.asm``); landmarks stored next to the
-photo (``<stem>.face80.json``, the hand-marked ``<stem>.hand.face80.json``); the
-model's mean face in the middle of the photo, to be corrected by hand.  Each
-step that fails says why, so the status line can tell the user what happened.
+In order: the automatic landmarker (``app.asm``) on the largest face; landmarks
+stored next to the photo (``<stem>.face80.json``, the hand-marked
+``<stem>.hand.face80.json``); the model's mean face in the middle of the photo, to
+be corrected by hand.  Each step that fails says why, so the status line can tell
+the user what happened.  The landmarker's placement also lists every face it
+found, so that a click on another one (``face_to_pick``) fits that face instead.
 """
 
 from __future__ import annotations
@@ -26,6 +28,20 @@ class Placement:
     source: str
     message: str
     found: bool          # True when the landmarks were found or stored, False for the mean face
+    faces: tuple = ()    # every face the landmarker's detector found (``Detection``, photo pixels)
+
+
+def face_to_pick(faces, landmarks, position):
+    """The face (a ``Detection``) under ``position`` (photo pixels) when it is not the one the
+    ``landmarks`` shown are on, which the editor then fits instead; None when the click is not on
+    another face."""
+    from app.asm.detect import face_at
+
+    face = face_at(list(faces), position)
+    if face is None or landmarks is None:
+        return face
+    shown = face_at(list(faces), np.asarray(landmarks, float).mean(0))
+    return None if shown is face else face
 
 
 def side_files(photo_path: str | Path) -> list[Path]:
@@ -48,11 +64,13 @@ def _read_side_file(path: Path, image: np.ndarray) -> np.ndarray:
     return np.asarray(points, dtype=float)
 
 
-def place_landmarks(image: np.ndarray, photo_path: str | Path, mean_face, landmarker=None) -> Placement:
+def place_landmarks(image: np.ndarray, photo_path: str | Path, mean_face, landmarker=None,
+                    at=None) -> Placement:
     """The best landmarks available for ``image`` (BGR), never raising for a missing face.
 
     ``mean_face(width, height) -> (80, 2)`` places the fallback; ``landmarker`` defaults
-    to ``app.asm.Landmarker.default()`` when that can be loaded.
+    to ``app.asm.Landmarker.default()`` when that can be loaded; ``at`` (photo pixels)
+    asks for the face there instead of the largest.
     """
     reasons = []
     try:
@@ -60,12 +78,17 @@ def place_landmarks(image: np.ndarray, photo_path: str | Path, mean_face, landma
             from app.asm import Landmarker
 
             landmarker = Landmarker.default()
-        fit = landmarker.fit(image)
+        fit = landmarker.fit(image) if at is None else landmarker.fit(image, at=at)
         points = np.asarray(fit.points, dtype=float)
         if points.shape == (80, 2) and np.all(np.isfinite(points)):
             quality = getattr(fit, "quality", None)
             extra = f" (quality {quality:.2f})" if isinstance(quality, float) else ""
-            return Placement(points, "landmarker", f"Landmarks found by the landmarker{extra}", True)
+            faces = tuple(landmarker.detect(image))
+            if at is not None:
+                extra = f" on the face you clicked{extra}"
+            elif len(faces) > 1:
+                extra += f"; {len(faces)} faces in the photo: click another in Landmarks mode to use it"
+            return Placement(points, "landmarker", f"Landmarks found by the landmarker{extra}", True, faces)
         reasons.append("the landmarker returned no usable shape")
     except ImportError as exc:
         reasons.append(f"no landmarker ({exc})")

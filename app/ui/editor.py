@@ -86,6 +86,7 @@ class Editor:
         self.active_control: int | None = None
         self.hovered: int | None = None
         self.jobs: dict[str, Job] = {}
+        self.faces: tuple = ()                            # the faces the landmarker found in the photo
         self.export_job: Job | None = None
         self.last_export: dict | None = None
         self.preview = SketchPreview()
@@ -167,8 +168,9 @@ class Editor:
 
     def _reset(self, state: EditorState, photo: np.ndarray | None, session_path: str | None) -> None:
         self._token += 1
-        for name in ("landmarks", "sketch", "warm-up"):
+        for name in ("landmarks", "other face", "sketch", "warm-up"):
             self.jobs.pop(name, None)
+        self.faces = ()
         self.photo = photo
         self.session_path = session_path
         self.gesture = None
@@ -228,10 +230,10 @@ class Editor:
         self._restart_sketch()
         return True
 
-    def _find_landmarks(self, image, path):
+    def _find_landmarks(self, image, path, at=None):
         from app.ui.autoplace import place_landmarks
 
-        return place_landmarks(image, path, self.solver.mean_face, self.landmarker)
+        return place_landmarks(image, path, self.solver.mean_face, self.landmarker, at)
 
     def open_session(self, path: str | Path) -> bool:
         from app.ui.session import read_session, restore
@@ -364,6 +366,8 @@ class Editor:
                 self._job_failed(name, job)
             elif name == "landmarks":
                 self._landmarks_found(job.result)
+            elif name == "other face":
+                self._other_face_found(job.result)
             elif name == "sketch":
                 self.preview.set_assets(job.result)
                 self.revision += 1
@@ -385,8 +389,28 @@ class Editor:
         self.history = History(state)
         self._saved = state
         self.revision += 1
+        self.faces = placement.faces
         self.say(placement.message, "info" if placement.found else "warning")
         self._after_landmarks()
+
+    def _pick_face(self, position) -> bool:
+        """A click on another face than the one shown: fit that one instead (in the background)."""
+        from app.ui.autoplace import face_to_pick
+
+        face = face_to_pick(self.faces, self.state.neutral, position)
+        if face is None or self.photo is None or "other face" in self.jobs:
+            return False
+        image, path, centre = self.photo, self.state.photo.path, tuple(face.centre)
+        self.say("Looking for the landmarks of the face you clicked…")
+        self._start("other face", lambda job: self._find_landmarks(image, path, centre))
+        return True
+
+    def _other_face_found(self, placement) -> None:
+        if placement.source != "landmarker":            # the landmarker failed there: keep this face
+            self.say(f"No landmarks for that face: {placement.message}", "warning")
+        elif self.do(commands.place_landmarks, placement.points, placement.source, self.solver):
+            self.say(f"{placement.message}; Ctrl+Z goes back to the other face")
+            self._after_landmarks()
 
     def _after_landmarks(self) -> None:
         state = self.state
@@ -425,7 +449,7 @@ class Editor:
                 return True
             return False
         if index is None:
-            return False
+            return self.state.mode == "landmarks" and self._pick_face(position)
         if self.state.mode == "expression":
             self.do(commands.grab, index)
             self.active_control = index
