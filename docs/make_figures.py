@@ -271,7 +271,8 @@ def landmarker_overlay():
 
 
 ASM_EVAL = Path(__file__).resolve().parent.parent / "out" / "asm-eval"
-ASM_LABELS = {"1-default": "shipped model (simulated only)", "2-real-5fold": "trained on HELEN (5-fold CV)"}
+ASM_LABELS = {"1-default": "shipped model (simulated only)", "2-real-5fold": "trained on HELEN (5-fold CV)",
+              "3-haar-previous": "shipped model of the Haar-detector era"}
 
 
 def landmarker_ced():
@@ -300,7 +301,7 @@ def landmarker_ced():
             starts = np.array([f["start_error"] for f in doc["faces"]])
             ax.plot(grid, [(starts <= g).sum() / n for g in grid], "--", color="grey",
                     label=f"its detector start (mean {starts.mean():.3f})")
-    ax.axvline(0.08, color="k", lw=0.6, ls=":")
+    ax.axvline(0.065, color="k", lw=0.6, ls=":")            # issue 15's target for the shipped model's mean
     ax.set_xlabel("error / outer-eye-corner distance (28 shared points)")
     ax.set_ylabel("fraction of faces (detector failures never count)")
     ax.set_title("Landmarker on 300-W HELEN training faces")

@@ -7,7 +7,8 @@ five points onto the template), a linear map from where the five points lie off 
 template to the face's shape.  So the similarity from the template to a new
 detection's points gives the start its scale, roll and position, and the points'
 own configuration moves its parts: a nose tip off the eyes' midline says the head
-is turned and the contour moves with it, wide mouth corners widen the mouth.
+is turned, and the contour shifts the other way, as in a turned head; wider mouth
+corners widen the mouth.
 """
 
 from __future__ import annotations
