@@ -100,6 +100,8 @@ def test_all_faces_largest_first(lm, hopper):
     assert np.allclose(other.points, fits[1].points)
     with pytest.raises(NoFaceFound, match="no face at"):
         lm.fit(canvas, at=(690, 490))
+    with pytest.raises(ValueError, match="picks one face"):
+        lm.fit(canvas, all_faces=True, at=(x, y))
 
 
 def test_roll_comes_from_the_face(lm, hopper):
@@ -294,6 +296,17 @@ def test_cli_landmark_all_faces_prints_boxes_and_scores(hopper, tmp_path):
     lines = [line for line in r.stdout.splitlines() if line.startswith("face ")]
     assert len(lines) >= 2 and all("detector score" in line and "box x=" in line for line in lines)
     assert (tmp_path / "two_1.json").is_file() and (tmp_path / "two_2.json").is_file()
+
+
+def test_cli_odd_photos_get_points_or_one_line(hopper, tmp_path):
+    deep_grey = tmp_path / "deep_grey.png"
+    cv2.imwrite(str(deep_grey), cv2.cvtColor(hopper, cv2.COLOR_BGR2GRAY).astype(np.uint16) * 257)
+    r = _mien("landmark", str(deep_grey))
+    assert r.returncode == 0 and r.stdout.startswith("face 1: quality"), r.stderr
+    dot = tmp_path / "dot.png"
+    cv2.imwrite(str(dot), np.zeros((1, 1, 4), np.uint8))
+    r = _mien("landmark", str(dot))
+    assert r.returncode == 2 and "too small" in r.stderr and len(r.stderr.strip().splitlines()) == 1
 
 
 def test_cli_exit_codes(tmp_path):

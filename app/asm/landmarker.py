@@ -116,6 +116,8 @@ class Landmarker:
         in the image's pixels).  Raises ``NoFaceFound`` (a ``ValueError``) when there is no
         such face and ``ValueError`` for anything that is not a usable image.
         """
+        if all_faces and at is not None:
+            raise ValueError("at= picks one face: leave it out with all_faces")
         wi = working_image(image_or_path)
         where = f"{image_or_path}" if isinstance(image_or_path, (str, Path)) else "the image"
         detections = self.detector.detect(wi.grey)
