@@ -7,6 +7,10 @@ distance (the 300-W normalisation).  A face counts as a *detector failure* when
 no detection lies on it (its centre inside the annotated shape's bounding box);
 failures are counted and reported, and the error is the mean over the others.
 The detector-start error is measured on the same faces, so the two are comparable.
+
+For iBUG-68 annotations the error over the 17 points that Stasm, dlib and Mien all
+place (``ANCHOR_POINTS``) is reported as well, the figure other landmarkers are
+compared by.
 """
 
 from __future__ import annotations
@@ -19,6 +23,11 @@ import numpy as np
 from app.landmarks import correspondence, get_layout, layout_for_point_count
 
 
+# The iBUG-68 points every landmarker compared with Mien places (chin, brow ends, nose tip and
+# base, eye corners, mouth corners, lip centres, inner lip centres): the comparison figure.
+ANCHOR_POINTS = {"ibug68": (8, 17, 21, 22, 26, 30, 33, 36, 39, 42, 45, 48, 51, 54, 57, 62, 66)}
+
+
 def shared_points(layout: str) -> tuple[np.ndarray, np.ndarray]:
     """Indices ``(face80, other)`` of the anatomical points both layouts name."""
     pairs = correspondence("face80", layout)
@@ -26,6 +35,18 @@ def shared_points(layout: str) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError(f"face80 and {layout} share only {len(pairs)} named points: too few to measure error")
     a, b = np.array(pairs).T
     return a, b
+
+
+def anchor_columns(layout: str) -> np.ndarray | None:
+    """Where the layout's ``ANCHOR_POINTS`` sit among its shared points (None without anchors)."""
+    if layout not in ANCHOR_POINTS:
+        return None
+    _, other = shared_points(layout)
+    where = {int(j): k for k, j in enumerate(other)}
+    missing = [j for j in ANCHOR_POINTS[layout] if j not in where]
+    if missing:
+        raise ValueError(f"face80 does not name {layout} points {missing}")
+    return np.array([where[j] for j in ANCHOR_POINTS[layout]])
 
 
 def point_errors(points80: np.ndarray, truth: np.ndarray, layout: str) -> np.ndarray:
@@ -44,7 +65,6 @@ class Evaluation:
     layout: str
     n_faces: int = 0
     failures: int = 0
-    second_looks: int = 0
     errors: list = field(default_factory=list)
     point_errors: list = field(default_factory=list)
     start_errors: list = field(default_factory=list)
@@ -64,8 +84,7 @@ class Evaluation:
     def summary(self) -> dict:
         e, s = np.array(self.errors), np.array(self.start_errors)
         out = {"faces": self.n_faces, "detector_failures": self.failures,
-               "failure_rate": self.failures / max(self.n_faces, 1), "shared_points": len(shared_points(self.layout)[0]),
-               "second_looks_taken": self.second_looks}
+               "failure_rate": self.failures / max(self.n_faces, 1), "shared_points": len(shared_points(self.layout)[0])}
         if len(e):
             out.update({"error_mean": float(e.mean()), "error_median": float(np.median(e)),
                         "error_p90": float(np.percentile(e, 90)),
@@ -76,6 +95,12 @@ class Evaluation:
                         "detect_ms_median": float(np.median(self.detect_ms)),
                         "search_ms_median": float(np.median(self.search_ms)),
                         "search_ms_p90": float(np.percentile(self.search_ms, 90))})
+            columns = anchor_columns(self.layout)
+            if columns is not None:
+                anchors = np.asarray(self.point_errors)[:, columns].mean(1)
+                out.update({"anchor_points": len(columns), "anchor_error_mean": float(anchors.mean()),
+                            "anchor_error_median": float(np.median(anchors)),
+                            "anchor_error_p90": float(np.percentile(anchors, 90))})
         return out
 
 
@@ -103,6 +128,7 @@ def evaluate_items(landmarker, items, layout: str | None = None, progress=None) 
         t0 = time.perf_counter()
         detections = landmarker.detector.detect(wi.grey)
         t1 = time.perf_counter()
+        result.detect_ms.append(1000 * (t1 - t0))          # every face, found or not
         d = match_detection(detections, truth * wi.scale)
         name = str(image) if not hasattr(image, "shape") else f"#{k}"
         if d is None:
@@ -113,15 +139,11 @@ def evaluate_items(landmarker, items, layout: str | None = None, progress=None) 
         t2 = time.perf_counter()
         fit = landmarker.fit_detection(wi, pyramid, d)
         t3 = time.perf_counter()
-        result.detect_ms.append(1000 * (t1 - t0))
         result.search_ms.append(1000 * (t3 - t2))
         per_point = point_errors(fit.points, truth, layout)
         result.point_errors.append(per_point)
         result.errors.append(float(per_point.mean()))
-        # The detector start alone: the first detection's, whatever box a second look chose.
-        first_start = wi.to_original(landmarker.start.place(d))
-        result.start_errors.append(shape_error(first_start, truth, layout))
-        result.second_looks += int(fit.second_look)
+        result.start_errors.append(shape_error(fit.start, truth, layout))
         result.quality.append(fit.quality)
         result.names.append(name)
         if progress and (k + 1) % 100 == 0:
@@ -164,7 +186,6 @@ def merge(results: list[Evaluation]) -> Evaluation:
     for r in results:
         out.n_faces += r.n_faces
         out.failures += r.failures
-        out.second_looks += r.second_looks
         for name in ("errors", "point_errors", "start_errors", "quality", "detect_ms", "search_ms", "names",
                      "failed"):
             getattr(out, name).extend(getattr(r, name))
