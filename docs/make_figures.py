@@ -244,7 +244,7 @@ def identity():
 def landmarker_overlay():
     """The shipped landmarker on the bundled photos and on rendered simulated faces it never saw."""
     from app.asm import Landmarker
-    from app.asm.render import render_face
+    from app.data.simulate.render import render_face
     from app.paths import assets_dir
 
     lm = Landmarker.default()

@@ -32,7 +32,7 @@ configure_process()                        # as ``mien edit`` does, before NumPy
 
 import numpy as np  # noqa: E402
 
-from app.ui.scripted import (  # noqa: E402
+from app.testing.scripted import (  # noqa: E402
     click_commands, drag_commands, item_centre, run_xdo, scenario_main, screenshot, wait_frames, wait_idle, wait_until,
 )
 
@@ -105,7 +105,7 @@ def landmarks(app, report):
 
 
 def timeline(app, report):
-    from app.ui import commands
+    from app.document import commands
 
     ed, dpg = app.editor, app.dpg
     yield from wait_idle(app)
@@ -116,10 +116,10 @@ def timeline(app, report):
         dpg.set_value(app.tools.intensity, intensity)
         yield from run_xdo(click_commands(x, y) + [("mousemove", canvas[0] + 250, canvas[1] - 200),
                                                    ("key", "k")], pause=0.3)
-    app.act(app.clear_controls)
+    app.act(ed.clear_controls)
     yield from run_xdo([("key", "k")], pause=0.3)
-    app.act(app.select_keyframe, 2)
-    app.act(app.load_keyframe)
+    app.act(ed.select_keyframe, 2)
+    app.act(ed.load_keyframe)
     yield from wait_frames(3)
     app.act(ed.set_setting, export_size=512, export_fps=12.0)
     out = Path(os.environ["MIEN_SCENARIO_DIR"]) / "timeline_export.gif"
@@ -141,7 +141,7 @@ def main() -> int:
     if args.scenario:
         return scenario_main(SCENARIOS, args.scenario)
     from app.atomic import atomic_path
-    from app.ui.xvfb import Xvfb, missing_tools
+    from app.testing.xvfb import Xvfb, missing_tools
 
     if missing_tools(("Xvfb", "xdotool")):
         print("needs Xvfb and xdotool (apt-get install xvfb xauth xdotool)", file=sys.stderr)

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from app.ui import theme
-from app.ui.scripted import (
+from app.testing.scripted import (
     click_commands, drag_commands, fps_between, item_centre, run_xdo, scenario_main, screenshot, wait_frames,
     wait_idle, wait_until,
 )
@@ -119,23 +119,24 @@ def session(app, report):
     cx, cy = item_centre(dpg, app.canvas.drawlist)
     yield from run_xdo([("mousemove", cx + 200, cy), ("key", "k")], pause=0.3)   # empty canvas area
     yield from wait_frames(2)
-    app.act(app.clear_controls)
+    app.act(ed.clear_controls)
     yield from run_xdo([("key", "k")], pause=0.3)
     yield from wait_frames(2)
     report["keyframes"] = [k.name for k in ed.state.keyframes]
     # Space plays the timeline on the canvas; Space again stops
     yield from run_xdo([("key", "space"), ("sleep", 0.6)], pause=0.1)
-    report["playing"] = app.playing is not None and app.playhead is not None and app.playhead > 0
+    playhead = ed.playhead()
+    report["playing"] = ed.playback is not None and playhead is not None and playhead > 0
     report["play_shows_other_face"] = bool(app.canvas.drawn_points is not None and not np.allclose(
         app.canvas.to_image(app.canvas.drawn_points), ed.state.shown_face(), atol=1e-3))
     yield from run_xdo([("key", "space")], pause=0.3)
     yield from wait_frames(2)
-    report["stopped"] = app.playing is None
+    report["stopped"] = ed.playback is None
     path = _dir() / "work.mien.json"
     app.act(app.save_as, str(path))
     report["saved"] = path.is_file()
     # change something and save it with Ctrl+S (the session now has a name)
-    app.act(app.set_duration, 1, 0.7)
+    app.act(ed.set_duration, 1, 0.7)
     report["dirty_before_ctrl_s"] = ed.dirty
     yield from run_xdo([("key", "ctrl+s")], pause=0.3)
     yield from wait_frames(2)
@@ -188,7 +189,7 @@ def errors(app, report):
         if name == "photo":
             (folder / "corrupt.mien.json.png").write_bytes(b"\x89PNG garbage")
         if name == "export":
-            from app.ui import commands
+            from app.document import commands
 
             ed.do(commands.add_keyframe)
         app.act(action)

@@ -13,7 +13,7 @@ from app.asm import Fit, Landmarker, NoFaceFound
 from app.asm.evaluate import shape_error
 from app.asm.image import working_image
 from app.asm.reference import ImagePyramid
-from app.asm.render import render_face
+from app.data.simulate.render import render_face
 from app.asm.train import match_detection
 from app.paths import sample_photo
 

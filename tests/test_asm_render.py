@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.asm.render import face as render
+from app.data.simulate.render import face as render
 from app.data.simulate.generator import sample_person
 
 

@@ -10,11 +10,12 @@ from app.sketch.binding import SketchBinding
 from app.sketch.features import IrisFeature, disc_in_polygon, feature_strokes
 from app.sketch.mesh import build_mesh
 from app.sketch.outline import stroke_outlines
-from app.sketch.pipeline import sample_landmarks
+from app.jobs.landmarks import sample_landmarks
 from app.sketch.render import render
 from app.data.simulate.transfer import transfer_expression
 from app.sketch.stroke import Sketch, Stroke
-from app.sketch.svg import parse_path, read_svg, sketch_to_svg, svg_to_sketch
+from app.sketch.svg import sketch_to_svg
+from app.sketch.svg_read import parse_path, read_svg, svg_to_sketch
 from app.sketch.trace import link_paths, trace_skeleton
 from app.sketch.view import View, head_box
 
@@ -310,15 +311,15 @@ def test_svg_errors_are_one_line(tmp_path):
 
 
 def test_plain_svg_drawn_at_another_size_is_scaled_to_the_photo(tmp_path, photo, neutral):
-    from app.sketch.pipeline import load_or_draw_sketch
+    from app.jobs.sketched import read_sketch_for
 
     path = tmp_path / "mine.svg"
     path.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="200" height="220">'
                     '<path d="M 50 60 L 100 60" stroke="black" stroke-width="1.5"/></svg>')
-    mine = load_or_draw_sketch(photo, neutral, path)
+    mine = read_sketch_for(photo, path)
     assert mine.size == (400, 440)
     assert np.allclose(mine.strokes[0].points, [[100, 120], [200, 120]]) and np.allclose(mine.strokes[0].widths, 3)
     path.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="300" height="100">'
                     '<path d="M 5 5 L 10 5" stroke="black"/></svg>')
     with pytest.raises(ValueError, match="does not fit"):
-        load_or_draw_sketch(photo, neutral, path)
+        read_sketch_for(photo, path)

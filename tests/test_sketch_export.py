@@ -100,7 +100,7 @@ def _shipped_model():
 
 
 def test_control_keyframes_with_the_shipped_model():
-    from app.sketch.pipeline import sample_landmarks
+    from app.jobs.landmarks import sample_landmarks
 
     model = _shipped_model()
     neutral = sample_landmarks()[0]
@@ -229,7 +229,7 @@ def fake_model(monkeypatch):
 def test_cli_sketch_writes_svg_and_png(tmp_path, capsys):
     import cv2
 
-    from app.sketch.svg import read_svg
+    from app.sketch.svg_read import read_svg
 
     assert _mien("sketch", sample_photo(), "--landmarks", HAND, "-o", tmp_path / "s.svg") == 0
     assert len(read_svg(tmp_path / "s.svg")) > 20
@@ -281,7 +281,7 @@ def test_cli_errors_exit_2_and_leave_nothing(tmp_path, capsys, fake_model, monke
     assert _mien("animate", photo, "--landmarks", hand, "--expression", "happy", "-o", tmp_path / "x.avi") == 2
     _one_line_error(capsys)
     assert _mien("sketch", tmp_path / "nope.png", "-o", tmp_path / "x.svg") == 2
-    assert "no such photo" in _one_line_error(capsys)
+    assert "no such file" in _one_line_error(capsys)
 
     import cv2
 

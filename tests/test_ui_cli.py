@@ -19,15 +19,15 @@ def run_mien(*args, env=None):
 def session(tmp_path):
     """A saved session of the sample: neutral (0.5 s) then surprise (0.5 s), 8 fps."""
     from app.paths import sample_photo
-    from app.sketch.pipeline import sample_landmarks
-    from app.ui import commands
-    from app.ui.editor import read_photo_file
-    from app.ui.session import save_session
-    from app.ui.solver import ModelSolver
+    from app.jobs.landmarks import sample_landmarks
+    from app.document import commands
+    from app.document.session import read_photo_info
+    from app.document.session import save_session
+    from app.document.solver import ModelSolver
 
     shutil.copy(sample_photo(), tmp_path / "face.png")
     solver = ModelSolver()
-    _, info = read_photo_file(tmp_path / "face.png")
+    _, info = read_photo_info(tmp_path / "face.png")
     s = commands.place_landmarks(commands.open_photo(info), sample_landmarks()[0], "hand", solver)
     s = commands.add_keyframe(s, duration=0.5)
     s = commands.add_keyframe(commands.apply_preset(s, "surprise", 1.0, solver), duration=0.5)

@@ -11,9 +11,9 @@ import sys
 import numpy as np
 import pytest
 
-from app.ui import commands, recovery
-from app.ui.editor import Editor
-from app.ui.preview import PREVIEW_SIZE
+from app.document import commands, recovery
+from app.document.editor import Editor
+from app.document.preview import PREVIEW_SIZE
 
 
 class NoLandmarker:
@@ -38,7 +38,7 @@ class FixedLandmarker:
 
 @pytest.fixture(scope="module")
 def solver():
-    from app.ui.solver import ModelSolver
+    from app.document.solver import ModelSolver
 
     return ModelSolver()
 
@@ -83,7 +83,7 @@ def test_open_places_the_stored_landmarks_and_draws_the_sketch(editor):
 
 
 def test_landmarker_is_preferred_and_mean_face_is_the_fallback(solver, photo, tmp_path):
-    from app.sketch.pipeline import sample_landmarks
+    from app.jobs.landmarks import sample_landmarks
 
     points = sample_landmarks()[0] + 3.0
     ed = make_editor(solver, landmarker=FixedLandmarker(points))

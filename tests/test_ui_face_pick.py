@@ -1,4 +1,4 @@
-"""Picking another face of the photo by clicking on it (the logic is ``autoplace.face_to_pick``)."""
+"""Picking another face of the photo by clicking on it (the logic is ``app.jobs.landmarks.face_to_pick``)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from app.asm.detect import Detection, NoFaceFound, choose_face
-from app.ui.autoplace import face_to_pick, place_landmarks
+from app.jobs.landmarks import face_to_pick, photo_landmarks
 
 
 def _face(x, y, side) -> Detection:
@@ -46,10 +46,10 @@ def test_a_click_on_another_face_picks_it_and_a_click_on_the_shown_one_does_not(
 
 def test_place_landmarks_lists_the_faces_and_fits_the_one_asked_for(tmp_path):
     image = np.zeros((300, 420, 3), np.uint8)
-    largest = place_landmarks(image, tmp_path / "p.png", _mean_face, TwoFaces())
+    largest = photo_landmarks(tmp_path / "p.png", image, landmarker=TwoFaces(), mean_face=_mean_face)
     assert largest.faces == (LEFT, RIGHT) and "2 faces" in largest.message
     assert LEFT.contains(largest.points.mean(0))
-    other = place_landmarks(image, tmp_path / "p.png", _mean_face, TwoFaces(), at=RIGHT.centre)
+    other = photo_landmarks(tmp_path / "p.png", image, landmarker=TwoFaces(), at=RIGHT.centre, mean_face=_mean_face)
     assert other.source == "landmarker" and RIGHT.contains(other.points.mean(0))
     assert "face you clicked" in other.message
     with pytest.raises(NoFaceFound):
@@ -59,8 +59,8 @@ def test_place_landmarks_lists_the_faces_and_fits_the_one_asked_for(tmp_path):
 def test_the_editor_switches_to_the_clicked_face_in_landmarks_mode_and_undo_comes_back(tmp_path):
     import cv2
 
-    from app.ui.editor import Editor
-    from app.ui.solver import ModelSolver
+    from app.document.editor import Editor
+    from app.document.solver import ModelSolver
 
     photo = tmp_path / "two.png"
     cv2.imwrite(str(photo), np.full((300, 420, 3), 100, np.uint8))

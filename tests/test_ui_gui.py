@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from app.paths import PROJECT_ROOT
-from app.ui.xvfb import Xvfb, missing_tools
+from app.testing.xvfb import Xvfb, missing_tools
 
 pytestmark = pytest.mark.gui
 
@@ -34,7 +34,7 @@ def state_dir(tmp_path_factory):
 
 
 def run(name, display, state_dir, folder):
-    from app.ui.scripted import run_in_subprocess
+    from app.testing.scripted import run_in_subprocess
 
     env = display.env(MIEN_STATE_DIR=state_dir, MIEN_SCENARIO_DIR=folder)
     report = run_in_subprocess("tests.gui_scenarios", name, env, timeout=100, cwd=PROJECT_ROOT)
@@ -92,7 +92,7 @@ def test_errors_are_shown_and_survived(display, tmp_path_factory):
     r = run("errors", display, tmp_path_factory.mktemp("state-errors"), folder)
     seen = r["seen"]
     assert "session" in seen["session"]["title"].lower() and "'path' must be text" in seen["session"]["text"]
-    assert "photo" in seen["photo"]["title"].lower() and "not an image" in seen["photo"]["text"]
+    assert "photo" in seen["photo"]["title"].lower() and "not a readable image" in seen["photo"]["text"]
     assert seen["export"]["title"] == "Export failed" and "does not exist" in seen["export"]["text"]
     assert r["still_ready"], "the work on screen survives every failed open"
     assert r["blank_source"] == "mean face" and "mean face" in r["blank_status"]
@@ -100,7 +100,7 @@ def test_errors_are_shown_and_survived(display, tmp_path_factory):
 
 
 def test_crash_then_recovery(display, state_dir, tmp_path_factory):
-    from app.ui.scripted import run_in_subprocess
+    from app.testing.scripted import run_in_subprocess
 
     folder = tmp_path_factory.mktemp("crash")
     env = display.env(MIEN_STATE_DIR=state_dir, MIEN_SCENARIO_DIR=folder)

@@ -8,13 +8,13 @@ import shutil
 import numpy as np
 import pytest
 
-from app.ui import commands
-from app.ui.session import SUFFIX, format_session, read_session, restore, save_session, state_to_dict
+from app.document import commands
+from app.document.session import SUFFIX, format_session, read_session, restore, save_session, state_to_dict
 
 
 @pytest.fixture(scope="module")
 def solver():
-    from app.ui.solver import ModelSolver
+    from app.document.solver import ModelSolver
 
     return ModelSolver()
 
@@ -31,11 +31,11 @@ def photo_copy(tmp_path):
 @pytest.fixture
 def made(photo_copy, solver):
     """A state with a corrected landmark, a preset, a user control and two keyframes."""
-    from app.sketch.pipeline import sample_landmarks
-    from app.ui.editor import read_photo_file
+    from app.jobs.landmarks import sample_landmarks
+    from app.document.session import read_photo_info
 
     neutral = sample_landmarks()[0]
-    _, info = read_photo_file(photo_copy)
+    _, info = read_photo_info(photo_copy)
     s = commands.place_landmarks(commands.open_photo(info), neutral, "hand", solver)
     s = commands.move_landmark(commands.set_mode(s, "landmarks"), 7, neutral[7] + (0, 3))
     s = commands.finish_landmarks(commands.set_mode(s, "expression"), solver)
@@ -142,7 +142,7 @@ def test_not_json_truncated_nan_and_binary(made, tmp_path):
 
 
 def test_save_is_atomic_and_refuses_an_empty_state(made, tmp_path):
-    from app.ui.state import EditorState
+    from app.document.state import EditorState
 
     path = tmp_path / "keep.mien.json"
     save_session(path, made)

@@ -5,23 +5,24 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from app.ui import commands
-from app.ui.canvas_view import CanvasView, pick
-from app.ui.history import History
+from app.document import commands
+from app.document.gestures import nearest_landmark as pick
+from app.ui.canvas_view import CanvasView
+from app.document.history import History
 from app.ui.scene import build_scene
-from app.ui.state import EditorState, PhotoInfo, Settings
+from app.document.state import EditorState, PhotoInfo, Settings
 
 
 @pytest.fixture(scope="module")
 def solver():
-    from app.ui.solver import ModelSolver
+    from app.document.solver import ModelSolver
 
     return ModelSolver()
 
 
 @pytest.fixture(scope="module")
 def neutral():
-    from app.sketch.pipeline import sample_landmarks
+    from app.jobs.landmarks import sample_landmarks
 
     return sample_landmarks()[0]
 

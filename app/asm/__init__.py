@@ -5,6 +5,6 @@ photos ship with Mien); ``Landmarker.train`` learns from any annotated photos.
 """
 
 from app.asm.detect import NoFaceFound
-from app.asm.landmarker import Fit, Landmarker
+from app.asm.landmarker import Fit, Landmarker, LandmarkerUnavailable
 
-__all__ = ["Fit", "Landmarker", "NoFaceFound"]
+__all__ = ["Fit", "Landmarker", "LandmarkerUnavailable", "NoFaceFound"]

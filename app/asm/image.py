@@ -1,5 +1,6 @@
 """Turning whatever the user passes (a path, BGR, grey, RGBA, 16-bit) into the landmarker's working image.
 
+A path is read by ``app.images.read_photo``, the decoder every command shares.
 The landmarker works on an 8-bit grey image no larger than ``MAX_SIDE`` pixels
 (a huge photo is shrunk first, and the points are scaled back to its pixels).
 Every problem is reported as one ``ValueError`` sentence naming the input.
@@ -12,8 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
+from app.limits import MIN_PHOTO_SIDE
+
 MAX_SIDE = 1280   # longest side of the working image
-MIN_SIDE = 16     # smaller images cannot hold a detectable face
+MIN_SIDE = MIN_PHOTO_SIDE   # smaller images cannot hold a detectable face
 
 
 @dataclass(frozen=True)
@@ -29,24 +32,6 @@ class WorkingImage:
         x, y, w, h = box
         s = self.scale
         return (x / s, y / s, w / s, h / s)
-
-
-def read_image(path: str | Path) -> np.ndarray:
-    """Read a photo file as an array (any depth/channels), or raise a one-line ``ValueError``."""
-    import cv2
-
-    p = Path(path)
-    if not p.exists():
-        raise ValueError(f"{p}: no such file")
-    if p.is_dir():
-        raise ValueError(f"{p}: is a folder, not an image")
-    data = np.fromfile(str(p), dtype=np.uint8)
-    if data.size == 0:
-        raise ValueError(f"{p}: file is empty")
-    image = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
-    if image is None or image.size == 0:
-        raise ValueError(f"{p}: not a readable image (unknown format or truncated file)")
-    return image
 
 
 def to_grey_uint8(image: np.ndarray, where: str = "image") -> np.ndarray:
@@ -85,8 +70,10 @@ def working_image(image_or_path, max_side: int = MAX_SIDE) -> WorkingImage:
     import cv2
 
     if isinstance(image_or_path, (str, Path)):
+        from app.images import read_photo
+
         where = str(image_or_path)
-        image = read_image(image_or_path)
+        image = read_photo(image_or_path)
     else:
         where = "image"
         image = image_or_path

@@ -209,9 +209,16 @@ class Landmarker:
         return cls(shape_model, frame, local, start, schedule, info=info)
 
 
+class LandmarkerUnavailable(ValueError):
+    """The shipped landmarker model is missing or cannot be read (landmarks must come from elsewhere)."""
+
+
 @lru_cache(maxsize=4)
 def _load_cached(path: str) -> Landmarker:
     if not Path(path).is_file():
-        raise ValueError(f"{path}: the default landmarker model is missing; rebuild it with "
-                         "`mien asm train --simulated -o assets/asm/face80_sim.npz`")
-    return Landmarker.load(path)
+        raise LandmarkerUnavailable(f"{path}: the default landmarker model is missing; rebuild it with "
+                                    "`mien asm train --simulated -o assets/asm/face80_sim.npz`")
+    try:
+        return Landmarker.load(path)
+    except ValueError as exc:
+        raise LandmarkerUnavailable(str(exc)) from None

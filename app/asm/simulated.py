@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from app.asm.detect import default_detector
-from app.asm.render import render_face
+from app.data.simulate.render import render_face
 from app.asm.train import match_detection
 
 # Outer-eye-corner distance of the renders.  The search frame uses 72 px, and most photos hold

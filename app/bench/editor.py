@@ -35,7 +35,7 @@ def _ms(values) -> dict:
 def geometry(moves: int = 200) -> dict:
     from app.paths import sample_photo
     from app.ui.canvas_view import CanvasView
-    from app.ui.editor import Editor
+    from app.document.editor import Editor
     from app.ui.scene import build_scene
 
     class _NoLandmarker:        # the sample's stored landmarks, whatever app.asm holds
@@ -71,8 +71,8 @@ def geometry(moves: int = 200) -> dict:
 
 def _window_scenario(app, report):
     """Runs inside the editor process (``python -m app.bench.editor window OUT``)."""
-    from app.ui import commands
-    from app.ui.scripted import drag_commands, fps_between, run_xdo, wait_frames, wait_idle, wait_until
+    from app.document import commands
+    from app.testing.scripted import drag_commands, fps_between, run_xdo, wait_frames, wait_idle, wait_until
 
     ed = app.editor
     yield from wait_idle(app)
@@ -107,8 +107,8 @@ def _window_scenario(app, report):
 
 def window() -> dict:
     from app.paths import PROJECT_ROOT
-    from app.ui.scripted import run_in_subprocess
-    from app.ui.xvfb import Xvfb, missing_tools
+    from app.testing.scripted import run_in_subprocess
+    from app.testing.xvfb import Xvfb, missing_tools
 
     missing = missing_tools(("Xvfb", "xdotool"))
     if missing:
@@ -135,6 +135,6 @@ def run(quick: bool = False) -> dict:
 
 
 if __name__ == "__main__":
-    from app.ui.scripted import scenario_main
+    from app.testing.scripted import scenario_main
 
     sys.exit(scenario_main({"window": _window_scenario}))

@@ -36,7 +36,7 @@ def render_photos(count: int = BENCH_RENDERS, detector=None) -> list[np.ndarray]
     import cv2
 
     from app.asm.detect import default_detector
-    from app.asm.render import render_face
+    from app.data.simulate.render import render_face
 
     detector = detector or default_detector()
     images = []

@@ -18,7 +18,8 @@ import numpy as np
 
 def _sample():
     from app.paths import sample_photo
-    from app.sketch.pipeline import read_photo, sample_landmarks
+    from app.images import read_photo
+    from app.jobs.landmarks import sample_landmarks
 
     points, path = sample_landmarks()
     return read_photo(sample_photo()), points, path.name
@@ -44,7 +45,7 @@ def run(quick: bool = False) -> dict:
     from app.sketch.export import write_gif, write_mp4
     from app.sketch.extract import sketch_from_photo
     from app.sketch.frames import FrameRenderer
-    from app.sketch.pipeline import animation_view
+    from app.jobs.sketched import head_view
     from app.data.simulate.transfer import transfer_expression
 
     load_before = os.getloadavg()[0]          # other jobs on the machine inflate the timings
@@ -58,7 +59,7 @@ def run(quick: bool = False) -> dict:
     target = transfer_expression(neutral, "surprise", 1.0, seed=0)
     frames = 48
     geometries = there_and_back(neutral, target, frames, 12.0).sample(frames, 12.0)
-    view = animation_view(neutral, (photo.shape[1], photo.shape[0]), 512)
+    view = head_view(neutral, (photo.shape[1], photo.shape[0]), 512)
     repeats = 1 if quick else 5
     sequence = geometries * repeats
 

@@ -23,7 +23,6 @@ def _shape_output(path: Path, k: int | None) -> Path:
 def landmark(args) -> int:
     import cv2
 
-    from app.asm.image import read_image
     from app.atomic import atomic_path
     from app.data.shapes_io import write_json_shape, write_pts
     from app.landmarks.draw import draw_shape
@@ -33,7 +32,9 @@ def landmark(args) -> int:
         _shape_output(out, None)
     if args.show and Path(args.show).suffix.lower() not in (".png", ".jpg", ".jpeg"):
         raise MienError(f"--show {args.show} must end in .png or .jpg")
-    image = read_image(args.photo)
+    from app.images import read_photo
+
+    image = read_photo(args.photo)
     lm = _landmarker(args.model)
     fits = lm.fit(image, all_faces=True) if args.all_faces else [lm.fit(image)]
     for k, fit in enumerate(fits, start=1):
@@ -48,11 +49,7 @@ def landmark(args) -> int:
                 write_json_shape(target, fit.points, "face80", source="mien landmark", quality=round(fit.quality, 3))
             print(f"wrote {target}")
     if args.show:
-        from app.asm.image import to_grey_uint8
-
-        canvas = image
-        if canvas.ndim == 2 or canvas.dtype != "uint8" or canvas.shape[2] != 3:
-            canvas = cv2.cvtColor(to_grey_uint8(image), cv2.COLOR_GRAY2BGR)
+        canvas = image.copy()
         thick = max(1, round(max(canvas.shape[:2]) / 500))
         for fit in fits:
             canvas = draw_shape(canvas, fit.points, radius=1.2 * thick, thickness=thick)

@@ -5,14 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 
 
-
-
 def demo(args) -> int:
     """The headless main job on the bundled sample: landmarks -> presets -> sketch -> exports.
 
     Writes, into the output folder, an animated GIF and an MP4 of the sample photo going
     neutral -> expression -> neutral for three presets, a picture strip of all six
-    presets (sketch and photo warp), and the landmarks it used.
+    presets (sketch and photo warp), and the landmarks it used.  The photo is read and its
+    sketch drawn once, for everything.
     """
     import time
 
@@ -23,40 +22,41 @@ def demo(args) -> int:
     from app.atomic import atomic_path
     from app.data.pairs import EXPRESSIONS
     from app.data.shapes_io import write_json_shape
+    from app.images import read_photo
+    from app.jobs.animate import animate_face
+    from app.jobs.landmarks import photo_landmarks, sample_landmarks
+    from app.jobs.sketched import SketchedFace
     from app.paths import sample_photo
-    from app.sketch import pipeline
     from app.progress import ProgressBar
 
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
     photo = sample_photo()
     start = time.perf_counter()
-    image = pipeline.read_photo(photo)
+    image = read_photo(photo)
     try:
-        neutral, source = pipeline.photo_landmarks(photo, image)
+        placement = photo_landmarks(photo, image)
+        neutral, source = placement.points, placement.source
     except ValueError as exc:
-        neutral, source = pipeline.sample_landmarks()
+        neutral, source = sample_landmarks()
         print(f"landmarker unavailable ({exc}); using the sample's landmark file")
     print(f"{photo.name}: face80 landmarks from {source}")
     write_json_shape(out / "landmarks.face80.json", neutral, "face80", source=str(source))
     model = default_model()
+    face = SketchedFace.draw(image, neutral)
     written = []
     for label, style, suffix in (("happy", "sketch", ".gif"), ("surprise", "both", ".gif"),
                                  ("sadness", "photo", ".mp4")):
         target = out / f"{photo.stem}_{label}{suffix}"
         bar = ProgressBar(24, f"{label:9s}")
-        info = pipeline.animate_photo(photo, target, label, frames=24, fps=12, size=384, style=style,
-                                      landmarks_path=out / "landmarks.face80.json", model=model, progress=bar)
+        info = animate_face(face, target, label, frames=24, fps=12, size=384, style=style, model=model,
+                            progress=bar)
         bar.close()
         written.append(f"{target} ({info['frames']} frames{', ' + info['codec'] if 'codec' in info else ''})")
     # All six presets side by side: sketch above, photo warp below.
-    view = pipeline.animation_view(neutral, (image.shape[1], image.shape[0]), 256)
     faces = [neutral] + [model.expression(neutral, label) for label in EXPRESSIONS]
-    drawing = pipeline.load_or_draw_sketch(image, neutral)
-    rows = []
-    for style in ("sketch", "photo"):
-        frames = pipeline.render_frames(image, neutral, faces, view, style, sketch=drawing)
-        rows.append(np.hstack([np.asarray(f)[..., :3] for f in frames]))
+    rows = [np.hstack([np.asarray(f)[..., :3] for f in face.frames(faces, style, 256)])
+            for style in ("sketch", "photo")]
     strip = np.vstack(rows)
     for k, label in enumerate(("neutral",) + EXPRESSIONS):
         cv2.putText(strip, label, (8 + 256 * k, 20), cv2.FONT_HERSHEY_SIMPLEX, 0.55, (40, 40, 40), 1, cv2.LINE_AA)

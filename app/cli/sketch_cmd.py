@@ -10,7 +10,8 @@ def sketch(args) -> int:
     from app.atomic import atomic_path
     from app.sketch.extract import sketch_from_photo
     from app.sketch.export import check_output_folder
-    from app.sketch.pipeline import photo_landmarks, read_photo
+    from app.images import read_photo
+    from app.jobs.landmarks import photo_landmarks
     from app.sketch.render import render
     from app.sketch.svg import sketch_to_svg
     from app.sketch.view import View
@@ -22,7 +23,8 @@ def sketch(args) -> int:
         raise ValueError(f"--size must be between 16 and 8192 pixels, got {args.size}")
     check_output_folder(args.output)
     image = read_photo(args.photo)
-    neutral, source = photo_landmarks(args.photo, image, args.landmarks)
+    placement = photo_landmarks(args.photo, image, args.landmarks)
+    neutral, source = placement.points, placement.source
     drawing = sketch_from_photo(image, neutral, details=args.details)
     w, h = drawing.size
     if args.size:
@@ -52,7 +54,7 @@ def animate(args) -> int:
     if args.photo is None or args.expression is None:
         raise ValueError("mien animate needs PHOTO and --expression (or --session S.mien.json)")
     from app.data.pairs import canonical_label
-    from app.sketch.pipeline import animate_photo
+    from app.jobs.animate import animate_photo
     from app.progress import ProgressBar
 
     bar = ProgressBar(args.frames, f"{canonical_label(args.expression)} {args.style}", stream=sys.stderr)

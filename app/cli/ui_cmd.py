@@ -47,7 +47,7 @@ def _given(args, names) -> dict:
 def animate_session(args) -> int:
     """``mien animate --session S.mien.json -o out.gif``: a session's timeline, without the editor."""
     from app.progress import ProgressBar
-    from app.ui.timeline import export_session
+    from app.document.export import export_session
 
     bar = None
 

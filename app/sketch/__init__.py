@@ -1,6 +1,7 @@
 """Facial sketches: stroke vectors drawn from a photo and its landmarks, warped and animated.
 
-The pieces, one concept per module:
+A library: it reads no files but the SVG it is given and knows no landmarker, expression
+model or editor (``app.jobs`` puts them together).  The pieces, one concept per module:
 
 * ``stroke``     -- ``Stroke`` (polyline, width profile, colour) and ``Sketch``
 * ``features``   -- strokes re-drawn from the landmarks (lids, irises, brows, nose, lips, teeth, jaw)
@@ -10,11 +11,8 @@ The pieces, one concept per module:
 * ``binding``    -- ``SketchBinding``: barycentric binding of strokes, warp to a new geometry
 * ``outline``, ``render``, ``view`` -- anti-aliased rasterisation at any size
 * ``photo_warp`` -- the photo, piecewise-affine warped with the same mesh
-* ``svg``        -- writing sketches as SVG, reading Mien and plain SVG files
-* ``animation``  -- keyframes (geometries or control drags), easing, frame sampling
+* ``svg``, ``svg_read`` -- writing sketches as SVG; reading Mien and plain SVG files
+* ``keyframes``  -- keyframes (geometries or control drags), easing, frame sampling
 * ``frames``     -- one frame of a geometry in a style (sketch, photo, both)
-* ``export``     -- atomic PNG/SVG frame folders, GIF and MP4; ``progress`` -- the bar
-* ``pipeline``   -- the headless job behind ``mien sketch`` / ``mien animate``
-* ``simulated``  -- expression geometries from the simulator (tests, benchmarks, pictures)
-* ``strip``      -- the documentation's picture strip (``python -m app.sketch.strip``)
+* ``export``     -- atomic PNG/SVG frame folders, streamed GIF and MP4
 """

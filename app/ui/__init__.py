@@ -1,12 +1,10 @@
-"""The editor (``mien edit``): a pure state and its commands, and a Dear PyGui view of them.
+"""The editor's window (``mien edit``): a Dear PyGui view of ``app.document``'s editor.
 
-* no display needed: ``state`` (frozen values), ``commands`` (state -> state),
-  ``history`` (undo by snapshots), ``session`` (``.mien.json``), ``recovery``
-  (autosave, crash recovery, recent files), ``editor`` (``Editor``: files, jobs,
-  gestures, errors), ``scene``/``canvas_view`` (what the canvas shows), ``timeline``
-  (keyframes -> frames -> export), ``solver``, ``autoplace``, ``preview``, ``jobs``;
-* the window: ``app`` (``EditorApp``, ``main``), ``canvas``, ``panels``, ``dialogs``,
-  ``theme``; ``scripted`` and ``xvfb`` drive it under a private X server.
+Only the view: it renders the editor's state and turns input into the editor's method
+calls.  ``app`` (``EditorApp``, ``main``: building, the frame loop, the window's own
+actions), ``drawing`` (state -> widgets), ``input`` (mouse and keys, through the action
+table of ``app.document.actions``), ``canvas``, ``canvas_view`` (zoom and pan),
+``scene`` (what the canvas shows, as arrays), ``panels``, ``dialogs``, ``theme``, ``timing``.
 
-See docs/editor.md.
+See docs/editor.md and docs/architecture.md.
 """

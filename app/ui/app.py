@@ -17,20 +17,25 @@ from pathlib import Path
 
 import numpy as np
 
+from app.document.actions import ACTIONS, MENUS
 from app.ui import theme
-from app.ui.scene import build_scene
-from app.ui.timing import FrameClock, process_age, summary
+from app.ui.drawing import Redraw
+from app.ui.input import CanvasInput
+from app.ui.timing import FrameClock, process_age
 
 LEFT_WIDTH = 292
 RIGHT_WIDTH = 324
 TIMELINE_HEIGHT = 148
 STATUS_HEIGHT = 28
 MENU_HEIGHT = 22
-PREVIEW_INTERVAL = 0.25      # seconds between sketch previews while dragging or playing (each costs ~8 ms)
 
 
-class EditorApp:
-    """The window around an ``Editor``; ``run()`` shows it until it is closed (or a script ends)."""
+class EditorApp(Redraw, CanvasInput):
+    """The window around an ``Editor``; ``run()`` shows it until it is closed (or a script ends).
+
+    It renders the editor's state and turns input into the editor's method calls; the
+    actions of its menus and keys come from ``app.document.actions``.
+    """
 
     def __init__(self, editor, width: int = 1280, height: int = 800, pos=(0, 0), title: str = "Mien",
                  offer_recovery: bool = True):
@@ -46,8 +51,6 @@ class EditorApp:
         self.update_ms: deque[float] = deque(maxlen=240)    # mouse move -> canvas items updated
         self.first_frame_s: float | None = None
         self.frames = 0
-        self.playing = None          # (faces, fps, start time) while the timeline plays
-        self.playhead: float | None = None
         self._rev = -1
         self._canvas_rev = -1
         self._preview_key = None
@@ -106,45 +109,40 @@ class EditorApp:
         self._layout()
 
     def _menu(self) -> None:
+        """The menus, from the action table (plus Open recent and the View toggles)."""
         dpg = self.dpg
         with dpg.menu_bar():
-            with dpg.menu(label="File"):
-                dpg.add_menu_item(label="Open photo or session…", shortcut="Ctrl+O",
-                                  callback=lambda: self.act(self.dialogs.ask_open))
-                self.recent_menu = dpg.add_menu(label="Open recent")
-                dpg.add_separator()
-                dpg.add_menu_item(label="Save session", shortcut="Ctrl+S", callback=lambda: self.act(self.save))
-                dpg.add_menu_item(label="Save session as…", shortcut="Ctrl+Shift+S",
-                                  callback=lambda: self.act(self.dialogs.ask_save))
-                dpg.add_separator()
-                dpg.add_menu_item(label="Export timeline", callback=lambda: self.act(self.export))
-                dpg.add_separator()
-                dpg.add_menu_item(label="Quit", callback=lambda: dpg.stop_dearpygui())
-            with dpg.menu(label="Edit"):
-                dpg.add_menu_item(label="Undo", shortcut="Ctrl+Z", callback=lambda: self.act(self.editor.undo))
-                dpg.add_menu_item(label="Redo", shortcut="Ctrl+Shift+Z", callback=lambda: self.act(self.editor.redo))
-                dpg.add_separator()
-                dpg.add_menu_item(label="Delete control / keyframe", shortcut="Delete",
-                                  callback=lambda: self.act(self.editor.delete))
-                dpg.add_menu_item(label="Clear all controls", callback=lambda: self.act(self.clear_controls))
-                dpg.add_menu_item(label="Reset landmarks", callback=lambda: self.act(self.reset_landmarks))
-            with dpg.menu(label="View"):
-                self.view_items = {}
-                for key, label in (("show_curves", "Feature curves"), ("show_points", "Landmark points"),
-                                   ("show_ghost", "Neutral face (ghost)"), ("show_tracks", "Drag tracks")):
-                    self.view_items[key] = dpg.add_menu_item(
-                        label=label, check=True, user_data=key,
-                        callback=lambda s, a, u: self.act(self.editor.set_setting, **{u: bool(a)}))
-                dpg.add_separator()
-                dpg.add_menu_item(label="Fit face", shortcut="F", callback=lambda: self.act(self.fit_face))
-                dpg.add_menu_item(label="Fit photo", callback=lambda: self.act(self.fit_photo))
-            with dpg.menu(label="Help"):
-                dpg.add_menu_item(label="Keyboard and mouse", callback=lambda: self.act(self.dialogs.show_shortcuts))
+            for menu in MENUS:
+                with dpg.menu(label=menu):
+                    for action in (a for a in ACTIONS if a.menu == menu):
+                        if action.separator_before:
+                            dpg.add_separator()
+                        dpg.add_menu_item(label=action.label, shortcut=" / ".join(action.shortcuts),
+                                          callback=lambda s, a, u: self.run_action(u), user_data=action)
+                        if action.name == "ask_open":
+                            self.recent_menu = dpg.add_menu(label="Open recent")
+                    if menu == "View":
+                        self._view_toggles()
             dpg.add_spacer(width=24)
             self.title_text = dpg.add_text("", color=theme.TEXT_DIM)
 
+    def _view_toggles(self) -> None:
+        dpg = self.dpg
+        dpg.add_separator()
+        self.view_items = {}
+        for key, label in (("show_curves", "Feature curves"), ("show_points", "Landmark points"),
+                           ("show_ghost", "Neutral face (ghost)"), ("show_tracks", "Drag tracks")):
+            self.view_items[key] = dpg.add_menu_item(
+                label=label, check=True, user_data=key,
+                callback=lambda s, a, u: self.act(self.editor.set_setting, **{u: bool(a)}))
+
+    def run_action(self, action) -> None:
+        """An action of the table, on the editor or on the window."""
+        target = self.editor if action.target == "editor" else self
+        self.act(getattr(target, action.name))
+
     def _fill_recent(self) -> None:
-        from app.ui.recovery import recent_files
+        from app.document.recovery import recent_files
 
         dpg = self.dpg
         dpg.delete_item(self.recent_menu, children_only=True)
@@ -199,7 +197,6 @@ class EditorApp:
         try:
             self.editor.pump()
             self._layout()
-            self._advance_play()
             self.refresh()
             self._show_alerts()
         except Exception as exc:  # noqa: BLE001 -- the window must survive anything
@@ -215,7 +212,7 @@ class EditorApp:
     def _after_first_frame(self) -> None:
         if not self.offer_recovery:
             return
-        from app.ui.recovery import find_recoverable
+        from app.document.recovery import find_recoverable
 
         items = find_recoverable()
         if items:
@@ -241,196 +238,21 @@ class EditorApp:
             title, message = self.editor.alerts.popleft()
             self.dialogs.show_alert(title, message)
 
-    # -- drawing -----------------------------------------------------------------
-    def _shown(self):
-        """The face to draw: the playing frame, else the state's."""
-        if self.playing is not None and self.playhead is not None:
-            faces, fps, _ = self.playing
-            return faces[min(len(faces) - 1, int(self.playhead * fps))]
-        return None
+    # -- the window's own actions (menus, keys, panels) ----------------------------
+    def ask_open(self) -> None:
+        self.dialogs.ask_open()
 
-    def update_canvas(self) -> None:
-        ed = self.editor
-        state = ed.state
-        photo_key = (id(ed.photo), state.photo)
-        if photo_key != self._photo_key:
-            self._photo_key = photo_key
-            size = (state.photo.width, state.photo.height) if state.photo else None
-            self.canvas.set_photo(ed.photo, size)
-            self._fit_default()
-        scene = build_scene(state, self.canvas.view, self._shown())
-        if not state.photo:
-            message = "Open a photo to start: File > Open photo or session… (Ctrl+O)"
-        elif not state.ready:
-            message = "Looking for the face…"
-        elif ed.photo is None:
-            message = "The photo is missing: File > Open photo… to relink it"
-        else:
-            message = ""
-        self.canvas.draw(scene, state.mode, ed.hovered, ed.active_control, message, state.settings.show_points)
-        self._canvas_rev = ed.revision
+    def ask_save(self) -> None:
+        self.dialogs.ask_save()
 
-    def refresh(self) -> None:
-        """State -> widgets.  While a drag runs only the canvas follows (the panels catch up on release)."""
-        ed = self.editor
-        playing = self.playing is not None
-        if self._canvas_rev != ed.revision or playing:
-            self.update_canvas()
-        if (ed.revision != self._rev and ed.gesture is None) or playing:
-            self._rev = ed.revision
-            self.tools.sync(ed)
-            self.output.sync(ed)
-            for key, item in self.view_items.items():
-                self.dpg.set_value(item, getattr(ed.state.settings, key))
-            self.timeline.sync(ed, self.playhead)
-        elif ed.export_job is not None:
-            self.output.sync(ed)
-        self._update_preview()
-        self._status()
+    def show_shortcuts(self) -> None:
+        self.dialogs.show_shortcuts()
 
-    def _update_preview(self) -> None:
-        """Render the sketch of the face on screen when it changed: at most every
-        ``PREVIEW_INTERVAL`` seconds while dragging or playing (it costs several ms), at once otherwise."""
-        ed = self.editor
-        face = self._shown()
-        face = ed.state.shown_face() if face is None else face
-        key = (id(face), ed.state.settings.sketch_style, id(ed.preview.assets))
-        if key == self._preview_key:
-            return
-        busy = ed.gesture is not None or self.playing is not None
-        now = time.perf_counter()
-        if busy and now - self._preview_time < PREVIEW_INTERVAL:
-            return
-        self._preview_key, self._preview_time = key, now
-        try:
-            rgba = ed.preview.render(face, ed.state.settings.sketch_style) if face is not None else None
-        except ValueError as exc:
-            ed.say(f"Preview: {exc}", "warning")
-            rgba = None
-        self.output.show_pixels(rgba)
+    def quit(self) -> None:
+        self.dpg.stop_dearpygui()
 
-    def _status(self) -> None:
-        dpg, ed = self.dpg, self.editor
-        colour = {"info": theme.TEXT, "warning": theme.WARNING, "error": theme.ERROR}[ed.status.level]
-        dpg.set_value(self.status_text, ed.status.text)
-        dpg.configure_item(self.status_text, color=colour)
-        med, p95 = summary(self.update_ms)
-        start = f"start {self.first_frame_s:.2f} s" if self.first_frame_s is not None else ""
-        dirty = " · unsaved" if ed.dirty else ""
-        photo = Path(ed.state.photo.path).name if ed.state.photo else "no photo"
-        session = Path(ed.session_path).name if ed.session_path else "new session"
-        dpg.set_value(self.title_text, f"Mien  ·  {photo}  ·  {session}{' *' if ed.dirty else ''}")
-        move = f"move→geometry {med:.1f} ms (p95 {p95:.1f})" if self.update_ms else "move→geometry –"
-        dpg.set_value(self.perf_text, f"   |   solve {ed.solver.last_ms:.2f} ms · {move} · "
-                                      f"{self.clock.fps:.0f} fps · {start}{dirty}")
-
-    # -- canvas input ------------------------------------------------------------
-    def _mouse_local(self):
-        return self.canvas.to_local(self.dpg.get_mouse_pos(local=False))
-
-    def _modal_open(self) -> bool:
-        return self.dialogs.alert_visible() or self.dialogs.recovery_visible()
-
-    def on_mouse_down(self, button) -> None:
-        dpg = self.dpg
-        if self._modal_open() or not dpg.is_item_hovered(self.canvas.drawlist):
-            return
-        local = self._mouse_local()
-        image_xy = self.canvas.to_image(local)
-        radius = self.canvas.pick_radius_image()
-        if button == dpg.mvMouseButton_Left:
-            if self.playing is not None:
-                self.stop_play()
-            if not self.act(self.editor.pointer_down, image_xy, "left", radius):
-                self._pan_from = local
-        elif button == dpg.mvMouseButton_Right:
-            self.act(self.editor.pointer_down, image_xy, "right", radius)
-        elif button == dpg.mvMouseButton_Middle:
-            self._pan_from = local
-
-    def on_mouse_move(self) -> None:
-        local = self._mouse_local()
-        ed = self.editor
-        if ed.gesture is not None:
-            # the measured path: mouse position -> command -> propagation -> canvas items updated
-            t = time.perf_counter()
-            try:
-                ed.pointer_move(self.canvas.to_image(local))
-                self.update_canvas()
-            except Exception as exc:  # noqa: BLE001
-                self._unexpected(exc)
-            self.update_ms.append((time.perf_counter() - t) * 1000.0)
-        elif self._pan_from is not None:
-            dx, dy = local[0] - self._pan_from[0], local[1] - self._pan_from[1]
-            self.canvas.view = self.canvas.view.panned(dx, dy)
-            self._pan_from = local
-            self._canvas_rev = -1
-        elif self.canvas.contains(local) and self.dpg.is_item_hovered(self.canvas.drawlist):
-            self.act(ed.hover, self.canvas.to_image(local), self.canvas.pick_radius_image())
-
-    def on_mouse_up(self, button) -> None:
-        self._pan_from = None
-        if self.editor.gesture is not None:
-            self.act(self.editor.pointer_up)
-
-    def on_wheel(self, delta) -> None:
-        if self._modal_open() or not self.dpg.is_item_hovered(self.canvas.drawlist):
-            return
-        self.canvas.view = self.canvas.view.zoom_at(1.15 ** float(delta), self._mouse_local())
-        self._canvas_rev = -1
-
-    def _typing(self) -> bool:
-        dpg = self.dpg
-        return any(dpg.is_item_active(i) for i in (self.output.path, self.output.fps, self.output.size))
-
-    def _modifier(self, key) -> str | None:
-        dpg = self.dpg
-        if key in (dpg.mvKey_LControl, dpg.mvKey_RControl):
-            return "ctrl"
-        if key in (dpg.mvKey_LShift, dpg.mvKey_RShift):
-            return "shift"
-        return None
-
-    def on_key_up(self, key) -> None:
-        self._mods.discard(self._modifier(key))
-
-    def on_key(self, key) -> None:
-        # Modifiers are tracked from the ordered press/release callbacks: asking is_key_down() when
-        # the callback runs (after the frame) can already see Ctrl released in a fast Ctrl+S.
-        dpg = self.dpg
-        mod = self._modifier(key)
-        if mod is not None:
-            self._mods.add(mod)
-            return
-        ctrl = "ctrl" in self._mods
-        shift = "shift" in self._mods
-        if self._modal_open():
-            return
-        ed = self.editor
-        if ctrl:
-            if key == dpg.mvKey_Z:
-                self.act(ed.redo if shift else ed.undo)
-            elif key == dpg.mvKey_Y:
-                self.act(ed.redo)
-            elif key == dpg.mvKey_S:
-                self.act(self.dialogs.ask_save if shift else self.save)
-            elif key == dpg.mvKey_O:
-                self.act(self.dialogs.ask_open)
-            return
-        if self._typing():
-            return
-        if key == dpg.mvKey_Delete:
-            self.act(ed.delete)
-        elif key == dpg.mvKey_K:
-            self.act(self.add_keyframe)
-        elif key == dpg.mvKey_F:
-            self.act(self.fit_face)
-        elif key == dpg.mvKey_Spacebar:
-            self.act(self.toggle_play)
-
-    # -- actions (called by panels, menus, keys) ----------------------------------
     def open_path(self, path: str) -> None:
-        self.stop_play()
+        self.editor.stop_play()
         self.editor.open(path)
         self._fill_recent()
 
@@ -470,108 +292,6 @@ class EditorApp:
     def apply_preset(self, label: str) -> None:
         self.editor.apply_preset(label, float(self.dpg.get_value(self.tools.intensity)))
 
-    def preset_intensity(self, value: float) -> None:
-        preset = self.editor.state.preset
-        if preset is not None:
-            self.editor.apply_preset(preset.label, float(value), continuing=True)
-
-    def clear_controls(self) -> None:
-        from app.ui import commands
-
-        if self.editor.do(commands.clear_controls, self.editor.solver):
-            self.editor.say("Cleared every control: the neutral face")
-
-    def clear_preset(self) -> None:
-        from app.ui import commands
-
-        self.editor.do(commands.clear_preset, self.editor.solver)
-
-    def reset_landmarks(self) -> None:
-        from app.ui import commands
-
-        if self.editor.do(commands.reset_landmarks, self.editor.solver):
-            self.editor.say("Landmarks reset to where they were placed")
-
-    def add_keyframe(self) -> None:
-        from app.ui import commands
-
-        if self.editor.do(commands.add_keyframe):
-            k = self.editor.state.selected
-            self.editor.say(f"Added keyframe {k + 1}: {self.editor.state.keyframes[k].name}")
-
-    def _selected(self) -> int | None:
-        k = self.editor.state.selected
-        if k is None:
-            self.editor.say("Select a keyframe first (click its card)", "warning")
-        return k
-
-    def update_keyframe(self) -> None:
-        from app.ui import commands
-
-        k = self._selected()
-        if k is not None and self.editor.do(commands.update_keyframe, k):
-            self.editor.say(f"Keyframe {k + 1} now holds the face on screen")
-
-    def load_keyframe(self) -> None:
-        from app.ui import commands
-
-        k = self._selected()
-        if k is not None and self.editor.do(commands.load_keyframe, k, self.editor.solver):
-            self.editor.say(f"Editing keyframe {k + 1}: change the face, then Update")
-
-    def remove_keyframe(self) -> None:
-        from app.ui import commands
-
-        k = self._selected()
-        if k is not None:
-            self.editor.do(commands.remove_keyframe, k)
-
-    def move_keyframe(self, offset: int) -> None:
-        from app.ui import commands
-
-        k = self._selected()
-        if k is not None:
-            self.editor.do(commands.move_keyframe, k, offset)
-
-    def select_keyframe(self, k: int) -> None:
-        from app.ui import commands
-
-        self.editor.do(commands.select_keyframe, k, step=False)
-
-    def set_duration(self, k: int, seconds: float) -> None:
-        from app.ui import commands
-
-        self.editor.do(commands.set_keyframe_duration, k, seconds, merge=("duration", k))
-
-    def toggle_play(self) -> None:
-        if self.playing is not None:
-            self.stop_play()
-            return
-        from app.ui.timeline import sample_faces
-
-        state = self.editor.state
-        if not state.keyframes:
-            self.editor.say("The timeline is empty: add keyframes to play", "warning")
-            return
-        fps = state.settings.export_fps
-        faces = sample_faces(state, self.editor.solver, fps=fps)
-        self.playing = (faces, fps, time.perf_counter())
-        self.playhead = 0.0
-        self.editor.say(f"Playing {len(faces)} frames at {fps:g} fps (Space or Stop to end)")
-
-    def stop_play(self) -> None:
-        if self.playing is not None:
-            self.playing, self.playhead = None, None
-            self._rev = self._canvas_rev = -1
-            self._preview_key = None
-
-    def _advance_play(self) -> None:
-        if self.playing is None:
-            return
-        faces, fps, start = self.playing
-        length = len(faces) / fps
-        self.playhead = (time.perf_counter() - start) % length
-
     def export(self) -> None:
         path = self.dpg.get_value(self.output.path).strip()
         if not path:
@@ -580,7 +300,7 @@ class EditorApp:
         self.editor.start_export(path)
 
     def answer_recovery(self, item, answer: str) -> None:
-        from app.ui import recovery
+        from app.document import recovery
 
         if answer == "recover":
             self.editor.recover(item)
@@ -602,8 +322,8 @@ class EditorApp:
 def main(path: str | None = None, width: int = 1280, height: int = 800, script=None,
          offer_recovery: bool = True) -> int:
     """Open the editor (on ``path``, a photo or a session, if given) and run it until closed."""
-    from app.ui.editor import Editor
-    from app.ui.recovery import Autosaver
+    from app.document.editor import Editor
+    from app.document.recovery import Autosaver
 
     import signal
 

@@ -11,7 +11,7 @@ import numpy as np
 
 from app.ui import theme
 from app.ui.canvas_view import CanvasView
-from app.ui.preview import to_rgba
+from app.document.preview import to_rgba
 from app.ui.scene import Scene
 
 MAX_TEXTURE = 2048          # longest side of the photo texture (the display, not the data)

@@ -1,7 +1,8 @@
-"""Zoom and pan of the canvas: photo pixels <-> canvas pixels, and picking a landmark.
+"""Zoom and pan of the canvas: photo pixels <-> canvas pixels.
 
-``canvas = photo * scale + offset``.  Pure values: the view keeps one and replaces
-it on wheel and pan; picking works on plain arrays, so it is tested without a screen.
+``canvas = photo * scale + offset``.  Pure values: the view keeps one and replaces it on
+wheel and pan, so it is tested without a screen.  (Which landmark is under the pointer is
+the editor's question: ``app.document.gestures.nearest_landmark``.)
 """
 
 from __future__ import annotations
@@ -49,19 +50,3 @@ class CanvasView:
 
     def panned(self, dx: float, dy: float) -> "CanvasView":
         return CanvasView(self.scale, (self.offset[0] + float(dx), self.offset[1] + float(dy)))
-
-
-def pick(points: np.ndarray | None, position, radius: float, prefer=()) -> int | None:
-    """The landmark nearest ``position`` within ``radius`` (same units), or None.
-
-    Points listed in ``prefer`` (the controls) win over others within the radius,
-    so a control sitting on top of another landmark stays grabbable.
-    """
-    if points is None or len(points) == 0:
-        return None
-    d = np.hypot(*(np.asarray(points, dtype=float) - np.asarray(position, dtype=float).reshape(2)).T)
-    prefer = [i for i in prefer if 0 <= i < len(points) and d[i] <= radius]
-    if prefer:
-        return int(min(prefer, key=lambda i: d[i]))
-    i = int(np.argmin(d))
-    return i if d[i] <= radius else None

@@ -9,14 +9,10 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from app.document.actions import help_lines
 from app.ui import theme
 
 PHOTO_FILTER = "Photos and sessions{.png,.jpg,.jpeg,.bmp,.tif,.tiff,.webp,.json}"
-SHORTCUTS = (("Ctrl+O", "open a photo or a session"), ("Ctrl+S", "save the session"),
-             ("Ctrl+Shift+S", "save as"), ("Ctrl+Z", "undo"), ("Ctrl+Shift+Z / Ctrl+Y", "redo"),
-             ("Delete", "remove the last control (or the selected keyframe)"), ("K", "add a keyframe"),
-             ("Space", "play / stop the timeline"), ("F", "fit the face"), ("Mouse wheel", "zoom"),
-             ("Drag the background", "pan (or the middle button)"), ("Right click", "release a control"))
 
 
 class Dialogs:
@@ -49,7 +45,7 @@ class Dialogs:
             with dpg.table(header_row=False):
                 dpg.add_table_column(width_fixed=True, init_width_or_weight=170)
                 dpg.add_table_column()
-                for keys, what in SHORTCUTS:
+                for keys, what in help_lines():
                     with dpg.table_row():
                         dpg.add_text(keys, color=theme.ACCENT_HOVER)
                         dpg.add_text(what)

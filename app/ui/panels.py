@@ -10,9 +10,9 @@ from __future__ import annotations
 import numpy as np
 
 from app.ui import theme
-from app.ui.preview import PREVIEW_SIZE
+from app.document.preview import PREVIEW_SIZE
 from app.animation.methods import get_method
-from app.ui.state import EDITOR_METHODS, EXPORT_FORMATS
+from app.document.state import EDITOR_METHODS, EXPORT_FORMATS
 
 FORMAT_LABELS = {"gif": "GIF animation", "mp4": "MP4 video (H.264)", "png": "PNG frames (folder)",
                  "svg": "SVG frames (folder)"}
@@ -50,7 +50,7 @@ class ToolPanel:
             with dpg.group(horizontal=True):
                 self.mirror = dpg.add_checkbox(label="Mirror editing",
                                                callback=lambda s, a: app.act(app.editor.set_setting, mirror=a))
-                dpg.add_button(label="Reset", callback=lambda: app.act(app.reset_landmarks))
+                dpg.add_button(label="Reset", callback=lambda: app.act(app.editor.reset_landmarks))
             dpg.add_separator()
             _title(dpg, "EXPRESSION PRESETS", fonts)
             half = (width - 30) // 2
@@ -61,7 +61,7 @@ class ToolPanel:
                                        callback=lambda s, a, u: app.act(app.apply_preset, u), user_data=label)
             self.intensity = dpg.add_slider_float(label="Intensity", default_value=1.0, min_value=0.0,
                                                   max_value=2.0, format="%.2f", width=width - 100,
-                                                  callback=lambda s, a: app.act(app.preset_intensity, a))
+                                                  callback=lambda s, a: app.act(app.editor.preset_intensity, a))
             dpg.add_separator()
             _title(dpg, "SOLVER", fonts)
             self.method = dpg.add_combo([METHOD_LABELS[m] for m in EDITOR_METHODS], width=width - 24,
@@ -70,8 +70,8 @@ class ToolPanel:
                                                                       _key(METHOD_LABELS, a)))
             self.solve_text = dpg.add_text("", color=theme.TEXT_DIM, wrap=width - 24)
             with dpg.group(horizontal=True):
-                dpg.add_button(label="Clear all controls", callback=lambda: app.act(app.clear_controls))
-                dpg.add_button(label="Clear preset", callback=lambda: app.act(app.clear_preset))
+                dpg.add_button(label="Clear all controls", callback=lambda: app.act(app.editor.clear_controls))
+                dpg.add_button(label="Clear preset", callback=lambda: app.act(app.editor.clear_preset))
             dpg.add_separator()
             with dpg.collapsing_header(label="Model", default_open=False):
                 self.model_text = dpg.add_text("", wrap=width - 30, color=theme.TEXT_DIM)
@@ -214,15 +214,15 @@ class TimelinePanel:
             with dpg.group(horizontal=True):
                 _title(dpg, "TIMELINE", app.fonts)
                 dpg.add_spacer(width=8)
-                b = dpg.add_button(label="Add keyframe", callback=lambda: app.act(app.add_keyframe))
+                b = dpg.add_button(label="Add keyframe", callback=lambda: app.act(app.editor.add_keyframe))
                 dpg.bind_item_theme(b, app.themes["accent"])
-                dpg.add_button(label="Update", callback=lambda: app.act(app.update_keyframe))
-                dpg.add_button(label="Edit", callback=lambda: app.act(app.load_keyframe))
-                dpg.add_button(label="Remove", callback=lambda: app.act(app.remove_keyframe))
-                dpg.add_button(label="<", width=26, callback=lambda: app.act(app.move_keyframe, -1))
-                dpg.add_button(label=">", width=26, callback=lambda: app.act(app.move_keyframe, 1))
+                dpg.add_button(label="Update", callback=lambda: app.act(app.editor.update_keyframe))
+                dpg.add_button(label="Edit", callback=lambda: app.act(app.editor.load_keyframe))
+                dpg.add_button(label="Remove", callback=lambda: app.act(app.editor.remove_keyframe))
+                dpg.add_button(label="<", width=26, callback=lambda: app.act(app.editor.move_keyframe, -1))
+                dpg.add_button(label=">", width=26, callback=lambda: app.act(app.editor.move_keyframe, 1))
                 dpg.add_spacer(width=8)
-                self.play = dpg.add_button(label="Play", width=70, callback=lambda: app.act(app.toggle_play))
+                self.play = dpg.add_button(label="Play", width=70, callback=lambda: app.act(app.editor.toggle_play))
                 self.info = dpg.add_text("", color=theme.TEXT_DIM)
             self.track = dpg.add_drawlist(400, self.TRACK_HEIGHT)
             self.cards = dpg.add_group(horizontal=True)
@@ -231,7 +231,7 @@ class TimelinePanel:
         self.dpg.configure_item(self.track, width=max(100, int(width)))
 
     def sync(self, editor, playhead: float | None) -> None:
-        from app.ui.timeline import duration, frame_count
+        from app.document.timeline import duration, frame_count
 
         dpg, s = self.dpg, editor.state
         keys = s.keyframes
@@ -251,13 +251,13 @@ class TimelinePanel:
         for k, key in enumerate(keys):
             with dpg.child_window(width=160, height=58, parent=self.cards, border=True, no_scrollbar=True):
                 dpg.add_selectable(label=f"{k + 1}. {key.name}", default_value=(k == selected), width=142,
-                                   callback=lambda s, a, u: app.act(app.select_keyframe, u), user_data=k)
+                                   callback=lambda s, a, u: app.act(app.editor.select_keyframe, u), user_data=k)
                 dpg.add_drag_float(default_value=key.duration, min_value=0.05, max_value=60.0, speed=0.02,
                                    format="%.2f s", width=142,
-                                   callback=lambda s, a, u: app.act(app.set_duration, u, a), user_data=k)
+                                   callback=lambda s, a, u: app.act(app.editor.set_duration, u, a), user_data=k)
 
     def _draw_track(self, keys, selected, playhead) -> None:
-        from app.ui.timeline import duration, keyframe_times
+        from app.document.timeline import duration, keyframe_times
 
         dpg = self.dpg
         width = dpg.get_item_configuration(self.track)["width"]

@@ -14,7 +14,7 @@ from functools import lru_cache
 import numpy as np
 
 from app.ui.canvas_view import CanvasView
-from app.ui.state import EditorState
+from app.document.state import EditorState
 
 SAMPLES_PER_SEGMENT = 6
 LINK_MIN_PX = 2.0        # a held-back control further than this from its point is linked to it

@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from app.ui.state import (
+from app.document.state import (
     Control, EditorState, KeyframeSpec, PhotoInfo, Preset, Settings, frozen_points,
 )
 
@@ -57,6 +57,19 @@ def file_sha256(path: str | os.PathLike) -> str:
 
 
 # -- writing -----------------------------------------------------------------
+def read_photo_info(path: str | os.PathLike) -> tuple[np.ndarray, PhotoInfo]:
+    """A session's photo: its BGR pixels (``app.images.read_photo``) and its ``PhotoInfo``."""
+    from app.images import read_photo
+    from app.limits import MIN_PHOTO_SIDE
+
+    path = Path(path)
+    image = read_photo(path)
+    if min(image.shape[:2]) < MIN_PHOTO_SIDE:
+        raise ValueError(f"{path}: the photo is too small ({image.shape[1]} x {image.shape[0]}; "
+                         f"at least {MIN_PHOTO_SIDE} x {MIN_PHOTO_SIDE} pixels)")
+    return image, PhotoInfo(str(path.resolve()), file_sha256(path), int(image.shape[1]), int(image.shape[0]))
+
+
 def _points(a) -> list | None:
     return None if a is None else [[round(float(x), 4), round(float(y), 4)] for x, y in np.asarray(a)]
 
@@ -192,7 +205,7 @@ class _Reader:
         return tuple(out[k] for k in sorted(out))
 
     def method(self, value, what: str) -> str:
-        from app.ui.state import EDITOR_METHODS
+        from app.document.state import EDITOR_METHODS
 
         if value not in EDITOR_METHODS:
             self.fail(f"{what}: unknown method {value!r} (known: {', '.join(EDITOR_METHODS)})")
@@ -291,7 +304,7 @@ def read_session(path: str | os.PathLike) -> LoadedSession:
     raw_keys = doc.get("keyframes", [])
     if not isinstance(raw_keys, list):
         reader.fail("'keyframes' must be a list")
-    from app.ui.commands import MAX_DURATION, MIN_DURATION
+    from app.document.commands import MAX_DURATION, MIN_DURATION
 
     for i, k in enumerate(raw_keys):
         what = f"keyframes[{i}]"
@@ -318,7 +331,7 @@ def read_session(path: str | os.PathLike) -> LoadedSession:
 
 def restore(loaded: LoadedSession, solver) -> EditorState:
     """The loaded state with its preset's drags and its face solved by ``solver``."""
-    from app.ui import commands
+    from app.document import commands
 
     state = loaded.state
     if state.preset is not None:

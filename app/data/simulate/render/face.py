@@ -14,13 +14,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from app.asm.render.canvas import Canvas
-from app.asm.render.look import Light, sample_light, sample_look
-from app.asm.render.paint import (
-    BROWS, EYES, Maps, paint_beard, paint_brows, paint_ears, paint_eyes, paint_hair, paint_lips, paint_nose, paint_skin,
+from app.data.simulate.render.canvas import Canvas
+from app.data.simulate.render.look import Light, sample_light, sample_look
+from app.data.simulate.render.hair import paint_beard, paint_ears, paint_hair
+from app.data.simulate.render.paint import (
+    BROWS, EYES, Maps, paint_brows, paint_eyes, paint_lips, paint_nose, paint_skin,
 )
-from app.asm.render.scene import background, body, camera_effects, glasses, occluder
-from app.asm.render.surface import HeadSurface, inverse_map
+from app.data.simulate.render.scene import background, body, camera_effects, glasses, occluder
+from app.data.simulate.render.surface import HeadSurface, inverse_map
 from app.data.pairs import EXPRESSIONS
 from app.data.simulate.generator import Camera, head_rotation, project, sample_person
 

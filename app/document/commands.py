@@ -1,7 +1,7 @@
 """What the user can do, as pure functions ``EditorState -> EditorState``.
 
 None of these touch the screen or files; the ones that change the expression take
-a ``solver`` (``app.ui.solver.ModelSolver`` or any object with the same two methods):
+a ``solver`` (``app.document.solver.ModelSolver`` or any object with the same two methods):
 
 * ``solver.propagate(neutral, controls, method) -> Propagation`` (``app.animation``: the
   face, and how much of the drag it follows and why)
@@ -18,7 +18,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from app.ui.state import (
+from app.document.state import (
     EDITOR_METHODS, MODES, Control, EditorState, HeldBack, KeyframeSpec, PhotoInfo, Preset, Settings,
     frozen_points,
 )

@@ -1,7 +1,7 @@
 """The editor's state: immutable values, nothing that knows about the screen.
 
-Every user action is a function ``EditorState -> EditorState`` (``app.ui.commands``);
-undo keeps earlier states (``app.ui.history``); the Dear PyGui view only draws the
+Every user action is a function ``EditorState -> EditorState`` (``app.document.commands``);
+undo keeps earlier states (``app.document.history``); the Dear PyGui view only draws the
 present state.  Geometry lives in the photo's pixels (x right, y down), as read-only
 NumPy arrays, so a state can be shared between snapshots without copying.
 """

@@ -156,8 +156,8 @@ def scenario_main(scenarios: dict, argv=None, editor_kwargs=None) -> int:
     configure_process()                     # as ``mien edit`` does (BLAS threads: set by the parent)
     from app.paths import sample_photo
     from app.ui.app import EditorApp
-    from app.ui.editor import Editor
-    from app.ui.recovery import Autosaver
+    from app.document.editor import Editor
+    from app.document.recovery import Autosaver
 
     argv = sys.argv[1:] if argv is None else argv
     name, out = argv[0], Path(argv[1])

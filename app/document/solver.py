@@ -16,7 +16,7 @@ PRESET_CONTROLS = "paper15"     # the points a preset drags (the paper's 15 cont
 
 
 class ModelSolver:
-    """``propagate`` and ``preset_controls`` for ``app.ui.commands``.
+    """``propagate`` and ``preset_controls`` for ``app.document.commands``.
 
     Parameters
     ----------

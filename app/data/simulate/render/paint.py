@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from app.asm.render.canvas import Canvas, blend, darken
-from app.asm.render.look import Look
+from app.data.simulate.render.canvas import Canvas, blend, darken
+from app.data.simulate.render.look import Look
 from app.landmarks.curves import smooth_curve
 
 RIGHT_EYE = (31, 32, 33, 34, 35, 36, 37, 38)
@@ -43,7 +43,7 @@ def noise_field(rng, shape, cells: float, channels: int = 0) -> np.ndarray:
     return cv2.resize(small, (w, h), interpolation=cv2.INTER_CUBIC)
 
 
-def _stroke(canvas: Canvas, pts, thickness_mm, blur_mm=0.0, closed=False, smooth=True):
+def stroke_mask(canvas: Canvas, pts, thickness_mm, blur_mm=0.0, closed=False, smooth=True):
     return canvas.mask(np.asarray(pts), closed=closed, smooth=smooth, thickness=thickness_mm, blur_mm=blur_mm)
 
 
@@ -101,16 +101,16 @@ def _wrinkles(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> Non
         y = top - 10.0 - 7.0 * k + rng.normal(0, 1.5)
         xs = np.linspace(-30 + rng.normal(0, 5), 30 + rng.normal(0, 5), 6)
         ys = y + rng.normal(0, 1.0, 6)
-        darken(maps.ao, depth * 0.35 * _stroke(canvas, np.column_stack([xs, ys]), 0.6, 0.5), 1.0)
+        darken(maps.ao, depth * 0.35 * stroke_mask(canvas, np.column_stack([xs, ys]), 0.6, 0.5), 1.0)
     for corner, s in ((31, -1.0), (44, 1.0)):   # crow's feet
         c = p[corner, :2]
         for ang in (-25, 0, 25):
             a = np.radians(ang)
             end = c + 9.0 * np.array([s * np.cos(a), np.sin(a)])
-            darken(maps.ao, depth * 0.3 * _stroke(canvas, np.array([c + [s * 3, 0], end]), 0.5, 0.4), 1.0)
+            darken(maps.ao, depth * 0.3 * stroke_mask(canvas, np.array([c + [s * 3, 0], end]), 0.5, 0.4), 1.0)
     for ala, corner, s in ((53, 60, -1.0), (59, 66, 1.0)):
         line = np.array([p[ala, :2] + [s * 3, 1], p[ala, :2] + [s * 6, 10], p[corner, :2] + [s * 5, 6]])
-        darken(maps.ao, depth * 0.45 * _stroke(canvas, line, 1.0, 0.8), 1.0)
+        darken(maps.ao, depth * 0.45 * stroke_mask(canvas, line, 1.0, 0.8), 1.0)
 
 
 def paint_eyes(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng, light_xy: np.ndarray) -> None:
@@ -131,7 +131,7 @@ def paint_eyes(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng, light
         if look.crease:
             lift = rng.uniform(3.5, 8.5) * np.array([0.45, 0.9, 1.0, 0.85, 0.35])
             crease = _offset_curve(upper, -lift, towards=centre)
-            crease_m = _stroke(canvas, crease, rng.uniform(0.6, 1.4), rng.uniform(0.4, 1.0))
+            crease_m = stroke_mask(canvas, crease, rng.uniform(0.6, 1.4), rng.uniform(0.4, 1.0))
             darken(maps.ao, rng.uniform(0.2, 0.55) * crease_m, 1.0)
         above = _offset_curve(upper, -5.0 * np.array([0.2, 0.8, 1, 0.8, 0.2]), towards=centre)
         lid_area = canvas.mask(np.vstack([above, upper[::-1]]), closed=True, blur_mm=1.2)
@@ -175,7 +175,7 @@ def paint_eyes(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng, light
         car = canvas.ellipse_mask(inner + 0.12 * (centre - inner), (1.6, 1.1), blur_mm=0.3) * opening
         blend(maps.albedo, car, np.array([0.55, 0.55, 0.82], np.float32) * look.skin.max(), 0.7)
         # The upper lid shades the eyeball under it.
-        under_lid = _stroke(canvas, smooth_pts(upper), rng.uniform(1.5, 3.5), 1.0) * opening
+        under_lid = stroke_mask(canvas, smooth_pts(upper), rng.uniform(1.5, 3.5), 1.0) * opening
         darken(maps.ao, under_lid, rng.uniform(0.5, 0.8))
         corners = (canvas.ellipse_mask(upper[0], (2.5, 2.5), blur_mm=1.5)
                    + canvas.ellipse_mask(upper[-1], (2, 2), blur_mm=1.5)) * opening
@@ -185,7 +185,7 @@ def paint_eyes(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng, light
         lash_t = rng.uniform(0.7, 1.6) * look.lash_weight
         # The lash line runs corner to corner along the lid's edge (the landmarks), slightly above it.
         line = _offset_curve(upper, -0.25 * lash_t * np.array([0.0, 1, 1, 1, 0.0]), towards=centre)
-        blend(maps.albedo, _stroke(canvas, line, lash_t, 0.2), dark, rng.uniform(0.6, 0.95))
+        blend(maps.albedo, stroke_mask(canvas, line, lash_t, 0.2), dark, rng.uniform(0.6, 0.95))
         dense = smooth_curve(upper, samples_per_segment=8)[: -6]
         if look.lash_weight > 0.5:
             lash_m = np.zeros_like(maps.ao)
@@ -195,11 +195,11 @@ def paint_eyes(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng, light
                 a, b = canvas.px(q), canvas.px(tip)
                 cv2.line(lash_m, (int(a[0]), int(a[1])), (int(b[0]), int(b[1])), 1.0, 1, cv2.LINE_AA)
             blend(maps.albedo, lash_m, dark, 0.5 * look.lash_weight)
-        rim = _stroke(canvas, smooth_pts(lower), rng.uniform(0.3, 0.8), 0.2)
+        rim = stroke_mask(canvas, smooth_pts(lower), rng.uniform(0.3, 0.8), 0.2)
         blend(maps.albedo, rim, dark * 1.5 + look.skin * 0.3, rng.uniform(0.2, 0.55))
         # Lower-lid skin: faint shadow below (tear trough).
         below = _offset_curve(smooth_pts(lower), 3.0 * np.ones(len(smooth_pts(lower))), towards=centre)
-        darken(maps.ao, rng.uniform(0.05, 0.25) * _stroke(canvas, 2 * smooth_pts(lower) - below, 2.0, 1.5), 1.0)
+        darken(maps.ao, rng.uniform(0.05, 0.25) * stroke_mask(canvas, 2 * smooth_pts(lower) - below, 2.0, 1.5), 1.0)
 
 
 def smooth_pts(pts: np.ndarray) -> np.ndarray:
@@ -275,11 +275,11 @@ def paint_nose(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> No
         out = np.sign(p[ala, 0] - p[52, 0]) or 1.0
         crease = np.array([p[ala, :2] + [-out * 1.0, -5.5], p[ala, :2] + [out * 1.2, -1.0],
                            p[ala, :2] + [out * 0.6, 3.0], p[base, :2] + [out * 0.2, 1.0]])
-        darken(maps.ao, rng.uniform(0.2, 0.5) * _stroke(canvas, crease, 1.2, 0.7), 1.0)
+        darken(maps.ao, rng.uniform(0.2, 0.5) * stroke_mask(canvas, crease, 1.2, 0.7), 1.0)
     # Columella shadow under the tip, and the nose's shadow on the lip just below its base line.
     darken(maps.ao, rng.uniform(0.1, 0.35) * canvas.ellipse_mask(p[56, :2] + [0, -1.5], (3.0, 1.5), blur_mm=1.0), 1.0)
     base_line = p[[54, 55, 56, 57, 58], :2] + np.array([0.0, 1.2])
-    darken(maps.ao, _stroke(canvas, base_line, 2.0, 0.8), rng.uniform(0.1, 0.4))
+    darken(maps.ao, stroke_mask(canvas, base_line, 2.0, 0.8), rng.uniform(0.1, 0.4))
 
 
 def paint_lips(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> None:
@@ -313,146 +313,11 @@ def paint_lips(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> No
             band = canvas.mask(np.vstack([lo_inner, (lo_inner + shift)[::-1]]), closed=True, blur_mm=0.3) * cavity
             blend(maps.albedo, band, np.array([0.72, 0.8, 0.86], np.float32) * rng.uniform(0.7, 1.0))
     # Line between the lips (always: a closed mouth is one dark line).
-    line = _stroke(canvas, p[[60, 72, 73, 74, 75, 76, 66], :2], rng.uniform(0.7, 1.6), 0.35)
+    line = stroke_mask(canvas, p[[60, 72, 73, 74, 75, 76, 66], :2], rng.uniform(0.7, 1.6), 0.35)
     blend(maps.albedo, line, look.lips * 0.25, rng.uniform(0.6, 0.95))
     for corner in (60, 66):
         m = canvas.ellipse_mask(p[corner, :2], (1.0, 0.9), blur_mm=0.6)
         darken(maps.ao, 0.45 * m, 1.0)
     # Vermilion border: a faint light rim on the upper lip's edge.
-    rim = _stroke(canvas, p[60:67, :2], 0.7, 0.4)
+    rim = stroke_mask(canvas, p[60:67, :2], 0.7, 0.4)
     blend(maps.albedo, rim * (1 - lip_u), look.skin * 1.08, rng.uniform(0.0, 0.5))
-
-
-def paint_beard(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng, kind: str) -> None:
-    if kind == "none":
-        return
-    shape = maps.ao.shape
-    colour = look.hair * 0.8
-    q = p[:, :2]
-    moustache = np.vstack([q[[60]] + [-2, 1], q[53:60], q[[66]] + [2, 1], q[[65, 64, 63, 62, 61]]])
-    m_must = canvas.mask(moustache, closed=True, blur_mm=1.5)
-    jaw = np.vstack([q[2:13], q[[66]] + [6, -4], q[[69]] + [0, 4], q[[60]] + [-6, -4]])
-    m_jaw = canvas.mask(jaw, closed=True, blur_mm=2.5)
-    lips = canvas.mask(p[60:72, :2], closed=True, blur_mm=0.5)
-    if kind == "stubble":
-        speck = np.clip(noise_field(rng, shape, 0.5 * canvas.k) * 0.5 + 0.5, 0, 1)
-        m = np.clip(m_must + m_jaw, 0, 1) * (1 - lips) * speck
-        blend(maps.albedo, m, colour, rng.uniform(0.25, 0.6))
-        return
-    region = m_must if kind == "moustache" else np.clip(m_must + m_jaw, 0, 1)
-    region = region * (1 - lips)
-    texture = np.clip(0.6 + 0.5 * noise_field(rng, shape, 0.7 * canvas.k), 0, 1.2)
-    blend(maps.albedo, region, colour * texture[..., None], rng.uniform(0.7, 0.95))
-    maps.spec *= 1 - region
-
-
-def paint_ears(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng, half_width) -> np.ndarray:
-    """Ears beside the contour's top; returns their mask (they widen the layer)."""
-    total = np.zeros_like(maps.ao)
-    top_y = p[15:31, 1].mean() + rng.uniform(-3, 6)
-    bottom_y = p[56, 1] + rng.uniform(-6, 4)
-    reach = rng.uniform(6.0, 16.0)
-    for side, top in ((-1.0, p[0]), (1.0, p[14])):
-        ys = np.linspace(top_y, bottom_y, 12)
-        base_x = side * (half_width(ys, side) - 3.0)
-        bulge = np.sin(np.linspace(0.15, np.pi - 0.15, 12)) ** 0.7 * np.linspace(1.0, 0.7, 12)
-        outer_x = base_x + side * reach * bulge
-        outline = np.vstack([np.column_stack([outer_x, ys]), np.column_stack([base_x, ys])[::-1]])
-        m = canvas.mask(outline, closed=True, blur_mm=0.4)
-        blend(maps.albedo, m, look.skin * np.array([0.9, 0.86, 1.05], np.float32))
-        fold = np.column_stack([base_x + side * reach * 0.45 * bulge, ys])[2:10]
-        darken(maps.ao, 0.45 * _stroke(canvas, fold, 1.6, 0.8) * m, 1.0)
-        total = np.maximum(total, m)
-    maps.alpha[:] = np.maximum(maps.alpha, total)
-    return total
-
-
-def paint_hair(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng, outline: np.ndarray,
-               head: np.ndarray, ears: np.ndarray) -> None:
-    """Scalp hair above the hairline, its volume beyond the skull, long hair, a fringe."""
-    import cv2
-
-    X, Y = canvas.mm_grid()
-    brow_top = p[15:31, 1].min()
-    style = look.hair_style
-    hair = np.zeros_like(head)
-    if style != "bald":
-        centre_y = brow_top - look.hairline_mm
-        temple_y = brow_top + rng.uniform(-10.0, 12.0)
-        half = np.abs(outline[:, 0]).max()
-        hairline = centre_y + (temple_y - centre_y) * np.clip(np.abs(X) / (0.95 * half), 0, 1) ** rng.uniform(2.0, 4.0)
-        hairline += noise_field(rng, X.shape, 6 * canvas.k) * 1.5
-        scalp = (Y < hairline).astype(np.float32)
-        side_band = (np.abs(X) > 0.8 * half) & (Y < p[0, 1] + rng.uniform(-10, 15))   # sideburns/temples
-        scalp = np.maximum(scalp, side_band.astype(np.float32))
-        thick = {"short": rng.uniform(3, 10), "medium": rng.uniform(8, 22), "long": rng.uniform(6, 20)}[style]
-        volume = _grow(canvas, outline, thick) * (1 - (head > 0.5))
-        hair = np.maximum(scalp * head, volume * (Y < p[0, 1] + 10)) if style == "short" else \
-            np.maximum(scalp * head, volume * (Y < p[0, 1] + (10 if style == "medium" else 300)))
-        if style in ("medium", "long"):
-            drop = rng.uniform(10, 35) if style == "medium" else rng.uniform(60, 130)
-            width = rng.uniform(8, 28)
-            for side, top in ((-1.0, p[0]), (1.0, p[14])):
-                strand = np.array([[side * (abs(top[0]) - 2), top[1] - 35], [side * (abs(top[0]) + width), top[1] - 20],
-                                   [side * (abs(top[0]) + width * 1.2), top[1] + drop],
-                                   [side * (abs(top[0]) - 6 + 0 * width), top[1] + drop],
-                                   [side * (abs(top[0]) - 4), top[1] + 5]])
-                hair = np.maximum(hair, canvas.mask(strand, closed=True, blur_mm=1.0) * (1 - head * (Y > p[0, 1] + 8)))
-        if look.fringe > 0:
-            bottom = brow_top - 4.0 - (1 - look.fringe) * (look.hairline_mm - 8)
-            tilt = rng.normal(0, 8)
-            fringe_y = bottom + tilt * X / 60.0 + noise_field(rng, X.shape, 3 * canvas.k) * 2.0
-            hair = np.maximum(hair, ((Y < fringe_y) * head).astype(np.float32))
-        hair = canvas.blur(hair, 0.5)
-        if not look.ears_visible:
-            hair = np.maximum(hair, canvas.blur(ears, 1.0))
-    # Strands following a flow from the crown.
-    if hair.max() > 0:
-        base = look.hair
-        colour = np.empty_like(maps.albedo)
-        colour[:] = base
-        crown = np.array([rng.normal(0, 8), outline[:, 1].min() + 20.0])
-        strands = np.zeros_like(maps.albedo)
-        weight = np.zeros_like(maps.ao)
-        ys, xs = np.nonzero(hair > 0.5)
-        if len(xs):
-            n = 900
-            pick = rng.integers(0, len(xs), n)
-            q = np.column_stack([canvas.x0 + xs[pick] / canvas.k, canvas.y0 + ys[pick] / canvas.k])
-            d = q - crown
-            d = d / (np.linalg.norm(d, axis=1, keepdims=True) + 1e-9) + np.array([0, 0.6])
-            d /= np.linalg.norm(d, axis=1, keepdims=True)
-            length = rng.uniform(6, 25, (n, 1)) / 4
-            bend = rng.normal(0, 0.1, (n, 1))
-            pts = [q]
-            for _ in range(4):
-                d = d + bend * np.column_stack([-d[:, 1], d[:, 0]])
-                pts.append(pts[-1] + d * length)
-            polys = np.round(canvas.px(np.stack(pts, 1))).astype(np.int32)
-            shade = rng.uniform(0.55, 1.5, n)
-            groups = np.digitize(shade, np.linspace(0.55, 1.5, 7))
-            for g in np.unique(groups):
-                sel = list(polys[groups == g])
-                level = float(np.mean(shade[groups == g]))
-                cv2.polylines(strands, sel, False, tuple(float(v) for v in base * level), 1, cv2.LINE_AA)
-                cv2.polylines(weight, sel, False, 1.0, 1, cv2.LINE_AA)
-        weight = np.clip(weight, 0, 1)[..., None]
-        colour = colour * (1 - weight * 0.8) + strands * 0.8
-        colour *= (1.0 + 0.25 * noise_field(rng, hair.shape, 3 * canvas.k))[..., None]
-        blend(maps.albedo, hair, np.clip(colour, 0, 1))
-        maps.spec[:] = maps.spec * (1 - hair) + hair * rng.uniform(0.1, 0.8)
-        maps.ao[:] = maps.ao * (1 - hair) + hair * (0.75 + 0.25 * maps.ao)
-        # Hair throws a soft shadow on the forehead just below it.
-        shadow = canvas.blur(hair, 2.0) * (1 - hair)
-        darken(maps.ao, 0.5 * shadow, 1.0)
-        maps.alpha[:] = np.maximum(maps.alpha, hair)
-
-
-def _grow(canvas: Canvas, outline: np.ndarray, thickness_mm: float) -> np.ndarray:
-    """The outline's interior grown by ``thickness_mm`` (a dilated mask)."""
-    import cv2
-
-    m = canvas.mask(outline, closed=True, smooth=False)
-    r = max(1, int(round(thickness_mm * canvas.k)))
-    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
-    return cv2.dilate(m, kernel)

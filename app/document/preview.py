@@ -1,38 +1,18 @@
 """The live sketch beside the photo: the photo's sketch warped to the face on screen.
 
-Drawing the sketch from the photo takes about a second, so ``draw_sketch`` runs as
-a background job; once its ``SketchAssets`` arrive, ``SketchPreview.render`` warps
-and renders one small frame per change of the face (a few milliseconds) as the
-RGBA floats a Dear PyGui texture takes.
+Drawing the sketch from the photo takes a fraction of a second to a second, so the editor
+draws it (``app.jobs.sketched.SketchedFace.draw``) as a background job; once it arrives,
+``SketchPreview.render`` warps and renders one small frame per change of the face (a few
+milliseconds) as the RGBA floats a texture takes.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
 
 import numpy as np
 
 PREVIEW_SIZE = 256
-
-
-@dataclass(frozen=True, eq=False)
-class SketchAssets:
-    """A photo's sketch bound to its neutral landmarks (everything a frame needs)."""
-
-    binding: object
-    photo: np.ndarray
-    neutral: np.ndarray
-    strokes: int
-
-
-def draw_sketch(photo: np.ndarray, neutral: np.ndarray) -> SketchAssets:
-    from app.sketch.binding import SketchBinding
-    from app.sketch.extract import sketch_from_photo
-
-    neutral = np.asarray(neutral, dtype=float)
-    sketch = sketch_from_photo(photo, neutral)
-    return SketchAssets(SketchBinding().fit(sketch, neutral), photo, neutral, len(sketch))
 
 
 def to_rgba(bgr: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
@@ -59,25 +39,19 @@ class SketchPreview:
 
     def __init__(self, size: int = PREVIEW_SIZE):
         self.size = size
-        self.assets: SketchAssets | None = None
+        self.assets = None             # the photo's SketchedFace, once drawn
         self._renderers = {}
         self._buffer = None
         self.last_ms = 0.0
 
-    def set_assets(self, assets: SketchAssets | None) -> None:
+    def set_assets(self, assets) -> None:
         self.assets = assets
         self._renderers = {}
 
     def _renderer(self, style: str):
         r = self._renderers.get(style)
         if r is None:
-            from app.sketch.frames import FrameRenderer
-            from app.sketch.pipeline import animation_view
-
-            a = self.assets
-            h, w = a.photo.shape[:2]
-            view = animation_view(a.neutral, (w, h), self.size)
-            r = self._renderers[style] = FrameRenderer(a.binding, view, style, photo=a.photo)
+            r = self._renderers[style] = self.assets.renderer(style, self.size)
         return r
 
     def render(self, face: np.ndarray, style: str = "sketch") -> np.ndarray | None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.asm.render.paint import noise_field
+from app.data.simulate.render.paint import noise_field
 from app.data.simulate.generator import Camera, project
 
 

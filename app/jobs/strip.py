@@ -9,7 +9,7 @@ the hand-marked ``hopper.hand.face80.json``.
 
 Regenerate (one command)::
 
-    .venv/bin/python -m app.sketch.strip            # writes docs/img/sketch_strip.png
+    .venv/bin/python -m app.jobs.strip              # writes docs/img/sketch_strip.png
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from app.paths import PROJECT_ROOT, sample_photo
-from app.sketch.pipeline import sample_landmarks
+from app.jobs.landmarks import sample_landmarks
 
 LABELS = ("neutral", "happy", "surprise", "sadness")
 
@@ -47,17 +47,10 @@ def make_strip(photo: np.ndarray, neutral: np.ndarray, geometries: dict, tile: i
     """A captioned grid: a row per style, a column per geometry (BGR uint8)."""
     import cv2
 
-    from app.sketch.binding import SketchBinding
-    from app.sketch.extract import sketch_from_photo
-    from app.sketch.frames import FrameRenderer
-    from app.sketch.pipeline import animation_view
+    from app.jobs.sketched import SketchedFace
 
-    binding = SketchBinding().fit(sketch_from_photo(photo, neutral), neutral)
-    view = animation_view(neutral, (photo.shape[1], photo.shape[0]), tile)
-    rows = []
-    for style in styles:
-        renderer = FrameRenderer(binding, view, style, photo=photo)
-        rows.append(np.hstack([renderer.image(g) for g in geometries.values()]))
+    face = SketchedFace.draw(photo, neutral)
+    rows = [np.hstack(list(face.frames(geometries.values(), style, tile))) for style in styles]
     grid = np.vstack(rows)
     caption = np.full((28, grid.shape[1], 3), 255, np.uint8)
     for k, label in enumerate(geometries):
@@ -71,14 +64,15 @@ def main(argv=None) -> int:
     import cv2
 
     from app.atomic import atomic_path
+    from app.images import read_photo
 
-    parser = argparse.ArgumentParser(prog="python -m app.sketch.strip", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m app.jobs.strip", description=__doc__.splitlines()[0])
     parser.add_argument("-o", "--output", default=str(PROJECT_ROOT / "docs" / "img" / "sketch_strip.png"))
     parser.add_argument("--simulated", action="store_true",
                         help="simulated motion moved onto the sample instead of the expression model")
     parser.add_argument("--tile", type=int, default=256, help="size of one picture (default 256)")
     args = parser.parse_args(argv)
-    photo = cv2.imread(str(sample_photo()))
+    photo = read_photo(sample_photo())
     neutral, source = sample_landmarks()
     strip = make_strip(photo, neutral, strip_geometries(neutral, args.simulated), args.tile)
     Path(args.output).parent.mkdir(parents=True, exist_ok=True)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from app.ui.state import EditorState
+from app.document.state import EditorState
 
 LIMIT = 200
 

@@ -1,0 +1,79 @@
+"""Every action the editor's window offers, listed once: its menu, label, shortcut and help.
+
+The window builds its menus, its key dispatch and its help dialog from ``ACTIONS``, so a
+shortcut is written in one place.  An action is a method of the ``Editor``
+(``target="editor"``) or of the window, for what needs the screen -- a file chooser, the
+framing of the canvas, quitting (``target="window"``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+MENUS = ("File", "Edit", "View", "Timeline", "Help")
+
+
+@dataclass(frozen=True)
+class Action:
+    """One action: ``name`` is the method called on its ``target``."""
+
+    name: str
+    label: str
+    menu: str
+    shortcut: str = ""
+    also: tuple[str, ...] = ()        # other shortcuts doing the same
+    help: str = ""                    # the help dialog's line (empty: not listed)
+    target: str = "editor"
+    separator_before: bool = False
+
+    @property
+    def shortcuts(self) -> tuple[str, ...]:
+        return ((self.shortcut,) if self.shortcut else ()) + self.also
+
+
+ACTIONS = (
+    Action("ask_open", "Open photo or session…", "File", "Ctrl+O", help="open a photo or a session",
+           target="window"),
+    Action("save", "Save session", "File", "Ctrl+S", help="save the session", target="window",
+           separator_before=True),
+    Action("ask_save", "Save session as…", "File", "Ctrl+Shift+S", help="save as", target="window"),
+    Action("export", "Export timeline", "File", target="window", separator_before=True),
+    Action("quit", "Quit", "File", target="window", separator_before=True),
+    Action("undo", "Undo", "Edit", "Ctrl+Z", help="undo"),
+    Action("redo", "Redo", "Edit", "Ctrl+Shift+Z", also=("Ctrl+Y",), help="redo"),
+    Action("delete", "Delete control / keyframe", "Edit", "Delete",
+           help="remove the last control (or the selected keyframe)", separator_before=True),
+    Action("clear_controls", "Clear all controls", "Edit"),
+    Action("reset_landmarks", "Reset landmarks", "Edit"),
+    Action("fit_face", "Fit face", "View", "F", help="fit the face", target="window", separator_before=True),
+    Action("fit_photo", "Fit photo", "View", target="window"),
+    Action("add_keyframe", "Add keyframe", "Timeline", "K", help="add a keyframe"),
+    Action("toggle_play", "Play / stop", "Timeline", "Space", help="play / stop the timeline"),
+    Action("show_shortcuts", "Keyboard and mouse", "Help", target="window"),
+)
+# What the mouse does, for the help dialog (no action of its own: the canvas handles it).
+MOUSE_HELP = (("Mouse wheel", "zoom"), ("Drag the background", "pan (or the middle button)"),
+              ("Right click", "release a control"))
+
+
+def parse_shortcut(text: str) -> tuple[frozenset, str]:
+    """``"Ctrl+Shift+Z"`` -> ({"ctrl", "shift"}, "Z")."""
+    *mods, key = text.split("+")
+    return frozenset(m.lower() for m in mods), key
+
+
+def action_for_key(key: str, modifiers) -> Action | None:
+    """The action a key (``"Z"``, ``"Delete"``, ``"Space"``) with these modifiers runs, if any."""
+    pressed = frozenset(modifiers)
+    for action in ACTIONS:
+        for shortcut in action.shortcuts:
+            mods, name = parse_shortcut(shortcut)
+            if name == key and mods == pressed:
+                return action
+    return None
+
+
+def help_lines() -> list[tuple[str, str]]:
+    """(keys, what they do) for the help dialog, in menu order, then the mouse."""
+    lines = [(" / ".join(a.shortcuts), a.help) for a in ACTIONS if a.help and a.shortcuts]
+    return lines + list(MOUSE_HELP)

@@ -1,0 +1,82 @@
+"""Exporting a session's timeline: every frame solved, rendered and written (atomic files).
+
+The editor runs ``export_state`` in the background; ``mien animate --session`` runs
+``export_session`` without any window (nothing here imports the view).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import replace
+
+import numpy as np
+
+from app.document.state import EditorState
+from app.document.timeline import frame_count, sample_faces
+
+
+def output_for_format(path: str, fmt: str) -> str:
+    """The output name for an export format: ``name.gif``, ``name.mp4``, or a ``name/`` frame folder."""
+    base = str(path).rstrip("/\\")
+    if base.lower().endswith((".gif", ".mp4")):
+        base = base[:-4]
+    return base + os.sep if fmt in ("png", "svg") else f"{base}.{fmt}"
+
+
+def export_state(state: EditorState, photo, solver, output: str, sketched=None, report=None) -> dict:
+    """The whole export of a state: solve every frame, render, write.  ``report(done, total)``.
+
+    ``sketched``: the photo's ``SketchedFace`` when the caller has it (the editor's preview),
+    else it is drawn here.
+    """
+    from app.jobs.sketched import SketchedFace
+    from app.sketch.export import check_output_folder, export
+
+    if photo is None:
+        raise ValueError("the photo is missing: relink it (File > Open photo…) before exporting")
+    s = state.settings
+    check_output_folder(output)
+    n = frame_count(state)
+    total = 2 * n + 1
+    faces = sample_faces(state, solver, progress=(lambda done: report(done, total)) if report else None)
+    neutral = np.asarray(state.neutral)
+    if sketched is None or not np.array_equal(sketched.neutral, neutral):
+        sketched = SketchedFace.draw(photo, neutral)
+    if report:
+        report(n + 1, total)
+    frames = sketched.frames(faces, s.sketch_style, s.export_size, frame_format=s.export_format)
+    return export(frames, output, s.export_fps, kind=s.export_format,
+                  progress=(lambda done: report(n + 1 + done, total)) if report else None)
+
+
+def export_session(session_path: str, output: str, fps: float | None = None, size: int | None = None,
+                   style: str | None = None, frame_format: str = "png", report=None, solver=None) -> dict:
+    """A saved session's timeline to ``output`` (``.gif``, ``.mp4`` or a frame folder), headless.
+
+    ``fps``, ``size`` and ``style`` override the session's export settings when given.
+    """
+    from app.document.session import read_photo_info, read_session, restore
+    from app.sketch.export import check_output_folder, output_kind
+
+    kind = output_kind(output, frame_format)
+    check_output_folder(output)
+    loaded = read_session(session_path)
+    if not loaded.photo_found:
+        raise ValueError(f"{session_path}: {loaded.warnings[0]}")
+    if solver is None:
+        from app.document.solver import ModelSolver
+
+        solver = ModelSolver()
+    state = restore(loaded, solver)
+    if not state.keyframes:
+        raise ValueError(f"{session_path}: the session's timeline is empty (add keyframes in `mien edit`)")
+    changes = {"export_format": kind}
+    if fps is not None:
+        changes["export_fps"] = float(fps)
+    if size is not None:
+        changes["export_size"] = int(size)
+    if style is not None:
+        changes["sketch_style"] = style
+    state = state.evolve(settings=replace(state.settings, **changes))
+    photo, _ = read_photo_info(state.photo.path)
+    return export_state(state, photo, solver, str(output), report=report)

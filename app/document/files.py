@@ -1,0 +1,237 @@
+"""The editor's files: photos and sessions opened, saved, autosaved, recovered; the export.
+
+A part of ``Editor`` (``app.document.editor``), kept apart because it is the part that
+touches the disk.  Every failure becomes the status line and, where the user must see it,
+a dialog message (``Editor.fail``); the work on screen always survives.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from app.document import commands
+from app.document.history import History
+from app.document.state import EditorState, PhotoInfo
+from app.document.tasks import Cancelled, Job
+
+
+class SessionFiles:
+    """Opening, saving, autosaving, recovering and exporting, for ``Editor``."""
+
+    def open(self, path: str | Path) -> bool:
+        """A photo or a session, by its name."""
+        from app.document.session import is_session_path
+
+        return self.open_session(path) if is_session_path(path) else self.open_photo(path)
+
+    def _reset(self, state: EditorState, photo: np.ndarray | None, session_path: str | None) -> None:
+        self._token += 1
+        for name in ("landmarks", "other face", "sketch", "warm-up"):
+            self.jobs.pop(name, None)
+        self.faces = ()
+        self.photo = photo
+        self.session_path = session_path
+        self.gesture = None
+        self.active_control = None
+        self.hovered = None
+        self.preview.set_assets(None)
+        self.history = History(state)
+        self._saved = state
+        self.revision += 1
+
+    def _keep_unsaved(self) -> str:
+        """Opening something else over unsaved work: a copy goes to ``recovery/replaced/`` first.
+
+        Returns a note for the status line ("" when there was nothing to keep)."""
+        if not self.dirty:
+            return ""
+        from app.atomic import write_text
+        from app.document.recovery import recovery_dir
+        from app.document.session import format_session
+
+        stem = Path(self.state.photo.path).stem if self.state.photo else "session"
+        target = recovery_dir() / "replaced" / f"{time.strftime('%Y%m%d-%H%M%S')}-{stem}.mien.json"
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            write_text(target, format_session(self.state, target))
+        except OSError as exc:
+            return f" (could not keep the unsaved work: {exc})"
+        return f" (the unsaved work before is kept in {target})"
+
+    def open_photo(self, path: str | Path) -> bool:
+        from app.document.session import read_photo_info
+
+        try:
+            image, info = read_photo_info(path)
+        except (ValueError, OSError) as exc:
+            self.fail(f"Cannot open the photo: {exc}", "Cannot open the photo")
+            return False
+        self._remember(path)
+        if self.state.ready and self.photo is None:
+            return self._relink(image, info)
+        kept = self._keep_unsaved()
+        keep = self.state.settings
+        self._reset(commands.open_photo(info, keep), image, None)
+        if kept:
+            self.alerts.append(("Unsaved work kept", kept.strip(" ()")))
+        self.say(f"Looking for the face in {Path(path).name}…")
+        self._start("landmarks", lambda job, image=image, path=info.path: self._find_landmarks(image, path))
+        return True
+
+    def _relink(self, image, info: PhotoInfo) -> bool:
+        """The session's photo was missing: this one takes its place, the work stays."""
+        old = self.state.photo
+        self._set(self.history.push(self.state.evolve(photo=info)))
+        self.photo = image
+        self.revision += 1
+        note = "" if old is None or (old.width, old.height) == (info.width, info.height) else \
+            f" -- it is {info.width} x {info.height}, the session's was {old.width} x {old.height}: check the landmarks"
+        self.say(f"Relinked the photo {Path(info.path).name}{note}", "warning" if note else "info")
+        self._restart_sketch()
+        return True
+
+    def open_session(self, path: str | Path) -> bool:
+        from app.document.session import read_photo_info, read_session, restore
+
+        try:
+            loaded = read_session(path)
+            state = restore(loaded, self.solver)
+            photo = None
+            if loaded.photo_found:
+                try:
+                    photo, _ = read_photo_info(state.photo.path)
+                except (ValueError, OSError) as exc:
+                    loaded = type(loaded)(loaded.state, loaded.warnings + (str(exc),), False)
+        except (ValueError, OSError) as exc:
+            self.fail(f"Cannot open the session: {exc}", "Cannot open the session")
+            return False
+        self._remember(path)
+        kept = self._keep_unsaved()
+        self._reset(state, photo, str(Path(path).resolve()))
+        if kept:
+            self.alerts.append(("Unsaved work kept", kept.strip(" ()")))
+        if loaded.warnings:
+            self.fail("; ".join(loaded.warnings), "Session opened with warnings")
+            self.say(f"Opened {Path(path).name}: " + "; ".join(loaded.warnings), "warning")
+        else:
+            self.say(f"Opened {Path(path).name}: {len(state.keyframes)} keyframes, "
+                     f"{len(state.controls)} controls")
+        self._after_landmarks()
+        return True
+
+    def save(self, path: str | Path | None = None) -> bool:
+        """Save the session (to ``path``, else where it was last saved); False if it needs a name."""
+        from app.document.session import SUFFIX, save_session
+
+        target = path or self.session_path
+        if target is None:
+            return False
+        target = str(target)
+        if not target.lower().endswith(".json"):
+            target += SUFFIX
+        try:
+            save_session(target, self.state)
+        except (ValueError, OSError) as exc:
+            self.fail(f"Cannot save: {exc}", "Cannot save the session")
+            return False
+        self.session_path = str(Path(target).resolve())
+        self._saved = self.state
+        self._remember(target)
+        if self.autosaver is not None:
+            self.autosaver.discard()
+        self.say(f"Saved {Path(target).name}")
+        return True
+
+    def suggested_session_name(self) -> str:
+        if self.session_path:
+            return self.session_path
+        if self.state.photo is not None:
+            p = Path(self.state.photo.path)
+            return str(p.with_name(p.stem + ".mien.json"))
+        return "untitled.mien.json"
+
+    def _remember(self, path) -> None:
+        from app.document.recovery import remember_recent
+
+        remember_recent(path)
+
+    def recover(self, item) -> bool:
+        """Take back an autosave left by a crashed editor."""
+        from app.document import recovery
+
+        if not self.open_session(item.path):
+            return False
+        self.session_path = item.session_path
+        self._saved = None            # not saved anywhere yet: keep autosaving it
+        if self.autosaver is not None:
+            self.autosaver.changed()
+        recovery.forget(item)
+        where = f" (it was editing {Path(item.session_path).name})" if item.session_path else ""
+        self.say(f"Recovered the unsaved work from {time.strftime('%H:%M:%S', time.localtime(item.saved_at))}"
+                 f"{where}: save it with Ctrl+S")
+        return True
+
+    def autosave(self, now: float | None = None, force: bool = False) -> bool:
+        if self.autosaver is None or not self.state.ready or self.gesture is not None:
+            return False
+        from app.document.session import format_session
+
+        photo = self.state.photo.path if self.state.photo else None
+        saved = self.autosaver.maybe_save(lambda: format_session(self.state, self.autosaver.path),
+                                          {"session_path": self.session_path, "photo": photo}, now, force)
+        if self.autosaver.last_error:
+            self.say(self.autosaver.last_error, "warning")
+        return saved
+
+    def close(self) -> None:
+        """Leaving: everything saved -> no recovery file; unsaved work -> the autosave stays."""
+        for job in self.jobs.values():
+            job.cancel()
+        if self.export_job is not None:
+            self.export_job.cancel()
+        if self.autosaver is None:
+            return
+        if self.dirty:
+            self.autosaver.changed()
+            self.autosave(force=True)
+        else:
+            self.autosaver.discard()
+
+    def start_export(self, output: str) -> bool:
+        from app.document.export import export_state, output_for_format
+
+        if self.export_job is not None:
+            self.say("An export is already running", "warning")
+            return False
+        state = self.state
+        if not state.keyframes:
+            self.fail("The timeline is empty: add a keyframe first (Add keyframe)", "Cannot export")
+            return False
+        output = output_for_format(output, state.settings.export_format)
+        photo = self.photo
+        sketched = self.preview.assets              # the preview's sketch, when it is this face's
+        job = Job("export", lambda job: export_state(state, photo, self.solver, output, sketched, job.report))
+        job.output = output
+        self.export_job = job.start() if self.background else job
+        if not self.background:
+            job._run()
+        self.say(f"Exporting {Path(output.rstrip('/')).name}…")
+        return True
+
+    def cancel_export(self) -> None:
+        if self.export_job is not None:
+            self.export_job.cancel()
+
+    def _export_finished(self, job: Job) -> None:
+        if isinstance(job.error, Cancelled):
+            self.say("Export cancelled (nothing was written)", "warning")
+        elif job.error is not None:
+            self.fail(f"Export failed: {job.error}", "Export failed")
+        else:
+            self.last_export = dict(job.result)
+            self.last_export["seconds"] = job.finished_at - job.started
+            r = self.last_export
+            self.say(f"Exported {r['path']} ({r['frames']} frames in {r['seconds']:.1f} s)")

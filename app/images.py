@@ -1,0 +1,122 @@
+"""Reading a photo file: the one decoder of every command and the editor.
+
+``read_photo(path)`` returns 8-bit BGR pixels, decided the same way for every caller:
+
+* only a regular file is read (a folder, a named pipe or a device is refused before any
+  byte is read, so nothing can hang);
+* the size is read from the header first and a picture over ``MAX_PIXELS`` is refused
+  before it is decoded (a 20000 x 20000 photo would take gigabytes);
+* the EXIF orientation of a phone photo is applied, so its pixels are upright;
+* 16-bit and float pictures are scaled by their type's range, grey ones become BGR, and a
+  transparent background is laid over white (a transparent PNG is not a black one);
+* anything unreadable -- an unknown format, a truncated file -- is one ``ValueError``
+  sentence naming the file.
+"""
+
+from __future__ import annotations
+
+import stat
+from pathlib import Path
+
+import numpy as np
+
+from app.limits import MAX_PIXELS
+
+# EXIF orientation tag values -> what brings the pixels upright: an OpenCV rotation, then a flip
+# (1: left-right, 0: top-bottom), as Pillow's ``ImageOps.exif_transpose`` does.
+_ORIENTATION = {2: (None, 1), 3: ("ROTATE_180", None), 4: (None, 0), 5: ("ROTATE_90_CLOCKWISE", 1),
+                6: ("ROTATE_90_CLOCKWISE", None), 7: ("ROTATE_90_COUNTERCLOCKWISE", 1),
+                8: ("ROTATE_90_COUNTERCLOCKWISE", None)}
+
+
+def _regular_file(path: Path) -> None:
+    try:
+        mode = path.stat().st_mode
+    except FileNotFoundError:
+        raise ValueError(f"{path}: no such file") from None
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    if stat.S_ISDIR(mode):
+        raise ValueError(f"{path}: is a folder, not a photo")
+    if not stat.S_ISREG(mode):
+        raise ValueError(f"{path}: not a regular file (a pipe or a device), not a photo")
+
+
+def _header(data: bytes, where) -> tuple[int | None, int]:
+    """(pixel count or None when Pillow cannot read the header, EXIF orientation)."""
+    import io
+
+    from PIL import Image
+
+    try:
+        with Image.open(io.BytesIO(data)) as im:
+            width, height = im.size
+            try:
+                orientation = int(im.getexif().get(0x0112, 1))
+            except Exception:  # noqa: BLE001 -- a broken EXIF block is no orientation, not an error
+                orientation = 1
+            return width * height, orientation
+    except Image.DecompressionBombError:
+        return MAX_PIXELS + 1, 1
+    except Exception:  # noqa: BLE001 -- a format Pillow does not know: OpenCV may still read it
+        return None, 1
+
+
+def to_bgr_uint8(image: np.ndarray, where="image") -> np.ndarray:
+    """8-bit BGR pixels of a grey, BGR, BGRA, 16-bit or float picture (alpha over white)."""
+    a = np.asarray(image)
+    if a.ndim == 3 and a.shape[2] == 1:
+        a = a[..., 0]
+    if a.ndim not in (2, 3) or (a.ndim == 3 and a.shape[2] not in (3, 4)) or a.dtype.kind not in "uif":
+        raise ValueError(f"{where}: not a picture (shape {a.shape}, {a.dtype})")
+    if a.dtype.kind == "f":
+        finite = np.nan_to_num(a.astype(np.float64), nan=0.0, posinf=1.0, neginf=0.0)
+        top = 1.0 if finite.max(initial=0.0) <= 1.0 else 255.0
+        a = np.clip(finite * (255.0 / top), 0, 255).astype(np.uint8)
+    elif a.dtype != np.uint8:
+        top = float(np.iinfo(a.dtype).max) if a.max(initial=0) > 255 else 255.0
+        a = np.clip(a.astype(np.float64) * (255.0 / top), 0, 255).astype(np.uint8)
+    if a.ndim == 2:
+        return np.repeat(a[..., None], 3, axis=2)
+    if a.shape[2] == 4:
+        alpha = a[..., 3:4].astype(np.float32) / 255.0
+        return (a[..., :3].astype(np.float32) * alpha + 255.0 * (1.0 - alpha) + 0.5).astype(np.uint8)
+    return np.ascontiguousarray(a)
+
+
+def decode_photo(data: bytes, where="photo") -> np.ndarray:
+    """8-bit BGR pixels of an encoded picture (its EXIF orientation applied)."""
+    import cv2
+
+    if not data:
+        raise ValueError(f"{where}: the file is empty")
+    pixels, orientation = _header(data, where)
+    if pixels is not None and pixels > MAX_PIXELS:
+        raise ValueError(f"{where}: the picture has {pixels / 1e6:.0f} million pixels; Mien reads at most "
+                         f"{MAX_PIXELS / 1e6:.0f} million (shrink it first)")
+    try:
+        image = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_UNCHANGED)
+    except cv2.error:
+        image = None
+    if image is None or image.size == 0:
+        raise ValueError(f"{where}: not a readable image (unknown format or truncated file)")
+    if pixels is None and image.shape[0] * image.shape[1] > MAX_PIXELS:
+        raise ValueError(f"{where}: the picture is too large ({image.shape[1]} x {image.shape[0]})")
+    bgr = to_bgr_uint8(image, where)
+    rotate, flip = _ORIENTATION.get(orientation, (None, None))
+    if rotate is not None:
+        bgr = cv2.rotate(bgr, getattr(cv2, rotate))
+    if flip is not None:
+        bgr = cv2.flip(bgr, flip)
+    return np.ascontiguousarray(bgr)
+
+
+def read_photo(path) -> np.ndarray:
+    """8-bit BGR pixels of a photo file, upright (see the module docstring); ``ValueError`` otherwise."""
+    path = Path(path)
+    _regular_file(path)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    return decode_photo(data, path)

@@ -1,0 +1,99 @@
+"""The main headless job: photo -> landmarks -> sketch -> a preset's expression -> exported frames.
+
+``mien animate PHOTO --expression happy -o out.gif`` and each photo of a batch run this.
+Everything that can be checked cheaply (the label, the numbers, the output's folder) is
+checked before any work; errors are one-line ``ValueError`` / ``OSError``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from app.jobs.landmarks import photo_landmarks
+from app.jobs.sketched import SketchedFace, head_view
+
+MAX_FRAMES = 10000
+
+
+def check_label(label: str) -> str:
+    """The canonical expression label (one-line error for an unknown one, before any work)."""
+    from app.data.pairs import EXPRESSIONS, canonical_label
+
+    canon = canonical_label(str(label))
+    if canon not in EXPRESSIONS:
+        raise ValueError(f"unknown expression {label!r} (known: {', '.join(EXPRESSIONS)})")
+    return canon
+
+
+def expression_timeline(neutral: np.ndarray, label: str, intensity: float, frames: int, fps: float,
+                        model=None):
+    """neutral -> the model's ``label`` at ``intensity`` -> neutral (a loop), as a ``Timeline``."""
+    from app.sketch.keyframes import there_and_back
+
+    if model is None:
+        from app.animation import default_model
+
+        model = default_model()
+    target = model.expression(neutral, label, float(intensity))
+    return there_and_back(neutral, np.asarray(target, dtype=float), frames, fps)
+
+
+def check_options(output, intensity: float, frames: int, fps: float, style: str, frame_format: str) -> str:
+    """Every cheap check of an animation's options, before any work; returns the output's kind."""
+    from app.sketch.export import check_output_folder, output_kind
+    from app.sketch.frames import STYLES
+
+    if not (0.0 <= float(intensity) <= 2.0):
+        raise ValueError(f"--intensity must be between 0 and 2, got {intensity}")
+    if not 1 <= int(frames) <= MAX_FRAMES:
+        raise ValueError(f"--frames must be between 1 and {MAX_FRAMES}, got {frames}")
+    if not (0.0 < float(fps) <= 120.0):
+        raise ValueError(f"--fps must be in (0, 120], got {fps}")
+    if style not in STYLES:
+        raise ValueError(f"unknown style {style!r} (known: {', '.join(STYLES)})")
+    kind = output_kind(output, frame_format)
+    check_output_folder(output)
+    return kind
+
+
+def animate_face(face: SketchedFace, output: str | Path, expression: str, intensity: float = 1.0,
+                 frames: int = 24, fps: float = 12.0, size: int = 512, style: str = "sketch",
+                 frame_format: str = "png", model=None, progress=None) -> dict:
+    """A sketched face going neutral -> ``expression`` -> neutral, written to ``output``."""
+    from app.sketch.export import export
+
+    label = check_label(expression)
+    kind = check_options(output, intensity, frames, fps, style, frame_format)
+    face.view(size)                                                       # the size, checked before work
+    geometries = expression_timeline(face.neutral, label, intensity, frames, fps, model).sample(frames, fps)
+    rendered = face.frames(geometries, style, size, frame_format="svg" if kind == "svg" else "png")
+    result = export(rendered, output, fps, kind=kind, progress=progress)
+    result["label"] = label
+    return result
+
+
+def animate_photo(photo_path: str | Path, output: str | Path, expression: str, intensity: float = 1.0,
+                  frames: int = 24, fps: float = 12.0, size: int = 512, style: str = "sketch",
+                  frame_format: str = "png", landmarks_path: str | Path | None = None,
+                  sketch_path: str | Path | None = None, details: bool = True, model=None,
+                  progress=None, landmarker=None) -> dict:
+    """Photo -> landmarks -> sketch -> expression loop -> ``output`` (.gif, .mp4 or a frame folder).
+
+    ``model`` defaults to ``app.animation.default_model()``.  Returns what was written
+    (``kind``, ``frames``, ``path``, ``codec`` for MP4, ``landmarks``: where they came from,
+    ``label``).
+    """
+    from app.images import read_photo
+
+    check_label(expression)
+    check_options(output, intensity, frames, fps, style, frame_format)
+    image = read_photo(photo_path)
+    placement = photo_landmarks(photo_path, image, landmarks_path, landmarker=landmarker)
+    head_view(placement.points, (image.shape[1], image.shape[0]), size)
+    face = SketchedFace.draw(image, placement.points, sketch_path=sketch_path, details=details)
+    result = animate_face(face, output, expression, intensity, frames, fps, size, style, frame_format, model,
+                          progress)
+    result["landmarks"] = placement.source
+    return result

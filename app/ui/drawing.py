@@ -1,0 +1,100 @@
+"""The window's drawing: the editor's state onto the canvas, the panels and the status bar.
+
+A part of ``EditorApp`` (``app.ui.app``).  Only what changed is redrawn: the canvas when
+the editor's revision moves (or while playing), the panels when no drag is running, the
+sketch preview at most every ``PREVIEW_INTERVAL`` while dragging or playing.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from app.ui import theme
+from app.ui.scene import build_scene
+from app.ui.timing import summary
+
+PREVIEW_INTERVAL = 0.25      # seconds between sketch previews while dragging or playing (each costs ~8 ms)
+
+
+class Redraw:
+    """State -> widgets, for ``EditorApp``."""
+
+    def _shown(self):
+        """The face to draw: the playing frame, else the state's (None)."""
+        return self.editor.playing_face()
+
+    def update_canvas(self) -> None:
+        ed = self.editor
+        state = ed.state
+        photo_key = (id(ed.photo), state.photo)
+        if photo_key != self._photo_key:
+            self._photo_key = photo_key
+            size = (state.photo.width, state.photo.height) if state.photo else None
+            self.canvas.set_photo(ed.photo, size)
+            self._fit_default()
+        scene = build_scene(state, self.canvas.view, self._shown())
+        if not state.photo:
+            message = "Open a photo to start: File > Open photo or session… (Ctrl+O)"
+        elif not state.ready:
+            message = "Looking for the face…"
+        elif ed.photo is None:
+            message = "The photo is missing: File > Open photo… to relink it"
+        else:
+            message = ""
+        self.canvas.draw(scene, state.mode, ed.hovered, ed.active_control, message, state.settings.show_points)
+        self._canvas_rev = ed.revision
+
+    def refresh(self) -> None:
+        """State -> widgets.  While a drag runs only the canvas follows (the panels catch up on release)."""
+        ed = self.editor
+        playing = self.editor.playback is not None
+        if self._canvas_rev != ed.revision or playing:
+            self.update_canvas()
+        if (ed.revision != self._rev and ed.gesture is None) or playing:
+            self._rev = ed.revision
+            self.tools.sync(ed)
+            self.output.sync(ed)
+            for key, item in self.view_items.items():
+                self.dpg.set_value(item, getattr(ed.state.settings, key))
+            self.timeline.sync(ed, ed.playhead())
+        elif ed.export_job is not None:
+            self.output.sync(ed)
+        self._update_preview()
+        self._status()
+
+    def _update_preview(self) -> None:
+        """Render the sketch of the face on screen when it changed: at most every
+        ``PREVIEW_INTERVAL`` seconds while dragging or playing (it costs several ms), at once otherwise."""
+        ed = self.editor
+        face = self._shown()
+        face = ed.state.shown_face() if face is None else face
+        key = (id(face), ed.state.settings.sketch_style, id(ed.preview.assets))
+        if key == self._preview_key:
+            return
+        busy = ed.gesture is not None or ed.playback is not None
+        now = time.perf_counter()
+        if busy and now - self._preview_time < PREVIEW_INTERVAL:
+            return
+        self._preview_key, self._preview_time = key, now
+        try:
+            rgba = ed.preview.render(face, ed.state.settings.sketch_style) if face is not None else None
+        except ValueError as exc:
+            ed.say(f"Preview: {exc}", "warning")
+            rgba = None
+        self.output.show_pixels(rgba)
+
+    def _status(self) -> None:
+        dpg, ed = self.dpg, self.editor
+        colour = {"info": theme.TEXT, "warning": theme.WARNING, "error": theme.ERROR}[ed.status.level]
+        dpg.set_value(self.status_text, ed.status.text)
+        dpg.configure_item(self.status_text, color=colour)
+        med, p95 = summary(self.update_ms)
+        start = f"start {self.first_frame_s:.2f} s" if self.first_frame_s is not None else ""
+        dirty = " · unsaved" if ed.dirty else ""
+        photo = Path(ed.state.photo.path).name if ed.state.photo else "no photo"
+        session = Path(ed.session_path).name if ed.session_path else "new session"
+        dpg.set_value(self.title_text, f"Mien  ·  {photo}  ·  {session}{' *' if ed.dirty else ''}")
+        move = f"move→geometry {med:.1f} ms (p95 {p95:.1f})" if self.update_ms else "move→geometry –"
+        dpg.set_value(self.perf_text, f"   |   solve {ed.solver.last_ms:.2f} ms · {move} · "
+                                      f"{self.clock.fps:.0f} fps · {start}{dirty}")
