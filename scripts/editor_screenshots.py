@@ -105,8 +105,6 @@ def landmarks(app, report):
 
 
 def timeline(app, report):
-    from app.document import commands
-
     ed, dpg = app.editor, app.dpg
     yield from wait_idle(app)
     canvas = item_centre(dpg, app.canvas.drawlist)

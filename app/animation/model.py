@@ -16,7 +16,6 @@ from pathlib import Path
 
 import numpy as np
 
-from app.animation.methods import METHODS
 from app.animation.node_prior import NodePrior, fit_node_prior
 from app.animation.node_solver import SolverSettings
 from app.animation.normalization import align_expressions, check_face, mean_neutral_shape, node_transforms

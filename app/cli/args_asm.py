@@ -2,18 +2,23 @@
 
 from __future__ import annotations
 
+from app.cli.batch import add_batch_options
+
 
 def register(sub) -> None:
     p = sub.add_parser("landmark", help="Place the 80 face80 landmarks on a photo (automatic ASM landmarker).",
                        description="Find the face(s) in a photo and place the face80 landmarks with the "
                                    "Active Shape Model. Exit code 2 when no face is found.")
-    p.add_argument("photo", help="photo file (any format OpenCV reads: JPEG, PNG, TIFF, ...)")
+    p.add_argument("photo", help="photo file (any format OpenCV reads: JPEG, PNG, TIFF, ...), or a folder of "
+                                 "photos")
     p.add_argument("-o", "--output", default=None,
                    help="write the landmarks: out.json (Mien shape) or out.pts (iBUG); with --all-faces "
-                        "one file per face, out_1.json, out_2.json, ...")
+                        "one file per face, out_1.json, out_2.json, ...; for a folder of photos, a folder "
+                        "OUTDIR/ that gets one <stem>.face80.json per photo")
     p.add_argument("--show", default=None, help="write an overlay picture of the landmarks (PNG/JPEG)")
     p.add_argument("--all-faces", action="store_true", help="every face, largest first (default: the largest)")
     p.add_argument("--model", default=None, help="landmarker model .npz (default: the shipped model)")
+    add_batch_options(p)
     p.set_defaults(handler="app.cli.asm_cmd:landmark")
 
     parser = sub.add_parser("asm", help="Train and evaluate the landmarker (Active Shape Model).",

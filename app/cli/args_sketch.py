@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from app.cli.batch import add_batch_options
+
 
 def _photo_inputs(p, optional: bool = False) -> None:
     p.add_argument("photo", nargs="?" if optional else None,
-                   help="photo of a face (frontal, neutral works best)" + ("; not with --session" if optional else ""))
+                   help="photo of a face (frontal, neutral works best)" + ("; not with --session" if optional else "")
+                        + ("; or a folder of photos" if optional else ""))
     p.add_argument("--landmarks", default=None,
                    help="the photo's landmarks (.json or .pts, any built-in layout); default: "
                         "PHOTO_STEM.face80.json next to the photo, else the automatic landmarker")
@@ -46,5 +49,10 @@ def register(sub) -> None:
     p.add_argument("--sketch", dest="sketch_svg", default=None,
                    help="animate this SVG sketch (in the photo's pixels, e.g. from `mien sketch`) "
                         "instead of drawing one")
-    p.add_argument("-o", "--output", required=True, help="out.gif, out.mp4, or out_dir/")
+    p.add_argument("-o", "--output", required=True,
+                   help="out.gif, out.mp4, or out_dir/; for a folder of photos, a folder OUTDIR/ that gets "
+                        "<stem>_<expression>.gif (see --format) per photo")
+    p.add_argument("--format", dest="batch_format", default="gif", choices=["gif", "mp4", "png", "svg"],
+                   help="with a folder of photos: what each photo becomes (default gif; png/svg: a frame folder)")
+    add_batch_options(p)
     p.set_defaults(handler="app.cli.sketch_cmd:animate")

@@ -14,52 +14,26 @@ def _landmarker(model: str | None):
     return Landmarker.load(model) if model else Landmarker.default()
 
 
-def _shape_output(path: Path, k: int | None) -> Path:
-    if path.suffix.lower() not in (".json", ".pts"):
-        raise MienError(f"output {path} must end in .json or .pts")
-    return path if k is None else path.with_name(f"{path.stem}_{k}{path.suffix}")
-
-
 def landmark(args) -> int:
-    import cv2
+    from app.jobs.landmark_file import write_landmarks
 
-    from app.atomic import atomic_path
-    from app.data.shapes_io import write_json_shape, write_pts
-    from app.landmarks.draw import draw_shape
-
-    out = Path(args.output) if args.output else None
-    if out is not None:
-        _shape_output(out, None)
-    if args.show and Path(args.show).suffix.lower() not in (".png", ".jpg", ".jpeg"):
-        raise MienError(f"--show {args.show} must end in .png or .jpg")
-    from app.images import read_photo
-
-    image = read_photo(args.photo)
-    lm = _landmarker(args.model)
-    fits = lm.fit(image, all_faces=True) if args.all_faces else [lm.fit(image)]
-    for k, fit in enumerate(fits, start=1):
-        x, y, w, h = fit.box
-        print(f"face {k}: quality {fit.quality:.2f}, detector score {fit.score:.2f}, "
-              f"box x={x:.0f} y={y:.0f} w={w:.0f} h={h:.0f}")
-        if out is not None:
-            target = _shape_output(out, k if args.all_faces else None)
-            if target.suffix.lower() == ".pts":
-                write_pts(target, fit.points)
-            else:
-                write_json_shape(target, fit.points, "face80", source="mien landmark", quality=round(fit.quality, 3))
-            print(f"wrote {target}")
-    if args.show:
-        canvas = image.copy()
-        thick = max(1, round(max(canvas.shape[:2]) / 500))
-        for fit in fits:
-            canvas = draw_shape(canvas, fit.points, radius=1.2 * thick, thickness=thick)
-            x, y, w, h = (int(round(v)) for v in fit.box)
-            cv2.rectangle(canvas, (x, y), (x + w, y + h), (255, 255, 255), thick)
-        with atomic_path(args.show) as tmp:
-            if not cv2.imwrite(str(tmp), canvas):
-                raise OSError(f"could not write {args.show}")
-        print(f"wrote {args.show}")
+    if Path(args.photo).is_dir():
+        return _landmark_folder(args)
+    for line in write_landmarks(args.photo, args.output, args.model, args.show, args.all_faces):
+        print(line)
     return 0
+
+
+def _landmark_folder(args) -> int:
+    """``mien landmark DIR -o OUTDIR/``: every photo's points as OUTDIR/<stem>.face80.json."""
+    from app.cli.batch import run_photo_batch
+    from app.jobs.landmark_file import landmark_into
+
+    if not args.output:
+        raise MienError("a folder of photos needs -o OUTDIR/ (one <stem>.face80.json per photo)")
+    if args.show or args.all_faces:
+        raise MienError("--show and --all-faces are for one photo")
+    return run_photo_batch(args, landmark_into, lambda p: p.stem + ".face80.json", model=args.model)
 
 
 def _progress(message: str) -> None:

@@ -53,6 +53,8 @@ def animate(args) -> int:
         return animate_session(args)
     if args.photo is None or args.expression is None:
         raise ValueError("mien animate needs PHOTO and --expression (or --session S.mien.json)")
+    if Path(args.photo).is_dir():
+        return _animate_folder(args)
     from app.data.pairs import canonical_label
     from app.jobs.animate import animate_photo
     from app.progress import ProgressBar
@@ -69,3 +71,21 @@ def animate(args) -> int:
     print(f"wrote {args.output} ({result['frames']} frames, {args.size}x{args.size}, {args.fps:g} fps{extra}; "
           f"landmarks: {result['landmarks']})")
     return 0
+
+
+def _animate_folder(args) -> int:
+    """``mien animate DIR --expression happy -o OUTDIR/``: one animation per photo."""
+    from app.cli.batch import run_photo_batch
+    from app.jobs.animate import animate_into, check_label, check_options
+
+    label = check_label(args.expression)
+    suffix = "" if args.batch_format in ("png", "svg") else "." + args.batch_format
+    frame_format = args.batch_format if args.batch_format in ("png", "svg") else "png"
+    check_options(str(Path(args.output) / f"x{suffix}"), args.intensity, args.frames, args.fps, args.style,
+                  frame_format) if Path(args.output).is_dir() else None
+    if args.landmarks or args.sketch_svg:
+        raise ValueError("--landmarks and --sketch are for one photo (side files <stem>.face80.json are read)")
+    return run_photo_batch(args, animate_into, lambda p: f"{p.stem}_{label}{suffix}", expression=label,
+                           intensity=args.intensity, frames=args.frames, fps=args.fps, size=args.size,
+                           style=args.style, frame_format=frame_format, details=args.details)
+

@@ -97,3 +97,9 @@ def animate_photo(photo_path: str | Path, output: str | Path, expression: str, i
                           progress)
     result["landmarks"] = placement.source
     return result
+
+
+def animate_into(photo, target, **options) -> str:
+    """A batch's job: ``animate_photo`` into ``target``; the line for the log."""
+    result = animate_photo(photo, target, **options)
+    return f"{result['frames']} frames -> {Path(result['path']).name} (landmarks: {result['landmarks']})"

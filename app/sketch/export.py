@@ -129,7 +129,7 @@ def write_gif(frames: Iterable[np.ndarray], path: str | os.PathLike, fps: float,
     Pillow's ``getheader``/``getdata``, because its ``save_all`` merges identical frames (the
     held expression), and the file must have the frames asked for.
     """
-    from PIL import GifImagePlugin, Image
+    from PIL import GifImagePlugin
 
     delay = max(10, int(round(1000.0 / fps / 10.0)) * 10)      # GIF stores hundredths of a second
     count = 0

@@ -11,7 +11,6 @@ context per process) and returns what it reported.
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 import threading

@@ -1,0 +1,43 @@
+"""The command line's side of a folder of photos: a progress bar, a line per problem, a summary."""
+
+from __future__ import annotations
+
+import sys
+
+from app.errors import MienError
+
+
+def add_batch_options(p) -> None:
+    """--jobs and --overwrite, for a command given a folder of photos."""
+    p.add_argument("--jobs", type=int, default=1, metavar="N",
+                   help="with a folder of photos: worker processes (default 1)")
+    p.add_argument("--overwrite", action="store_true",
+                   help="with a folder of photos: redo outputs that exist (default: skip them)")
+
+
+def run_photo_batch(args, work, target_name, **options) -> int:
+    """Run ``work`` on every photo of ``args.photo`` into ``args.output``; exit 1 if any failed."""
+    from app.jobs.batch import photo_tasks, run_batch
+    from app.progress import ProgressBar
+
+    try:
+        tasks = photo_tasks(args.photo, args.output, work, target_name, **options)
+    except ValueError as exc:
+        raise MienError(str(exc)) from None
+    bar = None
+
+    def progress(done, total):
+        nonlocal bar
+        if bar is None:
+            bar = ProgressBar(total, f"{total} of {len(tasks)} photos", stream=sys.stderr)
+        bar(done)
+
+    def log(line):
+        if line.startswith("error:") or ": error: " in line:
+            print(line, file=sys.stderr)
+
+    result = run_batch(tasks, jobs=args.jobs, overwrite=args.overwrite, progress=progress, log=log)
+    if bar is not None:
+        bar.close()
+    print(result.summary())
+    return 1 if result.failed else 0

@@ -1,0 +1,143 @@
+"""A per-photo job over a folder: worker processes, outputs that exist skipped, bad files reported.
+
+``run_batch(tasks, jobs=2)`` runs each ``Task`` -- a module-level function of a photo and
+its output, so it can cross into a worker process -- and goes on past a photo that fails
+(one line each), so one corrupt file never costs the other 99.  A second run skips every
+output already written (``overwrite=True`` redoes them): outputs are written atomically,
+so an output that exists is complete.
+
+The per-photo functions are plain ``f(photo, target, **options) -> str``; the same function
+runs under Dask (``client.map``) or Ray (``ray.remote(f)``) when a folder outgrows one
+machine (docs/architecture.md).  No scheduler of our own beyond the standard library's
+process pool.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+MAX_JOBS = 64
+
+
+@dataclass(frozen=True)
+class Task:
+    """One photo's job: ``work(photo, target, **options)`` returns a line for the log."""
+
+    work: Callable
+    photo: Path
+    target: Path
+    options: dict = field(default_factory=dict)
+
+
+@dataclass
+class BatchResult:
+    done: list = field(default_factory=list)        # (photo, what was written)
+    skipped: list = field(default_factory=list)     # photos whose output exists
+    failed: list = field(default_factory=list)      # (photo, one-line reason)
+    seconds: float = 0.0
+
+    def summary(self) -> str:
+        return (f"{len(self.done)} written, {len(self.skipped)} skipped (already there), "
+                f"{len(self.failed)} failed, in {self.seconds:.1f} s")
+
+
+def _run(task: Task) -> tuple[bool, str]:
+    """In a worker: the task's line, or the one-line reason it failed (never raises)."""
+    try:
+        return True, task.work(task.photo, task.target, **task.options)
+    except (ValueError, OSError) as exc:
+        text = str(exc).strip().splitlines()
+        return False, text[0] if text else type(exc).__name__
+    except Exception as exc:  # noqa: BLE001 -- a bug on one photo must not end the batch
+        return False, f"internal error ({type(exc).__name__}: {exc})"
+
+
+def _start_worker() -> None:
+    """A worker process: Mien's process settings, and OpenCV on one thread -- the workers are
+    the parallelism (OpenCV's own pool on the same cores only adds contention)."""
+    import cv2
+
+    from app.runtime import configure_process
+
+    configure_process()
+    cv2.setNumThreads(1)
+
+
+def _os_threads() -> int:
+    try:
+        return len(os.listdir("/proc/self/task"))
+    except OSError:
+        return 0                                   # unknown: assume threads
+
+
+def _worker_context(work: Callable):
+    """How workers start: forked from this process while it has one thread (they start warm,
+    with NumPy and the job's module loaded), else from a fork server preloading them --
+    forking a process whose OpenCV has started its threads deadlocks the children."""
+    import multiprocessing
+
+    methods = multiprocessing.get_all_start_methods()
+    if "fork" in methods and _os_threads() == 1:
+        return multiprocessing.get_context("fork")
+    if "forkserver" not in methods:
+        return multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload(["numpy", "cv2", work.__module__])
+    return context
+
+
+def run_batch(tasks: list[Task], jobs: int = 1, overwrite: bool = False,
+              progress: Callable[[int, int], None] | None = None, log: Callable[[str], None] | None = None,
+              warm_up: Callable[[], object] | None = None) -> BatchResult:
+    """Run ``tasks`` in ``jobs`` worker processes (1: in this process); see the module docstring.
+
+    ``warm_up()`` loads what every task needs (the models) once, before the workers start:
+    where processes are forked they inherit it instead of each loading it again.
+    """
+    if not 1 <= int(jobs) <= MAX_JOBS:
+        raise ValueError(f"--jobs must be between 1 and {MAX_JOBS}, got {jobs}")
+    started = time.perf_counter()
+    result = BatchResult()
+    todo = []
+    for task in tasks:
+        if not overwrite and task.target.exists():
+            result.skipped.append(task.photo)
+        else:
+            todo.append(task)
+    total = len(todo)
+
+    def record(task: Task, ok: bool, line: str) -> None:
+        (result.done if ok else result.failed).append((task.photo, line))
+        if log is not None:
+            named = task.photo.name in line
+            log(f"{task.photo.name}: {line}" if ok else f"error: {line}" if named else f"{task.photo.name}: error: {line}")
+        if progress is not None:
+            progress(len(result.done) + len(result.failed), total)
+
+    if jobs == 1 or total <= 1:
+        for task in todo:
+            record(task, *_run(task))
+    else:
+        with ProcessPoolExecutor(max_workers=min(int(jobs), total), initializer=_start_worker,
+                                 mp_context=_worker_context(todo[0].work)) as pool:
+            futures = {pool.submit(_run, task): task for task in todo}
+            for future in as_completed(futures):
+                record(futures[future], *future.result())
+    result.seconds = time.perf_counter() - started
+    return result
+
+
+def photo_tasks(folder, out_dir, work: Callable, target_name: Callable[[Path], str], **options) -> list[Task]:
+    """One task per photo of ``folder`` (by suffix, name order), writing into ``out_dir``."""
+    from app.data.readers import photo_paths
+
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"{out}: the output of a folder of photos must be a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    return [Task(work, photo, out / target_name(photo), options) for photo in photo_paths(folder)]
