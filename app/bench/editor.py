@@ -38,9 +38,11 @@ def geometry(moves: int = 200) -> dict:
     from app.document.editor import Editor
     from app.ui.scene import build_scene
 
+    from app.asm import NoFaceFound
+
     class _NoLandmarker:        # the sample's stored landmarks, whatever app.asm holds
         def fit(self, image):
-            raise ValueError("benchmark: use the stored landmarks")
+            raise NoFaceFound("benchmark: use the stored landmarks")
 
     ed = Editor(landmarker=_NoLandmarker(), background=False)
     ed.open(sample_photo())

@@ -118,7 +118,11 @@ def photo_landmarks(photo_path, image: np.ndarray, landmarks_path=None, landmark
         return _landmarker_placement(image, landmarker, at)
     except (NoFaceFound, LandmarkerUnavailable, ImportError) as exc:
         error = exc
-    reason = "no face found" if isinstance(error, NoFaceFound) else f"no landmarker ({error})"
+        reason = "no face found" if isinstance(exc, NoFaceFound) else f"no landmarker ({exc})"
+    except Exception as exc:  # noqa: BLE001 -- the editor survives any landmarker failure, and says it
+        if mean_face is None:
+            raise
+        error, reason = exc, f"the landmarker failed ({type(exc).__name__}: {str(exc)[:80]})"
     hand = hand_file(photo_path)
     if at is None and hand.is_file():
         try:
