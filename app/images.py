@@ -15,7 +15,11 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
 import stat
+import tempfile
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +33,9 @@ _ORIENTATION = {2: (None, 1), 3: ("ROTATE_180", None), 4: (None, 0), 5: ("ROTATE
                 8: ("ROTATE_90_COUNTERCLOCKWISE", None)}
 
 
-def _regular_file(path: Path) -> None:
+def require_regular_file(path: Path, what: str = "a photo") -> None:
+    """One line unless ``path`` is a regular file: reading a named pipe or a device could
+    wait forever, and a folder is no file."""
     try:
         mode = path.stat().st_mode
     except FileNotFoundError:
@@ -37,9 +43,9 @@ def _regular_file(path: Path) -> None:
     except OSError as exc:
         raise ValueError(f"{path}: cannot be read ({exc.strerror or exc})") from None
     if stat.S_ISDIR(mode):
-        raise ValueError(f"{path}: is a folder, not a photo")
+        raise ValueError(f"{path}: is a folder, not {what}")
     if not stat.S_ISREG(mode):
-        raise ValueError(f"{path}: not a regular file (a pipe or a device), not a photo")
+        raise ValueError(f"{path}: not a regular file (a pipe or a device), not {what}")
 
 
 def _header(data: bytes, where) -> tuple[int | None, int]:
@@ -48,6 +54,7 @@ def _header(data: bytes, where) -> tuple[int | None, int]:
 
     from PIL import Image
 
+    guard, Image.MAX_IMAGE_PIXELS = Image.MAX_IMAGE_PIXELS, None      # Mien's own limit applies
     try:
         with Image.open(io.BytesIO(data)) as im:
             width, height = im.size
@@ -56,10 +63,35 @@ def _header(data: bytes, where) -> tuple[int | None, int]:
             except Exception:  # noqa: BLE001 -- a broken EXIF block is no orientation, not an error
                 orientation = 1
             return width * height, orientation
-    except Image.DecompressionBombError:
-        return MAX_PIXELS + 1, 1
     except Exception:  # noqa: BLE001 -- a format Pillow does not know: OpenCV may still read it
         return None, 1
+    finally:
+        Image.MAX_IMAGE_PIXELS = guard
+
+
+@contextlib.contextmanager
+def _codec_messages():
+    """Catch what the image codecs inside OpenCV print on the process's stderr (libpng's
+    "IDAT: incorrect data check"...), so a command's stderr holds only its own one line; the
+    caught text can explain an error.  Only on the main thread: the redirection is process-wide."""
+    if threading.current_thread() is not threading.main_thread():
+        yield lambda: ""
+        return
+    try:
+        saved = os.dup(2)
+    except OSError:
+        yield lambda: ""
+        return
+    text = []
+    with tempfile.TemporaryFile() as capture:
+        os.dup2(capture.fileno(), 2)
+        try:
+            yield lambda: "".join(text)
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            capture.seek(0)
+            text.append(capture.read().decode(errors="replace"))
 
 
 def to_bgr_uint8(image: np.ndarray, where="image") -> np.ndarray:
@@ -94,12 +126,15 @@ def decode_photo(data: bytes, where="photo") -> np.ndarray:
     if pixels is not None and pixels > MAX_PIXELS:
         raise ValueError(f"{where}: the picture has {pixels / 1e6:.0f} million pixels; Mien reads at most "
                          f"{MAX_PIXELS / 1e6:.0f} million (shrink it first)")
-    try:
-        image = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_UNCHANGED)
-    except cv2.error:
-        image = None
+    with _codec_messages() as said:
+        try:
+            image = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_UNCHANGED)
+        except cv2.error:
+            image = None
     if image is None or image.size == 0:
-        raise ValueError(f"{where}: not a readable image (unknown format or truncated file)")
+        detail = said().strip().splitlines()
+        reason = detail[-1].strip() if detail else "unknown format or truncated file"
+        raise ValueError(f"{where}: not a readable image ({reason})")
     if pixels is None and image.shape[0] * image.shape[1] > MAX_PIXELS:
         raise ValueError(f"{where}: the picture is too large ({image.shape[1]} x {image.shape[0]})")
     bgr = to_bgr_uint8(image, where)
@@ -114,7 +149,7 @@ def decode_photo(data: bytes, where="photo") -> np.ndarray:
 def read_photo(path) -> np.ndarray:
     """8-bit BGR pixels of a photo file, upright (see the module docstring); ``ValueError`` otherwise."""
     path = Path(path)
-    _regular_file(path)
+    require_regular_file(path)
     try:
         data = path.read_bytes()
     except OSError as exc:

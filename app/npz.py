@@ -23,10 +23,11 @@ def open_npz(path: str | Path, what: str, required=()):
 
     ``required`` keys must be present; pickled objects are never loaded.
     """
+    from app.images import require_regular_file
+
     path = Path(path)
     article = "an" if what[:1] in "aeiou" else "a"
-    if not path.is_file():
-        raise ValueError(f"{path}: no such {what}")
+    require_regular_file(path, f"{article} {what}")
     if not zipfile.is_zipfile(path):
         raise ValueError(f"{path}: not {article} {what} (.npz)")
     try:
@@ -35,8 +36,19 @@ def open_npz(path: str | Path, what: str, required=()):
             if missing:
                 raise ValueError(f"not {article} {what} (missing {', '.join(missing)})")
             yield data
-    except (OSError, EOFError, KeyError, zipfile.BadZipFile) as exc:
+    except (OSError, EOFError, KeyError, zipfile.BadZipFile, TypeError, OverflowError, RecursionError) as exc:
         raise ValueError(f"{path}: cannot read {what} ({exc})") from None
     except ValueError as exc:
         message = str(exc)
         raise ValueError(message if message.startswith(str(path)) else f"{path}: {message}") from None
+
+
+def format_version(value, path, what: str) -> int:
+    """A file's format version as an int (one line naming the file if it is not one)."""
+    try:
+        version = np.asarray(value)
+        if version.shape != () or version.dtype.kind not in "iu":
+            raise TypeError
+        return int(version)
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{path}: not {what} (its format_version is not a whole number)") from None

@@ -135,7 +135,8 @@ def test_headless_animation_loads_no_window(tmp_path, command):
         state = commands.add_keyframe(commands.apply_preset(state, "happy", 1.0, solver), duration=0.3)
         session = tmp_path / "s.mien.json"
         save_session(session, state)
-        argv = ["animate", "--session", str(session), "--size", "64", "-o", str(tmp_path / "s.gif")]
+        argv = ["animate", "--session", str(session), "--allow-outside-photo", "--size", "64", "-o",
+                str(tmp_path / "s.gif")]
     else:
         hand = sample_landmarks()[1]
         argv = ["animate", str(photo), "--landmarks", str(hand), "--expression", "happy", "--frames", "3",

@@ -11,7 +11,8 @@ import pytest
 
 from app.paths import assets_dir, sample_photo
 from app.sketch.keyframes import EASINGS, Keyframe, Timeline, there_and_back
-from app.sketch.export import atomic_folder, export, output_kind, write_gif, write_mp4
+from app.sketch.export import atomic_folder, export, output_kind, write_gif
+from app.sketch.video import write_mp4
 
 HAND = assets_dir() / "samples" / "hopper.hand.face80.json"
 

@@ -294,3 +294,27 @@ def test_a_slider_pull_or_a_duration_drag_is_one_undo_step(editor):
     assert editor.state.preset.intensity == 0.5
     editor.undo()
     assert editor.state.preset is None
+
+
+def test_a_reused_process_id_never_costs_the_crashed_run_its_work(solver, photo, state_dir):
+    # Containers start every process with the same id: an editor that crashed and the next one
+    # share it.  The next one must still offer the crashed run's work and never delete it.
+    crashed = recovery.Autosaver(delay=0.0)
+    ed = Editor(solver=solver, autosaver=crashed, landmarker=NoLandmarker(), background=False)
+    ed.open(photo)
+    ed.apply_preset("surprise", 1.0)
+    assert ed.autosave()
+    crashed._lock.close()                       # what the OS does when the process dies
+    crashed._lock = None
+    nxt = recovery.Autosaver(delay=0.0)
+    assert nxt.path != crashed.path and nxt.run.split("-")[0] == crashed.run.split("-")[0]
+    found = recovery.find_recoverable(own=nxt.path)
+    assert [f.path for f in found] == [crashed.path]
+    nxt.discard()
+    nxt.release()
+    assert crashed.path.is_file(), "the next run's clean exit leaves the crashed run's autosave alone"
+    running = recovery.Autosaver(delay=0.0)
+    running.changed()
+    assert running.maybe_save(lambda: "{}", {}, force=True)
+    assert running.path not in [f.path for f in recovery.find_recoverable(own=nxt.path)], \
+        "a live run's autosave is never offered to another"

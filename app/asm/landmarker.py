@@ -13,7 +13,7 @@ it is saved as one ``.npz`` file.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -30,6 +30,11 @@ from app.asm.start import StartModel
 FORMAT = "mien-asm"
 FORMAT_VERSION = 2          # 2: the start model works from YuNet's five points (1: Haar boxes and eyes)
 DEFAULT_MODEL = "face80_sim.npz"
+# A fit below this quality may be of a photo lying on its side or upside down; a turned
+# fit replaces it when it scores at least the second figure (right fits of the shipped model
+# score 0.45-0.6 on HELEN, wrong ones under 0.35).
+TURNED_RETRY_BELOW = 0.35
+TURNED_ACCEPT_ABOVE = 0.45
 
 
 @dataclass(frozen=True)
@@ -43,6 +48,7 @@ class Fit:
     box : (x, y, w, h) of the detector's face box, original pixels
     start : (80, 2) the shape the search started from (placed from the detector's five points)
     score : the detector's confidence in the face, in [0, 1]
+    turned : degrees clockwise the photo had to be turned for the face to be upright (0 mostly)
     """
 
     points: np.ndarray
@@ -50,6 +56,7 @@ class Fit:
     box: tuple
     start: np.ndarray
     score: float
+    turned: int = 0
     layout: str = "face80"
 
 
@@ -124,12 +131,42 @@ class Landmarker:
         if all_faces:
             choose_face(detections, where=where)          # NoFaceFound when there is none
             chosen = detections
+        elif not detections and at is None:
+            upright = self._upright_fit(wi, None)         # a face on its side is no face upright
+            if upright is None:
+                choose_face(detections, None, where)      # NoFaceFound
+            return upright
         else:
             point = None if at is None else np.asarray(at, float) * wi.scale
             chosen = [choose_face(detections, point, where)]
         pyramid = ImagePyramid(wi.grey)
         fits = [self.fit_detection(wi, pyramid, d) for d in chosen]
-        return fits if all_faces else fits[0]
+        if all_faces:
+            return fits
+        if at is None and fits[0].quality < TURNED_RETRY_BELOW:
+            return self._upright_fit(wi, fits[0])
+        return fits[0]
+
+    def _upright_fit(self, wi: WorkingImage, fit: Fit | None) -> Fit | None:
+        """A wrong-looking fit, or no face at all: the photo may lie on its side or upside down.
+        The largest face of the picture turned each way is fitted; a turn whose fit looks right
+        (``TURNED_ACCEPT_ABOVE``, and clearly better) replaces the first fit, points turned back."""
+        from app.asm import turned
+
+        best = fit
+        for degrees in turned.TURNS:
+            grey = turned.turn_image(wi.grey, degrees)
+            detections = self.detector.detect(grey)
+            if not detections:
+                continue
+            turned_wi = WorkingImage(grey, wi.scale, wi.original_shape[::-1] if degrees != 180 else wi.original_shape)
+            candidate = self.fit_detection(turned_wi, ImagePyramid(grey), detections[0])
+            if candidate.quality >= max(TURNED_ACCEPT_ABOVE, (best.quality + 0.1) if best else 0.0):
+                shape = wi.original_shape
+                best = replace(candidate, points=turned.points_back(candidate.points, degrees, shape),
+                               start=turned.points_back(candidate.start, degrees, shape),
+                               box=turned.box_back(candidate.box, degrees, shape), turned=degrees)
+        return best
 
     def detect(self, image_or_path) -> list[Detection]:
         """Every face the detector finds, largest first, in the image's own pixels."""
@@ -186,7 +223,9 @@ class Landmarker:
             raise ValueError(f"{p}: not a landmarker model ({type(exc).__name__})") from None
         if str(arrays.get("format", "")) != FORMAT:
             raise ValueError(f"{p}: not a Mien landmarker model")
-        version = int(arrays["format_version"])
+        from app.npz import format_version
+
+        version = format_version(arrays.get("format_version", 0), p, "a Mien landmarker model")
         if version > FORMAT_VERSION:
             raise ValueError(f"{p}: model format version {version} is newer than this Mien")
         if version < 2:

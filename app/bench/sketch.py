@@ -42,7 +42,8 @@ def _ms(times) -> dict:
 def run(quick: bool = False) -> dict:
     from app.sketch.keyframes import there_and_back
     from app.sketch.binding import SketchBinding
-    from app.sketch.export import write_gif, write_mp4
+    from app.sketch.export import write_gif
+    from app.sketch.video import write_mp4
     from app.sketch.extract import sketch_from_photo
     from app.sketch.frames import FrameRenderer
     from app.jobs.sketched import head_view

@@ -38,6 +38,8 @@ def register(sub) -> None:
     p.add_argument("--session", default=None,
                    help="export an editor session's timeline (S.mien.json) instead; its export settings are "
                         "used unless --fps, --size or --style are given")
+    p.add_argument("--allow-outside-photo", action="store_true",
+                   help="with --session: use the session's photo even when it lies outside the session's folder")
     p.add_argument("--intensity", type=float, default=1.0, help="0 (neutral) .. 1 (full) .. 2 (default 1.0)")
     p.add_argument("--frames", type=int, default=24, help="number of frames (default 24)")
     p.add_argument("--fps", type=float, default=12.0, help="frames per second (default 12)")

@@ -4,8 +4,9 @@ The parser is built from small registration functions that import nothing
 heavy; each command's handler is named by ``"module:function"`` and imported
 only when that command runs, so ``mien --help`` answers quickly.
 
-Errors the user can act on (``MienError``, ``ValueError``, ``OSError`` on
-their files) are printed as one line and exit with status 2.
+Errors the user can act on (``MienError``, ``ValueError``, ``OSError`` on their files,
+an image the decoder rejects) are printed as one line naming the file and exit with
+status 2; anything else is a bug: one short line and the traceback in a log file (status 1).
 """
 
 from __future__ import annotations
@@ -13,11 +14,13 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import threading
 
 from app import __version__
 from app.cli import commands
 
 EXIT_USAGE = 2
+EXIT_BUG = 1
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -37,10 +40,25 @@ def _resolve(handler: str):
     return getattr(importlib.import_module(module_name), func_name)
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that every ``finally`` and temporary file is
+    cleaned up on the way out, as for Ctrl-C."""
+
+
+def _terminate(signum, frame):
+    raise Terminated()
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run one command: 0 done, 1 a bug (a short line and a log file), 2 the input's fault (one
+    line), 130 / 143 interrupted / terminated.  Never a traceback on the terminal."""
+    import signal
+
     from app.runtime import configure_process
 
     configure_process()                  # before any command loads NumPy
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _terminate)
     parser = build_parser()
     args = parser.parse_args(argv)
     handler = getattr(args, "handler", None)
@@ -50,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
         else:
             parser.print_help()
         return 0
-    from app.errors import MienError
+    from app.cli.failure import input_error_line, is_input_error, report_bug
 
     try:
         result = _resolve(handler)(args)
@@ -63,10 +81,15 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("mien: interrupted", file=sys.stderr)
         return 130
-    except (MienError, ValueError, OSError) as exc:
-        message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        print(f"mien: error: {message}", file=sys.stderr)
-        return EXIT_USAGE
+    except Terminated:
+        print("mien: terminated", file=sys.stderr)
+        return 143
+    except Exception as exc:  # noqa: BLE001 -- the boundary: every failure becomes one line
+        if is_input_error(exc):
+            print(f"mien: error: {input_error_line(exc)}", file=sys.stderr)
+            return EXIT_USAGE
+        print(f"mien: {report_bug(exc, argv if argv is not None else sys.argv[1:])}", file=sys.stderr)
+        return EXIT_BUG
     return int(result or 0)
 
 

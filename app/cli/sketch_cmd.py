@@ -70,19 +70,21 @@ def animate(args) -> int:
     extra = f", {result['codec']}" if "codec" in result else ""
     print(f"wrote {args.output} ({result['frames']} frames, {args.size}x{args.size}, {args.fps:g} fps{extra}; "
           f"landmarks: {result['landmarks']})")
+    if result.get("turned"):
+        print(f"mien: warning: {args.photo} lies turned: {result['turned']} degrees clockwise bring the face "
+              "upright (the animation shows it as the photo is)", file=sys.stderr)
     return 0
 
 
 def _animate_folder(args) -> int:
     """``mien animate DIR --expression happy -o OUTDIR/``: one animation per photo."""
     from app.cli.batch import run_photo_batch
-    from app.jobs.animate import animate_into, check_label, check_options
+    from app.jobs.animate import animate_into, check_label, check_numbers
 
     label = check_label(args.expression)
     suffix = "" if args.batch_format in ("png", "svg") else "." + args.batch_format
     frame_format = args.batch_format if args.batch_format in ("png", "svg") else "png"
-    check_options(str(Path(args.output) / f"x{suffix}"), args.intensity, args.frames, args.fps, args.style,
-                  frame_format) if Path(args.output).is_dir() else None
+    check_numbers(args.intensity, args.frames, args.fps, args.style, args.size)
     if args.landmarks or args.sketch_svg:
         raise ValueError("--landmarks and --sketch are for one photo (side files <stem>.face80.json are read)")
     return run_photo_batch(args, animate_into, lambda p: f"{p.stem}_{label}{suffix}", expression=label,

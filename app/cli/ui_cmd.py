@@ -44,6 +44,12 @@ def _given(args, names) -> dict:
     return {n: getattr(args, n) for n in names if getattr(args, n) != animate.get_default(n)}
 
 
+def _warn(text: str) -> None:
+    from app.cli.failure import safe_text
+
+    print(f"mien: warning: {safe_text(text)}", file=sys.stderr)
+
+
 def animate_session(args) -> int:
     """``mien animate --session S.mien.json -o out.gif``: a session's timeline, without the editor."""
     from app.progress import ProgressBar
@@ -59,6 +65,7 @@ def animate_session(args) -> int:
 
     try:
         result = export_session(args.session, args.output, frame_format=args.frame_format, report=report,
+                                allow_outside_photo=args.allow_outside_photo, warn=_warn,
                                 **_given(args, ("fps", "size", "style")))
     finally:
         if bar is not None and bar.done:

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from app.landmarks import get_layout
-from app.npz import open_npz, save_npz
+from app.npz import format_version, open_npz, save_npz
 
 FORMAT_VERSION = 1
 EXPRESSIONS = ("happy", "anger", "disgust", "fear", "sadness", "surprise")
@@ -84,9 +84,11 @@ class PairsArchive:
     @classmethod
     def load(cls, path: str | Path) -> "PairsArchive":
         with open_npz(path, "pairs archive", ("neutral", "expression", "subject", "label", "layout")) as data:
-            version = int(data["format_version"]) if "format_version" in data else 1
+            version = format_version(data["format_version"], path, "a pairs archive") if "format_version" in data else 1
             if version > FORMAT_VERSION:
                 raise ValueError(f"pairs format {version} is newer than this Mien reads")
+            if len(data["neutral"]) == 0:
+                raise ValueError("the archive holds no pairs")
             return cls(data["neutral"], data["expression"], data["subject"], data["label"],
                        str(data["layout"]), data["intensity"] if "intensity" in data else None)
 

@@ -36,13 +36,19 @@ def validate_shape(points: np.ndarray, where: str, n_points: int | None = None) 
     return p
 
 
+MAX_SHAPE_BYTES = 10_000_000        # a shape file is a few kB; anything larger is not one
+
+
 def _read_text(path: Path) -> str:
+    from app.images import require_regular_file
+
+    require_regular_file(path, "a shape file")
+    if path.stat().st_size > MAX_SHAPE_BYTES:
+        raise ValueError(f"{path}: too large to be a shape file")
     try:
         data = path.read_bytes()
-    except FileNotFoundError:
-        raise ValueError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise ValueError(f"{path}: is a folder, not a shape file") from None
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot be read ({exc.strerror or exc})") from None
     if not data.strip():
         raise ValueError(f"{path}: file is empty")
     try:
@@ -113,6 +119,8 @@ def read_json_shape(path: str | Path, n_points: int | None = None) -> tuple[np.n
         doc = json.loads(text, parse_constant=lambda c: math.nan)
     except json.JSONDecodeError as exc:
         raise ValueError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    except RecursionError:
+        raise ValueError(f"{path}: not a shape file (JSON nested too deeply)") from None
     if isinstance(doc, list):
         doc = {"points": doc}
     if not isinstance(doc, dict) or "points" not in doc:
@@ -120,12 +128,12 @@ def read_json_shape(path: str | Path, n_points: int | None = None) -> tuple[np.n
     if doc.get("format", JSON_FORMAT) != JSON_FORMAT:
         raise ValueError(f"{path}: format {doc.get('format')!r} is not {JSON_FORMAT!r}")
     version = doc.get("version", JSON_VERSION)
-    if not isinstance(version, int) or version > JSON_VERSION:
+    if not isinstance(version, int) or isinstance(version, bool) or version > JSON_VERSION:
         raise ValueError(f"{path}: shape format version {version!r} is newer than this Mien reads")
     try:
         points = np.array(doc["points"], dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{path}: 'points' must be a list of [x, y] numbers") from None
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{path}: 'points' must be a list of [x, y] numbers of sensible size") from None
     layout = doc.get("layout")
     return validate_shape(points, str(path), n_points), (str(layout) if layout else None)
 

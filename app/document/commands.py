@@ -247,6 +247,10 @@ def current_keyframe(state: EditorState, name: str | None = None, duration: floa
 
 def add_keyframe(state: EditorState, name: str | None = None, duration: float = 1.0) -> EditorState:
     """Append the face on screen to the timeline (after the selected keyframe, if any)."""
+    from app.limits import MAX_KEYFRAMES
+
+    if len(state.keyframes) >= MAX_KEYFRAMES:
+        raise ValueError(f"the timeline holds {MAX_KEYFRAMES} keyframes, the most Mien keeps")
     key = current_keyframe(state, name, duration)
     at = len(state.keyframes) if state.selected is None else state.selected + 1
     keys = state.keyframes[:at] + (key,) + state.keyframes[at:]

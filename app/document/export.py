@@ -34,9 +34,12 @@ def export_state(state: EditorState, photo, solver, output: str, sketched=None, 
 
     if photo is None:
         raise ValueError("the photo is missing: relink it (File > Open photo…) before exporting")
+    from app.limits import check_export
+
     s = state.settings
     check_output_folder(output)
     n = frame_count(state)
+    check_export(n, s.export_size)
     total = 2 * n + 1
     faces = sample_faces(state, solver, progress=(lambda done: report(done, total)) if report else None)
     neutral = np.asarray(state.neutral)
@@ -50,19 +53,25 @@ def export_state(state: EditorState, photo, solver, output: str, sketched=None, 
 
 
 def export_session(session_path: str, output: str, fps: float | None = None, size: int | None = None,
-                   style: str | None = None, frame_format: str = "png", report=None, solver=None) -> dict:
+                   style: str | None = None, frame_format: str = "png", report=None, solver=None,
+                   allow_outside_photo: bool = False, warn=None) -> dict:
     """A saved session's timeline to ``output`` (``.gif``, ``.mp4`` or a frame folder), headless.
 
-    ``fps``, ``size`` and ``style`` override the session's export settings when given.
+    ``fps``, ``size`` and ``style`` override the session's export settings when given.  The
+    session's photo must lie in its folder unless ``allow_outside_photo``; ``warn(text)``
+    hears the session's warnings (a changed photo, ignored settings) before the work starts.
     """
     from app.document.session import read_photo_info, read_session, restore
     from app.sketch.export import check_output_folder, output_kind
 
     kind = output_kind(output, frame_format)
     check_output_folder(output)
-    loaded = read_session(session_path)
+    loaded = read_session(session_path, allow_outside_photo=allow_outside_photo)
     if not loaded.photo_found:
         raise ValueError(f"{session_path}: {loaded.warnings[0]}")
+    for text in loaded.warnings:
+        if warn is not None:
+            warn(f"{session_path}: {text}")
     if solver is None:
         from app.document.solver import ModelSolver
 

@@ -199,6 +199,7 @@ class SessionFiles:
             self.autosave(force=True)
         else:
             self.autosaver.discard()
+        self.autosaver.release()
 
     def start_export(self, output: str) -> bool:
         from app.document.export import export_state, output_for_format

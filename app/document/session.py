@@ -36,6 +36,7 @@ import numpy as np
 from app.document.state import (
     Control, EditorState, KeyframeSpec, PhotoInfo, Preset, Settings, frozen_points,
 )
+from app.limits import MAX_KEYFRAMES, MAX_PHOTO_SIDE
 
 FORMAT = "mien-session"
 FORMAT_VERSION = 1
@@ -143,6 +144,7 @@ class LoadedSession:
 class _Reader:
     def __init__(self, where: str):
         self.where = where
+        self.bounds = None          # (low, high) coordinates points may take, once the photo is known
 
     def fail(self, what: str):
         raise ValueError(f"{self.where}: {what}")
@@ -163,12 +165,14 @@ class _Reader:
     def points(self, value, what: str, n: int | None = 80) -> np.ndarray:
         try:
             a = np.array(value, dtype=float)
-        except (TypeError, ValueError):
-            self.fail(f"{what} must be a list of [x, y] numbers")
+        except (TypeError, ValueError, OverflowError):
+            self.fail(f"{what} must be a list of [x, y] numbers of sensible size")
         if a.ndim != 2 or a.shape[1] != 2 or (n is not None and len(a) != n):
             self.fail(f"{what} must be {n if n else 'N'} [x, y] pairs, got shape {a.shape}")
         if not np.all(np.isfinite(a)):
             self.fail(f"{what} holds NaN or infinite coordinates")
+        if self.bounds is not None and len(a) and (np.any(a < self.bounds[0]) or np.any(a > self.bounds[1])):
+            self.fail(f"{what} lies far outside the photo")
         return frozen_points(a) if len(a) else a
 
     def preset(self, value, what: str) -> Preset | None:
@@ -241,22 +245,43 @@ def _settings(reader: _Reader, doc) -> tuple[Settings, list[str]]:
     return settings, ([f"ignored unknown settings: {', '.join(ignored)}"] if ignored else [])
 
 
-def _photo(reader: _Reader, doc, session_path: Path) -> tuple[PhotoInfo, list[str], bool]:
+def _inside(path: Path, folder: Path) -> bool:
+    try:
+        path.resolve().relative_to(folder.resolve())
+        return True
+    except (ValueError, OSError):
+        return False
+
+
+def _photo(reader: _Reader, doc, session_path: Path, allow_outside: bool) -> tuple[PhotoInfo, list[str], bool]:
+    """The session's photo: its path is taken relative to the session's folder, and a photo
+    outside that folder (an absolute path, ``../..``) is used only when ``allow_outside`` --
+    a session from someone else must not pull any picture of the machine into an export."""
     if not isinstance(doc, dict):
         reader.fail("'photo' must be an object")
     rel = reader.get(doc, "path", str)
     absolute = reader.get(doc, "absolute_path", str, optional=True)
     sha = reader.get(doc, "sha256", str)
     width, height = reader.get(doc, "width", int), reader.get(doc, "height", int)
-    if width < 1 or height < 1:
-        reader.fail("the photo's size must be positive")
-    candidates = [session_path.parent / rel, Path(rel)] + ([Path(absolute)] if absolute else [])
-    found = next((p for p in candidates if p.is_file()), None)
+    if not (1 <= width <= MAX_PHOTO_SIDE and 1 <= height <= MAX_PHOTO_SIDE):
+        reader.fail(f"the photo's size must be 1 to {MAX_PHOTO_SIDE} pixels a side")
+    side = max(width, height)
+    reader.bounds = (-2.0 * side, 3.0 * side)
+    folder = session_path.parent
+    candidates = [folder / rel] + ([Path(absolute)] if absolute else [])
     warnings = []
+    outside = [p for p in candidates if not _inside(p, folder)]
+    if not allow_outside:
+        if outside and not any(p.is_file() for p in candidates if p not in outside):
+            warnings.append(f"the photo {rel} lies outside the session's folder: not opened "
+                            "(--allow-outside-photo to use it)")
+        candidates = [p for p in candidates if p not in outside]
+    found = next((p for p in candidates if p.is_file()), None)
     if found is None:
-        warnings.append(f"the photo {rel} was not found: the landmarks and expressions are shown "
-                        "without it (File > Open photo… to relink)")
-        path = str(candidates[-1] if absolute else candidates[0])
+        if not warnings:
+            warnings.append(f"the photo {rel} was not found: the landmarks and expressions are shown "
+                            "without it (File > Open photo… to relink)")
+        path = str(Path(absolute) if absolute else folder / rel)
     else:
         path = str(found.resolve())
         if file_sha256(found) != sha:
@@ -264,22 +289,33 @@ def _photo(reader: _Reader, doc, session_path: Path) -> tuple[PhotoInfo, list[st
     return PhotoInfo(path, sha, width, height), warnings, found is not None
 
 
-def read_session(path: str | os.PathLike) -> LoadedSession:
-    """Read and check a session; a one-line ``ValueError`` for anything wrong with it."""
+def read_session(path: str | os.PathLike, allow_outside_photo: bool = True) -> LoadedSession:
+    """Read and check a session; a one-line ``ValueError`` for anything wrong with it.
+
+    ``allow_outside_photo=False`` (``mien animate --session``) uses a photo only when it lies
+    in the session's folder.
+    """
+    from app.images import require_regular_file
+
     path = Path(path)
     reader = _Reader(str(path))
-    if not path.is_file():
+    if not path.exists():
         reader.fail("no such session file")
+    require_regular_file(path, "a session")
     if path.stat().st_size > MAX_BYTES:
         reader.fail("too large to be a Mien session")
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")          # a byte-order mark is allowed
     except UnicodeDecodeError:
         reader.fail("not a Mien session (not UTF-8 text)")
+    except OSError as exc:
+        reader.fail(f"cannot be read ({exc.strerror or exc})")
     try:
         doc = json.loads(text, parse_constant=lambda c: reader.fail(f"{c} is not a number"))
     except json.JSONDecodeError as exc:
         reader.fail(f"not a Mien session (invalid JSON: {exc.msg} at line {exc.lineno})")
+    except RecursionError:
+        reader.fail("not a Mien session (JSON nested too deeply)")
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         reader.fail("not a Mien session (no \"format\": \"mien-session\")")
     version = doc.get("format_version")
@@ -289,7 +325,7 @@ def read_session(path: str | os.PathLike) -> LoadedSession:
         reader.fail(f"session format {version} is newer than this Mien reads ({FORMAT_VERSION})")
     if doc.get("layout", "face80") != "face80":
         reader.fail(f"layout {doc.get('layout')!r} is not supported (face80)")
-    photo, warnings, found = _photo(reader, doc.get("photo"), path)
+    photo, warnings, found = _photo(reader, doc.get("photo"), path, allow_outside_photo)
     marks = reader.get(doc, "landmarks", dict)
     neutral = reader.points(marks.get("neutral"), "landmarks.neutral")
     auto = reader.points(marks["auto"], "landmarks.auto") if marks.get("auto") is not None else neutral
@@ -304,6 +340,8 @@ def read_session(path: str | os.PathLike) -> LoadedSession:
     raw_keys = doc.get("keyframes", [])
     if not isinstance(raw_keys, list):
         reader.fail("'keyframes' must be a list")
+    if len(raw_keys) > MAX_KEYFRAMES:
+        reader.fail(f"the timeline has {len(raw_keys)} keyframes; Mien reads at most {MAX_KEYFRAMES}")
     from app.document.commands import MAX_DURATION, MIN_DURATION
 
     for i, k in enumerate(raw_keys):

@@ -13,8 +13,8 @@ import numpy as np
 
 from app.jobs.landmarks import photo_landmarks
 from app.jobs.sketched import SketchedFace, head_view
+from app.limits import MAX_FRAMES, check_export
 
-MAX_FRAMES = 10000
 
 
 def check_label(label: str) -> str:
@@ -40,19 +40,27 @@ def expression_timeline(neutral: np.ndarray, label: str, intensity: float, frame
     return there_and_back(neutral, np.asarray(target, dtype=float), frames, fps)
 
 
-def check_options(output, intensity: float, frames: int, fps: float, style: str, frame_format: str) -> str:
-    """Every cheap check of an animation's options, before any work; returns the output's kind."""
-    from app.sketch.export import check_output_folder, output_kind
+def check_numbers(intensity: float, frames: int, fps: float, style: str, size: int = 512) -> None:
+    """The animation's numbers and style, checked before any work (one line each)."""
     from app.sketch.frames import STYLES
 
     if not (0.0 <= float(intensity) <= 2.0):
         raise ValueError(f"--intensity must be between 0 and 2, got {intensity}")
     if not 1 <= int(frames) <= MAX_FRAMES:
         raise ValueError(f"--frames must be between 1 and {MAX_FRAMES}, got {frames}")
+    check_export(frames, size)
     if not (0.0 < float(fps) <= 120.0):
         raise ValueError(f"--fps must be in (0, 120], got {fps}")
     if style not in STYLES:
         raise ValueError(f"unknown style {style!r} (known: {', '.join(STYLES)})")
+
+
+def check_options(output, intensity: float, frames: int, fps: float, style: str, frame_format: str,
+                  size: int = 512) -> str:
+    """Every cheap check of an animation's options, before any work; returns the output's kind."""
+    from app.sketch.export import check_output_folder, output_kind
+
+    check_numbers(intensity, frames, fps, style, size)
     kind = output_kind(output, frame_format)
     check_output_folder(output)
     return kind
@@ -65,7 +73,7 @@ def animate_face(face: SketchedFace, output: str | Path, expression: str, intens
     from app.sketch.export import export
 
     label = check_label(expression)
-    kind = check_options(output, intensity, frames, fps, style, frame_format)
+    kind = check_options(output, intensity, frames, fps, style, frame_format, size)
     face.view(size)                                                       # the size, checked before work
     geometries = expression_timeline(face.neutral, label, intensity, frames, fps, model).sample(frames, fps)
     rendered = face.frames(geometries, style, size, frame_format="svg" if kind == "svg" else "png")
@@ -88,7 +96,7 @@ def animate_photo(photo_path: str | Path, output: str | Path, expression: str, i
     from app.images import read_photo
 
     check_label(expression)
-    check_options(output, intensity, frames, fps, style, frame_format)
+    check_options(output, intensity, frames, fps, style, frame_format, size)
     image = read_photo(photo_path)
     placement = photo_landmarks(photo_path, image, landmarks_path, landmarker=landmarker)
     head_view(placement.points, (image.shape[1], image.shape[0]), size)
@@ -96,6 +104,7 @@ def animate_photo(photo_path: str | Path, output: str | Path, expression: str, i
     result = animate_face(face, output, expression, intensity, frames, fps, size, style, frame_format, model,
                           progress)
     result["landmarks"] = placement.source
+    result["turned"] = placement.turned
     return result
 
 

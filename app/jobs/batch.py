@@ -14,6 +14,7 @@ process pool.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -57,15 +58,27 @@ def _run(task: Task) -> tuple[bool, str]:
         return False, f"internal error ({type(exc).__name__}: {exc})"
 
 
+class WorkerStopped(BaseException):
+    """SIGTERM in a worker: its photo's job stops and cleans up (temporary files removed)."""
+
+
+def _stop_worker(signum, frame):
+    raise WorkerStopped()
+
+
 def _start_worker() -> None:
-    """A worker process: Mien's process settings, and OpenCV on one thread -- the workers are
-    the parallelism (OpenCV's own pool on the same cores only adds contention)."""
+    """A worker process: Mien's process settings, OpenCV on one thread -- the workers are the
+    parallelism (OpenCV's own pool on the same cores only adds contention) -- and SIGTERM
+    turned into an exception, so that a stopped job removes its temporary files."""
+    import signal
+
     import cv2
 
     from app.runtime import configure_process
 
     configure_process()
     cv2.setNumThreads(1)
+    signal.signal(signal.SIGTERM, _stop_worker)
 
 
 def _os_threads() -> int:
@@ -126,8 +139,16 @@ def run_batch(tasks: list[Task], jobs: int = 1, overwrite: bool = False,
         with ProcessPoolExecutor(max_workers=min(int(jobs), total), initializer=_start_worker,
                                  mp_context=_worker_context(todo[0].work)) as pool:
             futures = {pool.submit(_run, task): task for task in todo}
-            for future in as_completed(futures):
-                record(futures[future], *future.result())
+            try:
+                for future in as_completed(futures):
+                    record(futures[future], *future.result())
+            except BaseException:                   # Ctrl-C, SIGTERM: stop the workers cleanly
+                for future in futures:
+                    future.cancel()
+                for process in list(getattr(pool, "_processes", {}).values()):
+                    with contextlib.suppress(OSError):
+                        process.terminate()
+                raise
     result.seconds = time.perf_counter() - started
     return result
 

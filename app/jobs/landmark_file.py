@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 SHAPE_SUFFIXES = (".json", ".pts")
+LOW_QUALITY = 0.35           # right fits of the shipped model score 0.45-0.6, wrong ones under 0.35
 
 
 def shape_target(path, k: int | None = None) -> Path:
@@ -48,8 +49,13 @@ def write_landmarks(photo, target=None, model=None, show=None, all_faces: bool =
     lines = []
     for k, fit in enumerate(fits, start=1):
         x, y, w, h = fit.box
+        notes = ""
+        if getattr(fit, "turned", 0):
+            notes += f"; the photo lies turned: {fit.turned} degrees clockwise bring the face upright"
+        if fit.quality < LOW_QUALITY:
+            notes += "; the fit looks unreliable: check the points (--show)"
         lines.append(f"face {k}: quality {fit.quality:.2f} of 1, detector score {fit.score:.2f}, "
-                     f"box x={x:.0f} y={y:.0f} w={w:.0f} h={h:.0f}")
+                     f"box x={x:.0f} y={y:.0f} w={w:.0f} h={h:.0f}{notes}")
         if target is not None:
             out = shape_target(target, k if all_faces else None)
             if out.suffix.lower() == ".pts":

@@ -43,6 +43,7 @@ class Placement:
     message: str
     found: bool = True
     faces: tuple = ()
+    turned: int = 0          # degrees clockwise the photo had to be turned for an upright face
 
 
 def side_file(photo_path) -> Path:
@@ -87,11 +88,14 @@ def _landmarker_placement(image: np.ndarray, landmarker, at) -> Placement:
     faces = tuple(landmarker.detect(image)) if hasattr(landmarker, "detect") else ()
     quality = getattr(fit, "quality", None)
     extra = f" (quality {quality:.2f} of 1)" if isinstance(quality, float) else ""
+    turned = int(getattr(fit, "turned", 0))
     if at is not None:
         extra = f" on the face you clicked{extra}"
     elif len(faces) > 1:
         extra += f"; {len(faces)} faces in the photo: click another in Landmarks mode to use it"
-    return Placement(points, LANDMARKER, f"Landmarks found by the landmarker{extra}", True, faces)
+    if turned:
+        extra += f"; the photo lies turned ({turned} degrees clockwise bring the face upright)"
+    return Placement(points, LANDMARKER, f"Landmarks found by the landmarker{extra}", True, faces, turned)
 
 
 def photo_landmarks(photo_path, image: np.ndarray, landmarks_path=None, landmarker=None, at=None,

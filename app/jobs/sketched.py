@@ -17,15 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
+from app.limits import MAX_FRAME_SIDE, MIN_FRAME_SIDE
 from app.sketch.view import View, head_box
-
-MIN_SIZE, MAX_SIZE = 16, 8192           # frame sides accepted
-
 
 def head_view(geometry: np.ndarray, photo_size, size: int) -> View:
     """A square ``size`` x ``size`` view of the head of ``geometry`` in a photo of ``photo_size``."""
-    if not MIN_SIZE <= int(size) <= MAX_SIZE:
-        raise ValueError(f"--size must be between {MIN_SIZE} and {MAX_SIZE} pixels, got {size}")
+    if not MIN_FRAME_SIDE <= int(size) <= MAX_FRAME_SIDE:
+        raise ValueError(f"--size must be between {MIN_FRAME_SIDE} and {MAX_FRAME_SIDE} pixels, got {size}")
     return View.fit(head_box(geometry, photo_size), (int(size), int(size)))
 
 

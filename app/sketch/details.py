@@ -54,18 +54,28 @@ def _contrast_normalised(gray: np.ndarray, region: np.ndarray) -> np.ndarray:
     return np.clip((gray - lo) / max(hi - lo, 1e-3), 0.0, 1.0)
 
 
-def head_region(geometry: np.ndarray, shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
-    """Boolean head mask and a 0..1 fade (1 well inside, 0 at the border) of an image of ``shape``.
-
-    An ellipse around the landmarks, reaching above the brows for hair and hats and
-    out past the jaw for ears and hair on the sides.
-    """
+def _head_ellipse(geometry: np.ndarray) -> tuple[float, float, float, float]:
+    """(cx, cy, rx, ry) of the head: an ellipse around the landmarks, reaching above the brows
+    for hair and hats and out past the jaw for ears and hair on the sides."""
     g = np.asarray(geometry, dtype=float)
     lo, hi = g.min(0), g.max(0)
     fw, fh = hi - lo
-    cx = 0.5 * (lo[0] + hi[0])
     top, bottom = lo[1] - 0.85 * fh, hi[1] + 0.22 * fh
-    cy, ry, rx = 0.5 * (top + bottom), 0.5 * (bottom - top), 0.7 * fw
+    return 0.5 * (lo[0] + hi[0]), 0.5 * (top + bottom), 0.7 * fw, 0.5 * (bottom - top)
+
+
+def head_region_box(geometry: np.ndarray, margin: float = 0.1) -> tuple[float, float, float, float]:
+    """(x0, y0, x1, y1) around the head's ellipse, widened by ``margin`` of its size: everything
+    the detail tracing looks at (its blurs reach a few pixels past the ellipse)."""
+    cx, cy, rx, ry = _head_ellipse(geometry)
+    pad = margin * max(rx, ry)
+    return cx - rx - pad, cy - ry - pad, cx + rx + pad, cy + ry + pad
+
+
+def head_region(geometry: np.ndarray, shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """Boolean head mask and a 0..1 fade (1 well inside, 0 at the border) of an image of ``shape``
+    (the ellipse of ``head_region_box``)."""
+    cx, cy, rx, ry = _head_ellipse(geometry)
     h, w = shape
     ys, xs = np.mgrid[0:h, 0:w].astype(np.float32)
     r = np.sqrt(((xs - cx) / rx) ** 2 + ((ys - cy) / ry) ** 2)

@@ -7,8 +7,8 @@ the temporary behind.  Files go through ``app.atomic.atomic_path``; folders
 through ``atomic_folder`` (a previous frame folder of the same name is replaced
 as a whole; a folder holding anything else is never touched).
 
-MP4 is H.264 (yuv420p, plays everywhere) through the ffmpeg binary that the
-``imageio-ffmpeg`` wheel bundles; where that is unavailable, OpenCV's ``mp4v``.
+MP4 (``app.sketch.video``) is H.264 (yuv420p, plays everywhere) through the ffmpeg binary
+that the ``imageio-ffmpeg`` wheel bundles; where that is unavailable, OpenCV's ``mp4v``.
 GIFs are written with Pillow; frame delays are stored in hundredths of a
 second, so 12 fps plays at 12.5.
 """
@@ -19,13 +19,12 @@ import contextlib
 import os
 import re
 import shutil
-import tempfile
 from pathlib import Path
 from typing import Callable, Iterable
 
 import numpy as np
 
-from app.atomic import atomic_path, write_text
+from app.atomic import atomic_path, check_target, sweep_stale_temps, temp_name, write_text
 
 FRAME_NAME = "frame_{:04d}.{}"
 _FRAME_FILE = re.compile(r"frame_\d{4,}\.(png|svg)$")
@@ -39,10 +38,10 @@ def output_kind(output: str | os.PathLike, frame_format: str = "png") -> str:
     suffix = path.suffix.lower()
     if frame_format not in ("png", "svg"):
         raise ValueError(f"unknown frame format {frame_format!r} (png or svg)")
+    if suffix in (".gif", ".mp4") and not text.endswith(("/", os.sep)):
+        return suffix[1:]                 # even if a folder has that name: refused when written
     if text.endswith(("/", os.sep)) or path.is_dir() or suffix == "":
         return frame_format
-    if suffix in (".gif", ".mp4"):
-        return suffix[1:]
     raise ValueError(f"cannot write {output}: use a .gif or .mp4 file, or a folder (ending in /) for frames")
 
 
@@ -53,19 +52,20 @@ def _folder_of(output: str | os.PathLike) -> tuple[Path, Path]:
 
 
 def check_output_folder(output: str | os.PathLike) -> None:
-    """Fail before any work when the output's folder is missing or read-only."""
-    _, folder = _folder_of(output)
-    if not folder.is_dir():
-        raise OSError(f"cannot write {output}: folder {folder} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise OSError(f"cannot write {output}: folder {folder} is not writable")
+    """Fail before any work when the output cannot be written: its folder missing or read-only,
+    a read-only file in its place, a folder where a file goes (an existing folder ``out.mp4``)."""
+    text = str(output)
+    target, _ = _folder_of(output)
+    named_as_file = Path(text).suffix.lower() in (".gif", ".mp4", ".png", ".svg", ".jpg", ".jpeg")
+    folder_ok = text.endswith(("/", os.sep)) or Path(text).suffix == "" or (target.is_dir() and not named_as_file)
+    check_target(target, folder_ok=folder_ok)
 
 
 @contextlib.contextmanager
 def atomic_folder(target: str | os.PathLike):
     """Yield an empty temporary folder next to ``target``; it becomes ``target`` on success."""
-    check_output_folder(target)
     target, parent = _folder_of(target)
+    check_target(target, folder_ok=True)
     if target.exists() and not target.is_dir():
         raise OSError(f"cannot write frames to {target}: it exists and is not a folder")
     if target.is_dir():
@@ -73,11 +73,14 @@ def atomic_folder(target: str | os.PathLike):
         if foreign:
             raise OSError(f"cannot write frames to {target}: the folder holds other files ({foreign[0]}); "
                           "choose a new or empty folder")
-    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=parent))
+    sweep_stale_temps(target)
+    tmp = parent / temp_name(target)
+    tmp.mkdir()
     try:
         yield tmp
         if target.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=parent))
+            old = parent / temp_name(target.with_name(target.name + ".old"))
+            old.mkdir()
             os.replace(target, old / "previous")
             os.replace(tmp, target)
             shutil.rmtree(old, ignore_errors=True)
@@ -190,90 +193,6 @@ def _changed_box(previous: np.ndarray | None, current: np.ndarray) -> tuple[int,
     return int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1
 
 
-def h264_available() -> bool:
-    """Whether imageio-ffmpeg's bundled ffmpeg is there to encode H.264."""
-    try:
-        import imageio_ffmpeg
-
-        return Path(imageio_ffmpeg.get_ffmpeg_exe()).is_file()
-    except Exception:  # noqa: BLE001 -- any failure to find the binary means "not available"
-        return False
-
-
-def _even(frame: np.ndarray) -> np.ndarray:
-    """Pad to even width and height (yuv420p needs them) by repeating the last row/column."""
-    h, w = frame.shape[:2]
-    return np.pad(frame, ((0, h % 2), (0, w % 2), (0, 0)), mode="edge") if (h % 2 or w % 2) else frame
-
-
-def write_mp4(frames: Iterable[np.ndarray], path: str | os.PathLike, fps: float,
-              progress: Callable | None = None, codec: str = "auto") -> tuple[int, str]:
-    """An MP4 of BGR frames; ``codec`` ``"auto"`` (H.264 if available, else mp4v), ``"h264"`` or
-    ``"mp4v"``.  Returns ``(frame count, codec used)``."""
-    if codec not in ("auto", "h264", "mp4v"):
-        raise ValueError(f"unknown codec {codec!r} (auto, h264, mp4v)")
-    use_h264 = codec == "h264" or (codec == "auto" and h264_available())
-    if codec == "h264" and not h264_available():
-        raise OSError("H.264 needs imageio-ffmpeg's bundled ffmpeg, which is not available here")
-    with atomic_path(path, suffix=".mp4") as tmp:
-        count = (_mp4_h264 if use_h264 else _mp4_opencv)(frames, tmp, fps, progress)
-    return count, ("h264" if use_h264 else "mp4v")
-
-
-def _encode(frames, progress, prepare, open_writer, write, close) -> int:
-    """Feed prepared frames to a writer opened on the first one; returns the frame count."""
-    writer = None
-    count = 0
-    try:
-        for i, frame in enumerate(frames):
-            data = prepare(frame)
-            if writer is None:
-                writer = open_writer(data)
-            write(writer, data)
-            count = i + 1
-            _tick(progress, count)
-        if writer is None:
-            raise ValueError("no frames to write")
-    finally:
-        if writer is not None:
-            close(writer)
-    return count
-
-
-def _mp4_h264(frames, tmp: Path, fps: float, progress) -> int:
-    import imageio_ffmpeg
-
-    def feed(writer, data):
-        try:
-            writer.send(data)
-        except (BrokenPipeError, OSError, RuntimeError) as exc:   # the encoder, not the frames
-            text = str(exc).strip()
-            raise OSError(f"ffmpeg failed while writing the MP4: {text.splitlines()[0] if text else exc!r}") from None
-
-    def start(rgb):
-        writer = imageio_ffmpeg.write_frames(str(tmp), (rgb.shape[1], rgb.shape[0]), fps=fps, codec="libx264",
-                                             pix_fmt_in="rgb24", pix_fmt_out="yuv420p", macro_block_size=2,
-                                             quality=7, ffmpeg_log_level="error")
-        feed(writer, None)
-        return writer
-
-    return _encode(frames, progress, lambda f: np.ascontiguousarray(_even(f[..., :3])[..., ::-1]),
-                   start, feed, lambda w: w.close())
-
-
-def _mp4_opencv(frames, tmp: Path, fps: float, progress) -> int:
-    import cv2
-
-    def start(bgr):
-        writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*"mp4v"), float(fps), (bgr.shape[1], bgr.shape[0]))
-        if not writer.isOpened():
-            raise OSError("OpenCV cannot open an mp4v video writer here")
-        return writer
-
-    return _encode(frames, progress, lambda f: np.ascontiguousarray(_even(f[..., :3])), start,
-                   lambda w, data: w.write(data), lambda w: w.release())
-
-
 def write_svg(path: str | os.PathLike, svg_text: str) -> None:
     """One SVG file, atomically."""
     write_text(path, svg_text)
@@ -291,6 +210,8 @@ def export(frames: Iterable, output: str | os.PathLike, fps: float, kind: str | 
         n = write_gif(frames, output, fps, progress)
         return {"kind": kind, "frames": n, "path": str(output)}
     if kind == "mp4":
+        from app.sketch.video import write_mp4
+
         n, used = write_mp4(frames, output, fps, progress, codec)
         return {"kind": kind, "frames": n, "path": str(output), "codec": used}
     n = write_frame_folder(frames, output, progress)

@@ -214,7 +214,8 @@ class EditorApp(Redraw, CanvasInput):
             return
         from app.document.recovery import find_recoverable
 
-        items = find_recoverable()
+        autosaver = self.editor.autosaver
+        items = find_recoverable(own=autosaver.path if autosaver is not None else None)
         if items:
             self.dialogs.offer_recovery(items[0])
 
