@@ -81,8 +81,14 @@ def check_target(target: Path, folder_ok: bool = False) -> None:
         raise OSError(f"cannot write {target}: folder {folder} is not writable")
     if target.is_dir() and not folder_ok:
         raise OSError(f"cannot write {target}: it is a folder")
-    if target.exists() and not target.is_dir() and not os.access(target, os.W_OK):
+    if target.exists() and not target.is_dir() and _read_only(target):
         raise OSError(f"{target} is read-only: not replaced (make it writable or choose another name)")
+
+
+def _read_only(path: Path) -> bool:
+    """Not writable by us, or marked read-only for everyone (0444: root could write it, but the
+    owner said not to)."""
+    return not os.access(path, os.W_OK) or not (path.stat().st_mode & 0o222)
 
 
 def _create_private(folder: Path, name: str) -> Path:

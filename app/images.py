@@ -82,7 +82,11 @@ def _codec_messages():
     except OSError:
         yield lambda: ""
         return
+    import cv2
+
     text = []
+    level = cv2.utils.logging.getLogLevel()
+    cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)
     with tempfile.TemporaryFile() as capture:
         os.dup2(capture.fileno(), 2)
         try:
@@ -90,6 +94,7 @@ def _codec_messages():
         finally:
             os.dup2(saved, 2)
             os.close(saved)
+            cv2.utils.logging.setLogLevel(level)
             capture.seek(0)
             text.append(capture.read().decode(errors="replace"))
 
@@ -132,8 +137,9 @@ def decode_photo(data: bytes, where="photo") -> np.ndarray:
         except cv2.error:
             image = None
     if image is None or image.size == 0:
-        detail = said().strip().splitlines()
-        reason = detail[-1].strip() if detail else "unknown format or truncated file"
+        # The codecs' own words (libpng, libjpeg) explain it; OpenCV's log lines do not.
+        detail = [line.strip() for line in said().splitlines() if line.strip() and not line.startswith("[")]
+        reason = detail[-1] if detail else "unknown format or truncated file"
         raise ValueError(f"{where}: not a readable image ({reason})")
     if pixels is None and image.shape[0] * image.shape[1] > MAX_PIXELS:
         raise ValueError(f"{where}: the picture is too large ({image.shape[1]} x {image.shape[0]})")

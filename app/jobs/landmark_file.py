@@ -20,6 +20,12 @@ def shape_target(path, k: int | None = None) -> Path:
     return path if k is None else path.with_name(f"{path.stem}_{k}{path.suffix}")
 
 
+def named(photo, exc: BaseException) -> str:
+    """The error's text, led by the photo's name unless it names it already."""
+    text = str(exc).replace("the image", "the photo").replace("image: ", "")
+    return text if str(photo) in text else f"{photo}: {text}"
+
+
 def _landmarker(model):
     from app.asm import Landmarker
 
@@ -45,7 +51,10 @@ def write_landmarks(photo, target=None, model=None, show=None, all_faces: bool =
         raise ValueError(f"--show {show} must end in .png or .jpg")
     image = read_photo(photo)
     lm = _landmarker(model)
-    fits = lm.fit(image, all_faces=True) if all_faces else [lm.fit(image)]
+    try:
+        fits = lm.fit(image, all_faces=True) if all_faces else [lm.fit(image)]
+    except ValueError as exc:                      # NoFaceFound, a photo too small: say which photo
+        raise type(exc)(named(photo, exc)) from None
     lines = []
     for k, fit in enumerate(fits, start=1):
         x, y, w, h = fit.box

@@ -137,7 +137,9 @@ def photo_landmarks(photo_path, image: np.ndarray, landmarks_path=None, landmark
     if mean_face is None:
         if isinstance(error, ImportError):
             raise ValueError(f"automatic landmarks are not available ({error}); pass --landmarks FILE") from None
-        raise error
+        from app.jobs.landmark_file import named
+
+        raise type(error)(named(photo_path, error)) from None
     h, w = image.shape[:2]
     return Placement(np.asarray(mean_face(w, h), dtype=float), MEAN_FACE,
                      f"{reason[:1].upper()}{reason[1:]}{skipped}: placed the mean face, drag its points onto "
