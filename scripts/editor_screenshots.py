@@ -11,7 +11,9 @@ Each picture is one scripted session in its own process, driven by xdotool
   become unnatural, a line links the control to its point, the status line says why;
 * ``editor_landmarks.png``  -- landmark mode, zoomed on the eyes, mirror editing on;
 * ``editor_timeline.png``   -- four keyframes on the timeline, one selected, an
-  export under way.
+  export under way;
+* ``editor_mix.png``        -- happy and surprise mixed by their sliders, over the photo warped
+  to the face.
 """
 
 from __future__ import annotations
@@ -111,9 +113,9 @@ def timeline(app, report):
     yield from run_xdo([("mousemove", canvas[0] + 250, canvas[1] - 200), ("key", "k")], pause=0.3)
     for label, intensity in (("happy", 1.0), ("surprise", 0.9)):
         x, y = item_centre(dpg, f"preset_{label}")
-        dpg.set_value(app.tools.intensity, intensity)
-        yield from run_xdo(click_commands(x, y) + [("mousemove", canvas[0] + 250, canvas[1] - 200),
-                                                   ("key", "k")], pause=0.3)
+        yield from run_xdo(click_commands(x, y), pause=0.3)
+        app.act(ed.set_mix_weight, label, intensity)            # the slider, as a pull would set it
+        yield from run_xdo([("mousemove", canvas[0] + 250, canvas[1] - 200), ("key", "k")], pause=0.3)
     app.act(ed.clear_controls)
     yield from run_xdo([("key", "k")], pause=0.3)
     app.act(ed.select_keyframe, 2)
@@ -121,14 +123,30 @@ def timeline(app, report):
     yield from wait_frames(3)
     app.act(ed.set_setting, export_size=512, export_fps=12.0)
     out = Path(os.environ["MIEN_SCENARIO_DIR"]) / "timeline_export.gif"
-    dpg.set_value(app.output.path, str(out))
+    app.act(ed.set_setting, export_path=str(out))
     yield from run_xdo(click_commands(*item_centre(dpg, app.output.export)), pause=0.1)
     yield from wait_until(lambda: ed.export_job is None or ed.export_job.fraction > 0.45, 60, "the export")
     yield from screenshot(app, Path(os.environ["MIEN_SCENARIO_DIR"]) / "editor_timeline.png")
     yield from wait_until(lambda: ed.export_job is None, 60, "the export to finish")
 
 
-SCENARIOS = {f.__name__: f for f in (expression, held_back, landmarks, timeline)}
+def mix(app, report):
+    """Two expressions mixed by their sliders (pulled with the mouse), over the photo warped
+    to the face."""
+    ed, dpg = app.editor, app.dpg
+    yield from wait_idle(app)
+    for label, dx in (("happy", 100), ("surprise", 60)):
+        x, y = item_centre(dpg, f"weight_{label}")
+        yield from run_xdo(drag_commands((x - 60, y), (x - 60 + dx, y), steps=8, hold=0.15), pause=0.04)
+        yield from wait_frames(3)
+    app.act(ed.set_canvas_view, "warped")
+    yield from run_xdo([("mousemove", *item_centre(dpg, "weight_surprise"))], pause=0.3)
+    yield from wait_until(lambda: app._canvas_key is not None, 10, "the warped canvas")
+    yield from wait_frames(10)
+    yield from screenshot(app, Path(os.environ["MIEN_SCENARIO_DIR"]) / "editor_mix.png")
+
+
+SCENARIOS = {f.__name__: f for f in (expression, held_back, landmarks, timeline, mix)}
 
 
 def main() -> int:

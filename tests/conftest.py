@@ -1,4 +1,4 @@
-"""Shared fixtures: the optional ../shared/data folder, a temporary output folder.
+"""Shared fixtures: the optional ../shared/data folder, a private X server for the GUI tests.
 
 The suite runs with the process settings of Mien's own programs (``app.runtime``), made
 before NumPy loads; subprocesses (the CLI, the editor scenarios) inherit them.
@@ -35,3 +35,19 @@ def helen_dir():
 @pytest.fixture
 def muct_dir():
     return _shared("muct76")
+
+
+@pytest.fixture(scope="module")
+def display():
+    """A private Xvfb for a module of end-to-end GUI tests (skipped, with the reason, without
+    Xvfb or xdotool)."""
+    from app.testing.xvfb import Xvfb, missing_tools
+
+    missing = missing_tools(("Xvfb", "xdotool"))
+    if missing:
+        pytest.skip(f"{' and '.join(missing)} not installed (Debian: apt-get install xvfb xauth xdotool; "
+                    "`make test` does it as root)")
+    server = Xvfb()
+    with server:
+        yield server
+

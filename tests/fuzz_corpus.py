@@ -101,7 +101,11 @@ def _session_mutations(doc: dict, rng: np.random.Generator, n: int) -> list[str]
             d["format_version"] = [1]
         elif kind == 5:
             d["keyframes"] = "many"
-        elif kind == 6:
+        elif kind == 6 and (k // 12) % 2:                              # a version-2 mix
+            d["format_version"] = 2
+            d["keyframes"][1]["mix"] = [{"label": str(rng.choice(["happy", "fear", "au12", "x"])),
+                                         "weight": float(rng.uniform(-3, 3))} for _ in range(int(rng.integers(0, 4)))]
+        elif kind == 6:                                                # a version-1 preset
             d["keyframes"][1]["preset"]["intensity"] = float(rng.uniform(-50, 50))
         elif kind == 7:
             d["settings"]["export_size"] = int(rng.choice([0, 3, 99999, -5]))

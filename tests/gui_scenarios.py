@@ -59,6 +59,8 @@ def drag(app, report):
     """Drag a mouth corner with the mouse; squares, pixels, undo and redo with the keyboard."""
     ed, dpg = app.editor, app.dpg
     yield from wait_idle(app)
+    app.act(app.fit_photo)            # the whole photo, so its corner is on screen to compare
+    yield from wait_frames(3)
     neutral = np.asarray(ed.state.neutral)
     before = _dir() / "before.png"
     yield from screenshot(app, before)
@@ -115,7 +117,7 @@ def session(app, report):
     x, y = item_centre(dpg, "preset_happy")
     yield from run_xdo(click_commands(x, y), pause=0.2)
     yield from wait_frames(3)
-    report["preset"] = ed.state.preset.label if ed.state.preset else None
+    report["preset"] = ed.state.mix.name if ed.state.mix else None
     cx, cy = item_centre(dpg, app.canvas.drawlist)
     yield from run_xdo([("mousemove", cx + 200, cy), ("key", "k")], pause=0.3)   # empty canvas area
     yield from wait_frames(2)
@@ -156,11 +158,11 @@ def session(app, report):
     report["reloaded_keyframes"] = [k.name for k in back.keyframes]
     report["reloaded_face_diff"] = float(max(np.abs(np.asarray(a.face) - np.asarray(b.face)).max()
                                              for a, b in zip(saved.keyframes, back.keyframes)))
-    report["reloaded_preset"] = back.preset.label if back.preset else None
+    report["reloaded_preset"] = back.mix.name if back.mix else None
     report["reloaded_dirty"] = ed.dirty
     app.act(ed.set_setting, export_fps=8.0, export_size=160)
     gif = _dir() / "timeline.gif"
-    dpg.set_value(app.output.path, str(gif))
+    app.act(ed.set_setting, export_path=str(gif))       # as typing it into the path field does
     yield from wait_frames(2)
     x, y = item_centre(dpg, app.output.export)
     frames_before, t0 = app.frames, time.perf_counter()
@@ -227,7 +229,7 @@ def crash(app, report):
     yield from run_xdo(click_commands(x, y), pause=0.2)
     yield from wait_until(lambda: ed.autosaver.saves >= 1, 20, "the autosave")
     report["autosave"] = str(ed.autosaver.path)
-    report["preset"] = ed.state.preset.label if ed.state.preset else None
+    report["preset"] = ed.state.mix.name if ed.state.mix else None
     report["ok"] = True
     Path(report["_out"]).write_text(json.dumps(report))
     os._exit(3)
@@ -246,7 +248,7 @@ def recover(app, report):
     x, y = item_centre(dpg, "recover_button")
     yield from run_xdo(click_commands(x, y), pause=0.2)
     yield from wait_until(lambda: ed.state.ready and not ed.jobs, 30, "the recovered session")
-    report["preset"] = ed.state.preset.label if ed.state.preset else None
+    report["preset"] = ed.state.mix.name if ed.state.mix else None
     report["dirty"] = ed.dirty
     report["status"] = ed.status.text
 

@@ -19,7 +19,8 @@ APP = PROJECT_ROOT / "app"
 MAX_LINES = 400
 # Packages from the bottom up; a package imports only from packages before it.
 LAYERS = (
-    ("app", "app.errors", "app.limits", "app.atomic", "app.paths", "app.runtime", "app.display", "app.progress"),
+    ("app", "app.errors", "app.limits", "app.atomic", "app.paths", "app.runtime", "app.display", "app.progress",
+     "app.wording"),
     ("app.geometry", "app.npz", "app.pca", "app.images"),
     ("app.landmarks",),
     ("app.data",),

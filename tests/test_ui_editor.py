@@ -169,7 +169,7 @@ def test_save_and_open_round_trip(editor, solver, tmp_path):
     assert (tmp_path / "mine.mien.json").is_file() and not editor.dirty
     other = make_editor(solver)
     assert other.open(tmp_path / "mine.mien.json")
-    assert other.state.preset == editor.state.preset and len(other.state.keyframes) == 1
+    assert other.state.mix == editor.state.mix and len(other.state.keyframes) == 1
     assert np.allclose(other.state.face, editor.state.face, atol=1e-3)
     assert other.photo is not None and other.preview.assets is not None
     assert str((tmp_path / "mine.mien.json").resolve()) in recovery.recent_files()
@@ -181,7 +181,7 @@ def test_autosave_and_recovery_after_a_crash(solver, photo, state_dir):
     ed.apply_preset("anger", 1.0)
     assert ed.autosave(), "due at once with a zero delay"
     saved = ed.autosaver.path
-    assert saved.is_file() and json.loads(saved.read_text())["preset"]["label"] == "anger"
+    assert saved.is_file() and json.loads(saved.read_text())["mix"][0]["label"] == "anger"
     assert recovery.find_recoverable() == [], "a running editor's autosave is not offered"
     # the editor "crashes": its file stays under a pid that no longer runs
     dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
@@ -192,7 +192,7 @@ def test_autosave_and_recovery_after_a_crash(solver, photo, state_dir):
     assert [f.path for f in found] == [crashed]
     fresh = make_editor(solver, autosave=True)
     assert fresh.recover(found[0])
-    assert fresh.state.preset.label == "anger" and fresh.dirty and not crashed.exists()
+    assert fresh.state.mix.name == "anger 1" and fresh.dirty and not crashed.exists()
     fresh.close()
     assert fresh.autosaver.path.is_file(), "closing with unsaved work keeps the autosave"
 
@@ -236,15 +236,22 @@ def test_export_gif_from_the_timeline(editor, tmp_path):
     assert np.abs(first.astype(int) - last).max() > 50, "the face changes along the animation"
 
 
-def test_failed_and_empty_exports_are_reported(editor, tmp_path):
+def test_failed_and_empty_exports_are_reported(editor, tmp_path, monkeypatch):
     assert not editor.start_export(str(tmp_path / "x.gif"))
     assert "empty" in editor.alerts.popleft()[1]
     editor.do(commands.add_keyframe)
-    editor.start_export(str(tmp_path / "missing" / "x.gif"))
-    editor.pump()
+    calls = []
+    monkeypatch.setattr(editor.solver, "propagate", lambda *a, **k: calls.append(a))   # nothing solved
+    assert not editor.start_export(str(tmp_path / "missing" / "x.gif"))
     title, message = editor.alerts.popleft()
-    assert title == "Export failed" and "does not exist" in message
+    assert title == "Cannot export" and "does not exist" in message and "\n" not in message
+    assert editor.export_job is None and editor.export_error and calls == [], "checked before any rendering"
     assert not (tmp_path / "missing").exists()
+    (tmp_path / "taken.gif").mkdir()
+    assert not editor.start_export(str(tmp_path / "taken.gif")) and "folder" in editor.alerts.popleft()[1]
+    monkeypatch.undo()
+    assert editor.start_export(str(tmp_path / "fine")) and editor.export_error is None
+    assert editor.state.settings.export_path == str(tmp_path / "fine.gif"), "the export path is in the session"
 
 
 def test_opening_over_unsaved_work_keeps_a_copy(editor, photo, state_dir):
@@ -254,7 +261,7 @@ def test_opening_over_unsaved_work_keeps_a_copy(editor, photo, state_dir):
     title, message = editor.alerts.popleft()
     kept = list((state_dir / "recovery" / "replaced").glob("*.mien.json"))
     assert title == "Unsaved work kept" and len(kept) == 1 and str(kept[0]) in message
-    assert json.loads(kept[0].read_text())["preset"]["label"] == "sadness"
+    assert json.loads(kept[0].read_text())["mix"][0]["label"] == "sadness"
     editor.open(photo)                       # nothing unsaved now: nothing more kept
     assert len(list(kept[0].parent.iterdir())) == 1 and not editor.alerts
 
@@ -274,26 +281,34 @@ def test_a_session_whose_photo_is_missing_opens_and_relinks(editor, solver, phot
     assert "photo is missing" in other.alerts.popleft()[1] and not (tmp_path / "x.gif").exists()
     assert other.open(moved)
     assert other.photo is not None and other.state.photo.path == str(Path(moved).resolve())
-    assert other.state.preset.label == "happy" and len(other.state.keyframes) == 1, "the work stays"
+    assert other.state.mix.name == "happy 0.6" and len(other.state.keyframes) == 1, "the work stays"
     assert other.preview.assets is not None and "Relinked" in other.status.text
 
 
 def test_a_slider_pull_or_a_duration_drag_is_one_undo_step(editor):
     editor.apply_preset("happy", 0.5)
     for v in (0.6, 0.7, 0.8, 0.9):
-        editor.apply_preset("happy", v, continuing=True)
+        editor.set_mix_weight("happy", v)
     assert len(editor.history.past) == 2, "the click, then the whole pull of the slider"
+    editor.end_slider()
+    editor.set_mix_weight("happy", 1.0)
+    assert len(editor.history.past) == 3, "a new pull of the same slider is a new step"
+    editor.undo()
+    assert "set mix weight" in editor.status.text
     editor.do(commands.add_keyframe)
     for d in (1.1, 1.2, 1.3):
         editor.do(commands.set_keyframe_duration, 0, d, merge=("duration", 0))
     assert len(editor.history.past) == 4 and editor.state.keyframes[0].duration == 1.3
     editor.undo()
     assert editor.state.keyframes[0].duration == 1.0
+    assert editor.status.text == "Undone: set keyframe duration"
     editor.undo()
     editor.undo()
-    assert editor.state.preset.intensity == 0.5
+    assert editor.state.mix.parts == (("happy", 0.5),)
     editor.undo()
-    assert editor.state.preset is None
+    assert editor.state.mix is None and editor.status.text == "Undone: apply preset"
+    editor.redo()
+    assert editor.status.text == "Redone: apply preset"
 
 
 def test_a_reused_process_id_never_costs_the_crashed_run_its_work(solver, photo, state_dir):

@@ -2,7 +2,7 @@
 
 Each scenario (``tests/gui_scenarios.py``) runs in its own process -- one Dear PyGui
 context per process, and a crash cannot hide the other results.  Skipped, with the
-reason, when Xvfb or xdotool is not installed.
+reason, when Xvfb or xdotool is not installed (the ``display`` fixture, tests/conftest.py).
 """
 
 from __future__ import annotations
@@ -11,21 +11,8 @@ import numpy as np
 import pytest
 
 from app.paths import PROJECT_ROOT
-from app.testing.xvfb import Xvfb, missing_tools
 
 pytestmark = pytest.mark.gui
-
-MISSING = missing_tools(("Xvfb", "xdotool"))
-if MISSING:
-    pytest.skip(f"{' and '.join(MISSING)} not installed (Debian: apt-get install xvfb xauth xdotool; "
-                "`make test` does it as root)", allow_module_level=True)
-
-
-@pytest.fixture(scope="module")
-def display():
-    server = Xvfb()
-    with server:
-        yield server
 
 
 @pytest.fixture(scope="module")
@@ -71,7 +58,7 @@ def test_drag_a_mouth_corner_with_the_mouse(display, tmp_path_factory):
 def test_preset_keyframes_save_reload_and_export(display, tmp_path_factory):
     folder = tmp_path_factory.mktemp("session")
     r = run("session", display, tmp_path_factory.mktemp("state-session"), folder)
-    assert r["preset"] == "happy", "the Happy button was clicked"
+    assert r["preset"] == "happy 1", "the Happy button was clicked"
     assert r["keyframes"] == ["happy 1", "neutral"], "K added two keyframes"
     assert r["playing"] and r["play_shows_other_face"] and r["stopped"], "Space plays and stops the timeline"
     assert r["saved"] and r["dirty_before_ctrl_s"] and not r["dirty_after_ctrl_s"] and r["saved_duration"] == 0.7
@@ -93,7 +80,7 @@ def test_errors_are_shown_and_survived(display, tmp_path_factory):
     seen = r["seen"]
     assert "session" in seen["session"]["title"].lower() and "'path' must be text" in seen["session"]["text"]
     assert "photo" in seen["photo"]["title"].lower() and "not a readable image" in seen["photo"]["text"]
-    assert seen["export"]["title"] == "Export failed" and "does not exist" in seen["export"]["text"]
+    assert seen["export"]["title"] == "Cannot export" and "does not exist" in seen["export"]["text"]
     assert r["still_ready"], "the work on screen survives every failed open"
     assert r["blank_source"] == "mean face" and "mean face" in r["blank_status"]
     assert r["frames_advance"] >= 5
@@ -105,10 +92,10 @@ def test_crash_then_recovery(display, state_dir, tmp_path_factory):
     folder = tmp_path_factory.mktemp("crash")
     env = display.env(MIEN_STATE_DIR=state_dir, MIEN_SCENARIO_DIR=folder)
     crashed = run_in_subprocess("tests.gui_scenarios", "crash", env, timeout=100, cwd=PROJECT_ROOT)
-    assert crashed["returncode"] == 3 and crashed["preset"] == "surprise", crashed
+    assert crashed["returncode"] == 3 and crashed["preset"] == "surprise 1", crashed
     r = run("recover", display, state_dir, folder)
     assert "closed without saving" in r["dialog_text"]
-    assert r["preset"] == "surprise" and r["dirty"], "the crashed editor's work is back, still unsaved"
+    assert r["preset"] == "surprise 1" and r["dirty"], "the crashed editor's work is back, still unsaved"
 
 
 def test_a_held_back_drag_is_shown(display, tmp_path_factory):

@@ -8,7 +8,7 @@ import shutil
 import numpy as np
 import pytest
 
-from app.document import commands
+from app.document import commands, session
 from app.document.session import SUFFIX, format_session, read_session, restore, save_session, state_to_dict
 
 
@@ -61,19 +61,47 @@ def test_round_trip_keeps_everything(made, solver, tmp_path):
     assert loaded.warnings == () and loaded.photo_found
     back = restore(loaded, solver)
     assert np.allclose(back.neutral, made.neutral) and np.allclose(back.auto_landmarks, made.auto_landmarks)
-    assert back.preset == made.preset
+    assert back.mix == made.mix
     _same_controls(back.controls, made.controls)
     assert back.settings == made.settings and back.method == made.method
     assert [k.name for k in back.keyframes] == [k.name for k in made.keyframes]
     assert [k.duration for k in back.keyframes] == [0.4, 1.5]
     for a, b in zip(back.keyframes, made.keyframes):
-        assert np.allclose(a.face, b.face, atol=1e-3) and a.preset == b.preset
+        assert np.allclose(a.face, b.face, atol=1e-3) and a.mix == b.mix
         _same_controls(a.controls, b.controls)
     assert np.allclose(back.face, made.face, atol=1e-3)
     doc = json.loads(path.read_text())
-    assert doc["format"] == "mien-session" and doc["format_version"] == 1
+    assert doc["format"] == "mien-session" and doc["format_version"] == session.FORMAT_VERSION == 2
     assert doc["photo"]["path"] == "face.png", "the photo beside the session is stored relative"
     assert len(doc["photo"]["sha256"]) == 64
+
+
+def test_a_mix_round_trips_and_a_version_1_preset_is_read_as_a_mix_of_one(made, solver, tmp_path):
+    mixed = commands.set_mix_weight(made, "surprise", 0.4, solver)
+    path = tmp_path / "mix.mien.json"
+    save_session(path, mixed)
+    assert restore(read_session(path), solver).mix.parts == (("happy", 0.7), ("surprise", 0.4))
+    doc = state_to_dict(made, path)
+    doc["format_version"] = 1
+    doc["preset"] = {"label": "happy", "intensity": 0.7}
+    doc.pop("mix")
+    for key in doc["keyframes"]:
+        key["preset"] = {"label": "anger", "intensity": 0.5}
+        key.pop("mix")
+    path.write_text(json.dumps(doc))
+    old = restore(read_session(path), solver)
+    assert old.mix.parts == (("happy", 0.7),) and all(k.mix.parts == (("anger", 0.5),) for k in old.keyframes)
+    assert np.allclose(old.face, made.face, atol=1e-3), "the same face as before"
+
+
+def test_a_mix_part_the_model_does_not_know_is_left_out_with_a_warning(made, solver, tmp_path):
+    path = tmp_path / "other-model.mien.json"
+    doc = state_to_dict(made, path)
+    doc["mix"].append({"label": "au99", "weight": 0.5})
+    path.write_text(json.dumps(doc))
+    heard = []
+    state = restore(read_session(path), solver, heard.append)
+    assert state.mix.parts == (("happy", 0.7),) and heard == ["the expression model has no au99: left out of the mix"]
 
 
 def test_session_and_photo_move_together(made, tmp_path, photo_copy):
@@ -116,7 +144,10 @@ def _broken(made, tmp_path, change):
     (lambda d: d.update(method="magic"), "unknown method"),
     (lambda d: d["keyframes"][0].update(duration=-1), "duration"),
     (lambda d: d["keyframes"][0].update(face="none"), "face"),
-    (lambda d: d["preset"].update(intensity=7), "intensity"),
+    (lambda d: d["mix"][0].update(weight=7), "weight"),
+    (lambda d: d["mix"].append(dict(d["mix"][0])), "twice"),
+    (lambda d: d["mix"][0].update(label="smug"), "unknown expression"),
+    (lambda d: d.update(mix={"label": "happy"}), "must be a list"),
     (lambda d: d["settings"].update(export_fps="fast"), "number"),
     (lambda d: d["photo"].pop("sha256"), "sha256"),
 ])

@@ -80,7 +80,7 @@ def test_remove_and_clear_controls(state, solver, neutral):
 
 def test_preset_and_user_controls_combine(state, solver, neutral):
     s = commands.apply_preset(state, "happy", 0.8, solver)
-    assert s.preset.label == "happy" and len(s.preset_controls) == 15
+    assert s.mix.parts == (("happy", 0.8),) and len(s.mix_controls) == 15
     happy = solver.model.expression(neutral, "happy", 0.8)
     assert np.abs(np.asarray(s.face) - happy).max() < 1.0
     s2 = commands.drag_control(s, 19, neutral[19] + (0, -6), solver)
@@ -88,8 +88,41 @@ def test_preset_and_user_controls_combine(state, solver, neutral):
     assert len(s2.control_map()) == 15, "the user's drag of a preset point replaces the preset's"
     s3 = commands.apply_preset(s2, "happy", 1.2, solver)
     assert s3.controls == s2.controls, "changing the intensity keeps the user's controls"
-    with pytest.raises(ValueError, match="intensity"):
+    with pytest.raises(ValueError, match="between 0 and 2"):
         commands.apply_preset(s, "happy", 3.0, solver)
+
+
+def test_the_mixer_adds_the_motions_of_its_expressions(state, solver, neutral):
+    s = commands.set_mix_weight(state, "happy", 0.6, solver)
+    s = commands.set_mix_weight(s, "surprise", 0.4, solver)
+    assert s.mix.parts == (("happy", 0.6), ("surprise", 0.4)) and s.mix.name == "happy 0.6 + surprise 0.4"
+    model = solver.model
+    happy, surprise = model.preset_targets(neutral, "happy", 0.6), model.preset_targets(neutral, "surprise", 0.4)
+    assert set(s.control_map()) == set(happy) == set(surprise)
+    for i, p in s.control_map().items():
+        expected = neutral[i] + (happy[i] - neutral[i]) + (surprise[i] - neutral[i])
+        assert np.allclose(p, expected, atol=1e-6), "the drags are the sum of the parts' motions"
+    alone = commands.apply_preset(state, "happy", 0.6, solver)
+    assert np.abs(np.asarray(s.face) - np.asarray(alone.face)).max() > 1.0, "surprise changed the face"
+    keyed = commands.add_keyframe(s)
+    assert keyed.keyframes[-1].name == "happy 0.6 + surprise 0.4" and keyed.keyframes[-1].mix == s.mix
+    s2 = commands.set_mix_weight(s, "happy", 0.9, solver)
+    assert s2.mix.parts == (("happy", 0.9), ("surprise", 0.4)), "a part keeps its place in the mix"
+    s3 = commands.set_mix_weight(s2, "happy", 0.0, solver)
+    assert s3.mix.parts == (("surprise", 0.4),), "weight 0 takes an expression out"
+    s4 = commands.set_mix_weight(s3, "surprise", 0.0, solver)
+    assert s4.mix is None and s4.mix_controls == () and np.allclose(s4.face, neutral)
+    assert commands.clear_mix(s, solver).mix is None
+    with pytest.raises(ValueError, match="between 0 and 2"):
+        commands.set_mix_weight(s, "fear", float("nan"), solver)
+    with pytest.raises(ValueError, match="unknown expression"):
+        commands.set_mix_weight(s, "smug", 0.5, solver)
+
+
+def test_a_preset_in_landmarks_mode_switches_to_expression_mode(state, solver):
+    s = commands.apply_preset(commands.set_mode(state, "landmarks"), "anger", 1.0, solver)
+    assert s.mode == "expression" and s.mix.name == "anger 1"
+    assert not np.allclose(s.shown_face(), s.neutral), "the expression is on screen"
 
 
 def test_method_switch_resolves(state, solver, neutral):
@@ -130,7 +163,7 @@ def test_keyframes_add_reorder_durations(state, solver, neutral):
     with pytest.raises(ValueError, match="lasts"):
         commands.set_keyframe_duration(s, 1, 0.0)
     loaded = commands.load_keyframe(s, 2, solver)
-    assert loaded.preset.label == "surprise" and np.allclose(loaded.face, s.keyframes[2].face)
+    assert loaded.mix.name == "surprise 1" and np.allclose(loaded.face, s.keyframes[2].face)
     s = commands.remove_keyframe(s, 0)
     assert len(s.keyframes) == 2 and s.selected == 0
     with pytest.raises(ValueError, match="no keyframe"):

@@ -1,7 +1,8 @@
 """Benchmark of the editor: mouse move -> updated geometry, frame rate while dragging, start-up.
 
-Targets (issue 6): mouse move -> updated geometry <= 5 ms (excluding the GL present),
->= 25 frames per second under Xvfb while dragging, start to first frame <= 3 s.
+Targets (issues 6 and 18): mouse move -> updated geometry <= 5 ms (excluding the GL present),
+>= 25 frames per second under Xvfb while dragging, start to first frame <= 3 s, the sketch
+preview of a 4000 x 3000 photo <= 2 s after opening it.
 
 * ``geometry`` -- headless: the editor's drag command (propagation through the
   model) plus the canvas scene (feature curves, squares, tracks) for 200 mouse
@@ -10,8 +11,10 @@ Targets (issue 6): mouse move -> updated geometry <= 5 ms (excluding the GL pres
 * ``window`` -- the real window under a private Xvfb, driven by xdotool: the
   time from a mouse-move callback to the canvas items updated (the same path
   plus the Dear PyGui item updates), frames per second between mouse down and
-  up, frames per second while a GIF export runs, and the time from process
-  start to the first rendered frame.  Skipped (with the reason) without Xvfb.
+  up, frames per second while a GIF export runs, the same drag over the photo warped to
+  the face, the time from process start to the first rendered frame, and from opening a
+  4000 x 3000 photo (the sample enlarged) to its sketch preview on screen.  Skipped (with
+  the reason) without Xvfb.
 """
 
 from __future__ import annotations
@@ -105,6 +108,44 @@ def _window_scenario(app, report):
     report["export_s"] = time.perf_counter() - t0
     report["export_fps"] = (app.frames - f0) / report["export_s"]
     report["export_frames"] = (ed.last_export or {}).get("frames")
+    # dragging over the photo warped to the face (the canvas re-rendered while the mouse moves)
+    ed.set_canvas_view("warped")
+    yield from wait_frames(5)
+    app.update_ms.clear()
+    start = app.screen_point(66)
+    xdo = yield from run_xdo(drag_commands(start, (start[0] + 26, start[1] - 16), steps=40, hold=0.2), pause=0.03)
+    report["warped_drag_fps"] = fps_between(xdo)
+    report["warped_move_ms"] = list(app.update_ms)
+    report["warped_render_ms"] = ed.preview.last_canvas_ms
+    ed.set_canvas_view("curves")
+    # a 4000 x 3000 photo: from Open to the sketch preview on screen
+    big = os.path.join(tempfile.mkdtemp(prefix="mien-bench-"), "large.jpg")
+    large_photo(big)
+    t0 = time.perf_counter()
+    app.act(app.open_path, big)
+    yield from wait_until(lambda: ed.preview.assets is not None and app._preview_key is not None
+                          and app._preview_key[2] == id(ed.preview.assets), 60, "the large photo's preview")
+    report["large_preview_s"] = time.perf_counter() - t0
+    report["large_source"] = ed.state.landmark_source
+
+
+def large_photo(path: str, size=(4000, 3000)) -> None:
+    """The bundled sample enlarged into a ``size`` photo (a phone camera's), written to ``path``."""
+    import cv2
+
+    from app.images import read_photo
+    from app.paths import sample_photo
+
+    sample = read_photo(sample_photo())
+    w, h = size
+    k = 0.9 * h / sample.shape[0]
+    face = cv2.resize(sample, (round(sample.shape[1] * k), round(sample.shape[0] * k)), interpolation=cv2.INTER_CUBIC)
+    canvas = np.empty((h, w, 3), np.uint8)
+    canvas[:] = face[:, :8].reshape(-1, 3).mean(0)
+    y, x = (h - face.shape[0]) // 2, (w - face.shape[1]) // 2
+    canvas[y:y + face.shape[0], x:x + face.shape[1]] = face
+    if not cv2.imwrite(path, canvas, [cv2.IMWRITE_JPEG_QUALITY, 92]):
+        raise OSError(f"could not write {path}")
 
 
 def window() -> dict:
@@ -125,7 +166,13 @@ def window() -> dict:
     return {"start to first frame_s": r["first_frame_s"], "move -> canvas updated": _ms(r["move_ms"]),
             "fps while dragging": {"median": float(np.median(r["drag_fps"])), "runs": r["drag_fps"]},
             "fps idle": r["idle_fps"], "fps during a 24-frame GIF export": r["export_fps"],
-            "export_s": r["export_s"], "screen": "1280x800 (Xvfb, Mesa llvmpipe)"}
+            "export_s": r["export_s"],
+            "canvas warped to the face": {"move -> canvas updated": _ms(r["warped_move_ms"]),
+                                          "fps while dragging": r["warped_drag_fps"],
+                                          "last render_ms": r["warped_render_ms"]},
+            "4000x3000 photo: open -> sketch preview_s": r["large_preview_s"],
+            "4000x3000 photo landmarks": r["large_source"],
+            "screen": "1280x800 (Xvfb, Mesa llvmpipe)"}
 
 
 def run(quick: bool = False) -> dict:

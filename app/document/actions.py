@@ -32,13 +32,15 @@ class Action:
 
 
 ACTIONS = (
+    Action("new_session", "New session", "File", "Ctrl+N", help="a new, empty session", target="window"),
     Action("ask_open", "Open photo or session…", "File", "Ctrl+O", help="open a photo or a session",
            target="window"),
     Action("save", "Save session", "File", "Ctrl+S", help="save the session", target="window",
            separator_before=True),
     Action("ask_save", "Save session as…", "File", "Ctrl+Shift+S", help="save as", target="window"),
     Action("export", "Export timeline", "File", target="window", separator_before=True),
-    Action("quit", "Quit", "File", target="window", separator_before=True),
+    Action("quit", "Quit", "File", "Ctrl+Q", help="quit (asks first about unsaved changes)", target="window",
+           separator_before=True),
     Action("undo", "Undo", "Edit", "Ctrl+Z", help="undo"),
     Action("redo", "Redo", "Edit", "Ctrl+Shift+Z", also=("Ctrl+Y",), help="redo"),
     Action("delete", "Delete control / keyframe", "Edit", "Delete",
@@ -47,12 +49,16 @@ ACTIONS = (
     Action("reset_landmarks", "Reset landmarks", "Edit"),
     Action("fit_face", "Fit face", "View", "F", help="fit the face", target="window", separator_before=True),
     Action("fit_photo", "Fit photo", "View", target="window"),
+    Action("cycle_canvas_view", "Next canvas view", "View", "V",
+           help="the canvas: photo and curves, the photo warped to the face, the sketch"),
     Action("add_keyframe", "Add keyframe", "Timeline", "K", help="add a keyframe"),
     Action("toggle_play", "Play / stop", "Timeline", "Space", help="play / stop the timeline"),
     Action("show_shortcuts", "Keyboard and mouse", "Help", target="window"),
 )
-# What the mouse does, for the help dialog (no action of its own: the canvas handles it).
-MOUSE_HELP = (("Mouse wheel", "zoom"), ("Drag the background", "pan (or the middle button)"),
+# What the mouse and held keys do, for the help dialog (no action of their own: the canvas
+# and the key handlers do it).
+MOUSE_HELP = (("Hold \\", "before / after: the neutral face while held"),
+              ("Mouse wheel", "zoom"), ("Drag the background", "pan (or the middle button)"),
               ("Right click", "release a control"))
 
 

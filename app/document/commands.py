@@ -5,7 +5,7 @@ a ``solver`` (``app.document.solver.ModelSolver`` or any object with the same tw
 
 * ``solver.propagate(neutral, controls, method) -> Propagation`` (``app.animation``: the
   face, and how much of the drag it follows and why)
-* ``solver.preset_controls(neutral, label, intensity) -> {index: (x, y)}``
+* ``solver.mix_controls(neutral, mix) -> {index: (x, y)}`` (the drags a ``Mix`` stands for)
 
 so tests can run them with the real model or with a stand-in.  Commands that make
 no sense in the present state (no landmarks yet, an index out of range) raise
@@ -19,7 +19,7 @@ from dataclasses import replace
 import numpy as np
 
 from app.document.state import (
-    EDITOR_METHODS, MODES, Control, EditorState, HeldBack, KeyframeSpec, PhotoInfo, Preset, Settings,
+    EDITOR_METHODS, MODES, Control, EditorState, HeldBack, KeyframeSpec, Mix, PhotoInfo, Settings,
     frozen_points,
 )
 
@@ -112,9 +112,8 @@ def move_landmark(state: EditorState, index: int, position) -> EditorState:
 
 
 def _neutral_changed(state: EditorState, solver) -> EditorState:
-    """Re-solve the expression, the preset's drags and every keyframe for a corrected neutral."""
-    if state.preset is not None:
-        state = with_preset(state, state.preset, solver)
+    """Re-solve the expression, the mix's drags and every keyframe for a corrected neutral."""
+    state = with_mix(state, state.mix, solver)
     keys = tuple(_solved_keyframe(k, state.neutral, solver) for k in state.keyframes)
     return solve(replace(state, keyframes=keys), solver)
 
@@ -158,7 +157,7 @@ def drag_control(state: EditorState, index: int, position, solver) -> EditorStat
 
 
 def remove_control(state: EditorState, index: int, solver) -> EditorState:
-    """Right-click: the point is no longer dragged (a preset's drag of it stays)."""
+    """Right-click: the point is no longer dragged (the mix's drag of it stays)."""
     _need_face(state)
     if state.control(index) is None:
         raise ValueError(f"landmark {index} is not a control")
@@ -166,29 +165,38 @@ def remove_control(state: EditorState, index: int, solver) -> EditorState:
 
 
 def clear_controls(state: EditorState, solver) -> EditorState:
-    """No drags at all: no controls and no preset, the neutral face."""
+    """No drags at all: no controls and no mix, the neutral face."""
     _need_face(state)
-    return solve(replace(state, controls=(), preset=None, preset_controls=()), solver)
+    return solve(replace(state, controls=(), mix=None, mix_controls=()), solver)
 
 
-def with_preset(state: EditorState, preset: Preset, solver) -> EditorState:
-    drags = solver.preset_controls(state.neutral, preset.label, preset.intensity)
+def with_mix(state: EditorState, mix: Mix | None, solver) -> EditorState:
+    """``mix`` and the drags it stands for on this neutral (the face is not re-solved)."""
+    drags = solver.mix_controls(state.neutral, mix) if mix is not None else {}
     controls = tuple(Control.make(i, p) for i, p in sorted(drags.items()))
-    return replace(state, preset=preset, preset_controls=controls)
+    return replace(state, mix=mix, mix_controls=controls)
 
 
 def apply_preset(state: EditorState, label: str, intensity: float, solver) -> EditorState:
-    """One of the six trained expressions; the user's own controls stay on top of it."""
+    """One trained expression alone at ``intensity`` (0..2): the mix becomes this preset; the
+    user's own controls stay on top of it.  In Landmarks mode it switches to Expression mode
+    (the expression is what it changes)."""
     _need_face(state)
-    intensity = float(intensity)
-    if not (np.isfinite(intensity) and 0.0 <= intensity <= 2.0):
-        raise ValueError(f"intensity must be between 0 and 2, got {intensity}")
-    return solve(with_preset(state, Preset(str(label), intensity), solver), solver)
+    mix = Mix.of(label, intensity) if float(intensity) > 0 else None
+    return solve(with_mix(replace(state, mode="expression"), mix, solver), solver)
 
 
-def clear_preset(state: EditorState, solver) -> EditorState:
+def set_mix_weight(state: EditorState, label: str, weight: float, solver) -> EditorState:
+    """The mixer: ``label`` at ``weight`` (0..2) in the mix, the other expressions as they are."""
     _need_face(state)
-    return solve(replace(state, preset=None, preset_controls=()), solver)
+    mix = state.mix.with_weight(label, weight) if state.mix is not None else (
+        Mix.of(label, weight) if float(weight) > 0 else None)
+    return solve(with_mix(replace(state, mode="expression"), mix, solver), solver)
+
+
+def clear_mix(state: EditorState, solver) -> EditorState:
+    _need_face(state)
+    return solve(replace(state, mix=None, mix_controls=()), solver)
 
 
 def set_method(state: EditorState, method: str, solver) -> EditorState:
@@ -212,19 +220,22 @@ def _keyframe_index(state: EditorState, k: int) -> int:
     return k
 
 
-def _solved_keyframe(key: KeyframeSpec, neutral, solver) -> KeyframeSpec:
-    drags = {}
-    preset = key.preset
-    if preset is not None:
-        drags.update(solver.preset_controls(neutral, preset.label, preset.intensity))
+def keyframe_drags(key: KeyframeSpec, neutral, solver) -> dict:
+    """The drags a keyframe stands for on ``neutral``: its mix's, overridden by its controls."""
+    drags = dict(solver.mix_controls(neutral, key.mix)) if key.mix is not None else {}
     drags.update({c.index: c.position for c in key.controls})
+    return drags
+
+
+def _solved_keyframe(key: KeyframeSpec, neutral, solver) -> KeyframeSpec:
+    drags = keyframe_drags(key, neutral, solver)
     face = neutral if not drags else solver.propagate(neutral, drags, key.method).face
     return replace(key, face=frozen_points(face))
 
 
 def _next_name(state: EditorState) -> str:
-    if state.preset is not None and not state.controls:
-        base = f"{state.preset.label} {state.preset.intensity:.2g}"
+    if state.mix is not None and not state.controls:
+        base = state.mix.name
     elif not state.control_map():
         base = "neutral"
     else:
@@ -241,7 +252,7 @@ def _next_name(state: EditorState) -> str:
 def current_keyframe(state: EditorState, name: str | None = None, duration: float = 1.0) -> KeyframeSpec:
     _need_face(state)
     return KeyframeSpec(name=name or _next_name(state), duration=_duration(duration), method=state.method,
-                        preset=state.preset, controls=state.controls,
+                        mix=state.mix, controls=state.controls,
                         face=state.face if state.face is not None else state.neutral)
 
 
@@ -301,13 +312,11 @@ def select_keyframe(state: EditorState, k: int | None) -> EditorState:
 
 
 def load_keyframe(state: EditorState, k: int, solver) -> EditorState:
-    """Bring keyframe ``k`` back into the editor (its preset, controls and method) to change it."""
+    """Bring keyframe ``k`` back into the editor (its mix, controls and method) to change it."""
     k = _keyframe_index(state, k)
     key = state.keyframes[k]
     state = replace(state, method=key.method, controls=key.controls, selected=k, mode="expression")
-    state = with_preset(state, key.preset, solver) if key.preset else replace(state, preset=None,
-                                                                              preset_controls=())
-    return solve(state, solver)
+    return solve(with_mix(state, key.mix, solver), solver)
 
 
 def change_settings(state: EditorState, **changes) -> EditorState:

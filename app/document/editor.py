@@ -7,7 +7,7 @@ in ``app.document`` imports Dear PyGui, so all of it is tested without a display
 never escape: they become the status line and, for the ones the user must see (a corrupt
 session, an unreadable photo, a failed export), a message the view shows in a dialog.
 
-The editor's parts: this module (the history, presets, keyframes, playback, jobs),
+The editor's parts: this module (the history, the mix, keyframes, playback, jobs),
 ``files`` (opening, saving, recovery, export) and ``gestures`` (the mouse).  The actions
 the window offers -- with their menu labels, shortcuts and help -- are listed once in
 ``app.document.actions``.
@@ -92,6 +92,7 @@ class Editor(SessionFiles, Gestures):
         self.faces: tuple = ()                            # the faces the landmarker found in the photo
         self.export_job: Job | None = None
         self.last_export: dict | None = None
+        self.export_error: str | None = None                # why the last export failed, if it did
         self.preview = SketchPreview()
         self.move_ms: deque[float] = deque(maxlen=240)    # command time per mouse move while dragging
         self.playback: Playback | None = None
@@ -132,12 +133,13 @@ class Editor(SessionFiles, Gestures):
             self.status = status
             self.revision += 1
 
-    def do(self, command, *args, step: bool = True, merge=None, quiet: bool = False, **kwargs) -> bool:
+    def do(self, command, *args, step: bool = True, merge=None, quiet: bool = False, label: str | None = None,
+           **kwargs) -> bool:
         """Run ``command(state, *args)``; a new undo step when ``step`` (else the present is replaced).
 
         ``merge``: consecutive steps with the same key (a slider pulled, a duration dragged) make
-        one undo step.  A ``ValueError`` from the command goes to the status line; returns
-        whether it worked.
+        one undo step.  ``label`` names the step for "Undone …" (default: the command's name).
+        A ``ValueError`` from the command goes to the status line; returns whether it worked.
         """
         try:
             new = command(self.state, *args, **kwargs)
@@ -148,7 +150,8 @@ class Editor(SessionFiles, Gestures):
         if step and merge is not None and merge == self._merge:
             step = False
         self._merge = merge if step or merge is not None else self._merge
-        self._set(self.history.push(new) if step else self.history.replace(new))
+        label = label or command.__name__.replace("_", " ")
+        self._set(self.history.push(new, label) if step else self.history.replace(new))
         return True
 
     def undo(self) -> None:
@@ -157,9 +160,10 @@ class Editor(SessionFiles, Gestures):
         if not self.history.can_undo:
             self.say("Nothing to undo")
             return
+        what = self.history.undo_label
         self._set(self.history.undo())
         self._merge = None
-        self.say("Undone")
+        self.say(f"Undone: {what}" if what else "Undone")
 
     def redo(self) -> None:
         if self.gesture is not None:
@@ -167,9 +171,10 @@ class Editor(SessionFiles, Gestures):
         if not self.history.can_redo:
             self.say("Nothing to redo")
             return
+        what = self.history.redo_label
         self._set(self.history.redo())
         self._merge = None
-        self.say("Redone")
+        self.say(f"Redone: {what}" if what else "Redone")
 
     # -- background jobs -------------------------------------------------------
     def _start(self, name: str, fn) -> None:
@@ -258,13 +263,29 @@ class Editor(SessionFiles, Gestures):
         return f"{get_layout('face80').point_names[index].replace('_', ' ')} ({index})"
 
     # -- the expression ----------------------------------------------------------
-    def apply_preset(self, label: str, intensity: float, continuing: bool = False) -> bool:
-        """A preset at an intensity; ``continuing`` merges slider moves into one undo step."""
-        ok = self.do(commands.apply_preset, label, intensity, self.solver,
-                     merge=("preset", label) if continuing else None)
+    def apply_preset(self, label: str, intensity: float = 1.0) -> bool:
+        """A preset button: this expression alone at ``intensity``."""
+        switched = self.state.mode != "expression"
+        ok = self.do(commands.apply_preset, label, intensity, self.solver)
         if ok:
-            self._say_held(f"{label.capitalize()} at {intensity:.2f} ({self.solver.last_ms:.1f} ms)")
+            self._say_held(f"{label.capitalize()} at {intensity:.2f} ({self.solver.last_ms:.1f} ms)"
+                           + (" -- switched to Expression mode" if switched else ""))
         return ok
+
+    def set_mix_weight(self, label: str, weight: float) -> bool:
+        """A mixer slider pulled: ``label`` at ``weight``, the rest of the mix as it is; one pull
+        of one slider is one undo step."""
+        switched = self.state.mode != "expression"
+        ok = self.do(commands.set_mix_weight, label, weight, self.solver, merge=("mix", label))
+        if ok:
+            mix = self.state.mix
+            self._say_held(f"Mix: {mix.name if mix else 'none'} ({self.solver.last_ms:.1f} ms)"
+                           + (" -- switched to Expression mode" if switched else ""))
+        return ok
+
+    def end_slider(self) -> None:
+        """A slider was let go: the next pull is a new undo step."""
+        self._merge = None
 
     def set_method(self, method: str) -> bool:
         ok = self.do(commands.set_method, method, self.solver)
@@ -279,17 +300,27 @@ class Editor(SessionFiles, Gestures):
         """Display toggles and export choices: remembered, not undo steps."""
         return self.do(commands.change_settings, step=False, **changes)
 
-    def preset_intensity(self, value: float) -> bool:
-        """The intensity slider pulled: the preset on screen at the new intensity (one undo step)."""
-        preset = self.state.preset
-        return preset is not None and self.apply_preset(preset.label, float(value), continuing=True)
+    def set_canvas_view(self, mode: str) -> bool:
+        """What the canvas shows under the points (``state.CANVAS_VIEWS``)."""
+        ok = self.set_setting(canvas_view=mode)
+        if ok and mode != "curves" and self.preview.assets is None:
+            self.say("The canvas shows it once the sketch is drawn…")
+        return ok
+
+    def cycle_canvas_view(self) -> None:
+        """V: photo and curves -> the photo warped to the face -> the sketch -> …"""
+        from app.document.state import CANVAS_VIEWS
+
+        now = self.state.settings.canvas_view
+        self.set_canvas_view(CANVAS_VIEWS[(CANVAS_VIEWS.index(now) + 1) % len(CANVAS_VIEWS)])
 
     def clear_controls(self) -> None:
         if self.do(commands.clear_controls, self.solver):
             self.say("Cleared every control: the neutral face")
 
-    def clear_preset(self) -> None:
-        self.do(commands.clear_preset, self.solver)
+    def clear_mix(self) -> None:
+        if self.do(commands.clear_mix, self.solver):
+            self._say_held("The mix is cleared: only your controls drive the face")
 
     def reset_landmarks(self) -> None:
         if self.do(commands.reset_landmarks, self.solver):

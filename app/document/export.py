@@ -76,7 +76,7 @@ def export_session(session_path: str, output: str, fps: float | None = None, siz
         from app.document.solver import ModelSolver
 
         solver = ModelSolver()
-    state = restore(loaded, solver)
+    state = restore(loaded, solver, warn=(lambda text: warn(f"{session_path}: {text}")) if warn else None)
     if not state.keyframes:
         raise ValueError(f"{session_path}: the session's timeline is empty (add keyframes in `mien edit`)")
     changes = {"export_format": kind}

@@ -16,6 +16,9 @@ from app.document import commands
 from app.document.history import History
 from app.document.state import EditorState, PhotoInfo
 from app.document.tasks import Cancelled, Job
+from app.wording import counted
+
+CANCELLED = "cancelled: nothing was written"
 
 
 class SessionFiles:
@@ -98,7 +101,9 @@ class SessionFiles:
 
         try:
             loaded = read_session(path)
-            state = restore(loaded, self.solver)
+            dropped = []
+            state = restore(loaded, self.solver, dropped.append)
+            loaded = type(loaded)(loaded.state, loaded.warnings + tuple(dropped), loaded.photo_found)
             photo = None
             if loaded.photo_found:
                 try:
@@ -117,8 +122,8 @@ class SessionFiles:
             self.fail("; ".join(loaded.warnings), "Session opened with warnings")
             self.say(f"Opened {Path(path).name}: " + "; ".join(loaded.warnings), "warning")
         else:
-            self.say(f"Opened {Path(path).name}: {len(state.keyframes)} keyframes, "
-                     f"{len(state.controls)} controls")
+            self.say(f"Opened {Path(path).name}: {counted(len(state.keyframes), 'keyframe')}, "
+                     f"{counted(len(state.controls), 'control')}")
         self._after_landmarks()
         return True
 
@@ -146,12 +151,44 @@ class SessionFiles:
         return True
 
     def suggested_session_name(self) -> str:
+        """Where Save as… starts: the session's file, else beside the photo -- or in a user
+        folder when the photo is the bundled sample (``app.document.places``)."""
+        from app.document.places import suggested_session_path
+
         if self.session_path:
             return self.session_path
-        if self.state.photo is not None:
-            p = Path(self.state.photo.path)
-            return str(p.with_name(p.stem + ".mien.json"))
-        return "untitled.mien.json"
+        return str(suggested_session_path(self.state.photo.path if self.state.photo else None))
+
+    def export_destination(self) -> str:
+        """The export's file: the session's last one, else a name beside the photo (or in a
+        user folder for the bundled sample) with the format's extension."""
+        from app.document.export import output_for_format
+        from app.document.places import suggested_export_path
+
+        s = self.state.settings
+        if s.export_path:
+            return output_for_format(s.export_path, s.export_format)
+        photo = self.state.photo.path if self.state.photo else None
+        return output_for_format(str(suggested_export_path(photo)), s.export_format)
+
+    def new(self) -> None:
+        """An empty editor (the work before, if unsaved, is kept in the recovery folder)."""
+        kept = self._keep_unsaved()
+        self._reset(EditorState(settings=self.state.settings), None, None)
+        if self.autosaver is not None:
+            self.autosaver.discard()
+        self.say("New session: open a photo (Ctrl+O)" + kept)
+
+    def discard_changes(self) -> str:
+        """The user chose Discard: the unsaved work no longer counts as unsaved (a copy is
+        still kept in the recovery folder's ``replaced/``, so nothing is lost for good).
+        Returns the note saying where the copy is."""
+        kept = self._keep_unsaved()
+        self._saved = self.state
+        if self.autosaver is not None:
+            self.autosaver.discard()
+        self.say("Discarded the unsaved changes" + kept)
+        return kept
 
     def _remember(self, path) -> None:
         from app.document.recovery import remember_recent
@@ -187,7 +224,8 @@ class SessionFiles:
         return saved
 
     def close(self) -> None:
-        """Leaving: everything saved -> no recovery file; unsaved work -> the autosave stays."""
+        """Leaving: everything saved (or discarded) -> no recovery file; unsaved work -> the
+        autosave stays, and the next editor offers it back."""
         for job in self.jobs.values():
             job.cancel()
         if self.export_job is not None:
@@ -201,17 +239,40 @@ class SessionFiles:
             self.autosaver.discard()
         self.autosaver.release()
 
-    def start_export(self, output: str) -> bool:
+    def start_export(self, output: str | None = None) -> bool:
+        """Export the timeline to ``output`` (default: ``export_destination()``) in the
+        background.  Everything that can be checked before rendering is -- the timeline, the
+        photo, the folder, a read-only file or a folder in the way, the frame count -- so a
+        bad destination costs no rendering; the path is remembered in the session."""
+        import os
+
         from app.document.export import export_state, output_for_format
+        from app.document.timeline import frame_count
+        from app.limits import check_export
+        from app.sketch.export import check_output_folder
 
         if self.export_job is not None:
             self.say("An export is already running", "warning")
             return False
         state = self.state
-        if not state.keyframes:
-            self.fail("The timeline is empty: add a keyframe first (Add keyframe)", "Cannot export")
+        self.export_error, self.last_export = None, None
+        try:
+            if not state.keyframes:
+                raise ValueError("the timeline is empty: add a keyframe first (Add keyframe)")
+            if self.photo is None:
+                raise ValueError("the photo is missing: relink it (File > Open photo…) before exporting")
+            text = str(output).strip() if output is not None else ""
+            output = output_for_format(os.path.expanduser(text), state.settings.export_format) if text \
+                else self.export_destination()
+            if output != state.settings.export_path:       # remembered even when refused: it was typed
+                self.do(commands.change_settings, export_path=output, step=False)
+                state = self.state
+            check_output_folder(output)
+            check_export(frame_count(state), state.settings.export_size)
+        except (ValueError, OSError) as exc:
+            self.export_error = str(exc)
+            self.fail(f"Cannot export: {exc}", "Cannot export")
             return False
-        output = output_for_format(output, state.settings.export_format)
         photo = self.photo
         sketched = self.preview.assets              # the preview's sketch, when it is this face's
         job = Job("export", lambda job: export_state(state, photo, self.solver, output, sketched, job.report))
@@ -228,8 +289,10 @@ class SessionFiles:
 
     def _export_finished(self, job: Job) -> None:
         if isinstance(job.error, Cancelled):
-            self.say("Export cancelled (nothing was written)", "warning")
+            self.export_error = CANCELLED
+            self.say(f"Export {CANCELLED}", "warning")
         elif job.error is not None:
+            self.export_error = str(job.error)
             self.fail(f"Export failed: {job.error}", "Export failed")
         else:
             self.last_export = dict(job.result)

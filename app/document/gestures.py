@@ -50,9 +50,10 @@ class Gestures:
         return nearest_landmark(state.shown_face(), position, radius, prefer)
 
     def hover(self, position, radius: float) -> None:
+        """The pointer is at ``position`` (None: it left the canvas)."""
         if self.gesture is not None:
             return
-        index = self.pick(position, radius) if self.state.ready else None
+        index = self.pick(position, radius) if self.state.ready and position is not None else None
         if index != self.hovered:
             self.hovered = index
             self.revision += 1
@@ -71,7 +72,7 @@ class Gestures:
         if index is None:
             return self.state.mode == "landmarks" and self._pick_face(position)
         if self.state.mode == "expression":
-            self.do(commands.grab, index)
+            self.do(commands.grab, index, label=f"drag of {self._name(index)}")
             self.active_control = index
         self.gesture = Gesture(index, self.state.mode)
         self.hovered = index
@@ -87,7 +88,8 @@ class Gestures:
         if g.mode == "expression":       # the grab on mouse down was the undo step
             ok = self.do(commands.drag_control, g.index, position, self.solver, step=False)
         else:                            # the first move is the step, the others replace it
-            ok = self.do(commands.move_landmark, g.index, position, step=not g.moved)
+            ok = self.do(commands.move_landmark, g.index, position, step=not g.moved,
+                         label=None if g.moved else f"landmark move of {self._name(g.index)}")
         ms = (time.perf_counter() - t) * 1000.0
         if ok:
             g.moved = True

@@ -2,7 +2,8 @@
 
 States are immutable and share their arrays, so a snapshot costs a few objects.
 A gesture (one mouse drag, one slider pull) is one step: the first change of the
-gesture is ``push``-ed, the following ones ``replace`` the present.
+gesture is ``push``-ed, the following ones ``replace`` the present.  Each step keeps a
+label ("add keyframe", "drag of mouth corner left (60)") so undo can say what it undid.
 """
 
 from __future__ import annotations
@@ -16,19 +17,35 @@ LIMIT = 200
 
 @dataclass(frozen=True, eq=False)
 class History:
-    """``past`` (oldest first), the ``present`` state and the ``future`` (next first)."""
+    """``past`` (oldest first), the ``present`` state and the ``future`` (next first).
+
+    ``labels[k]`` names the step that made ``(past + (present,) + future)[k]`` (the first
+    state's is "").
+    """
 
     present: EditorState
     past: tuple[EditorState, ...] = ()
     future: tuple[EditorState, ...] = ()
     limit: int = LIMIT
+    labels: tuple[str, ...] = ("",)
 
-    def push(self, state: EditorState) -> "History":
-        """A new step: the present goes to the past, the future is dropped."""
+    def push(self, state: EditorState, label: str = "") -> "History":
+        """A new step named ``label``: the present goes to the past, the future is dropped."""
         if state is self.present:
             return self
         past = (self.past + (self.present,))[-self.limit:]
-        return replace(self, present=state, past=past, future=())
+        kept = self.labels[:len(self.past) + 1][-len(past):]
+        return replace(self, present=state, past=past, future=(), labels=kept + (str(label),))
+
+    @property
+    def undo_label(self) -> str:
+        """What ``undo`` would take back."""
+        return self.labels[len(self.past)]
+
+    @property
+    def redo_label(self) -> str:
+        """What ``redo`` would do again."""
+        return self.labels[len(self.past) + 1] if self.future else ""
 
     def replace(self, state: EditorState) -> "History":
         """Change the present without a new step (the rest of a gesture; display toggles)."""

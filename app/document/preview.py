@@ -43,16 +43,28 @@ class SketchPreview:
         self._renderers = {}
         self._buffer = None
         self.last_ms = 0.0
+        self.last_canvas_ms = 0.0
 
     def set_assets(self, assets) -> None:
         self.assets = assets
         self._renderers = {}
 
-    def _renderer(self, style: str):
-        r = self._renderers.get(style)
+    def _renderer(self, style: str, where: str = "preview"):
+        # the canvas has renderers of its own: each keeps the sampling grid of its frame size
+        r = self._renderers.get((where, style))
         if r is None:
-            r = self._renderers[style] = self.assets.renderer(style, self.size)
+            r = self._renderers[(where, style)] = self.assets.renderer(style, self.size)
         return r
+
+    def render_view(self, face: np.ndarray, style: str, view) -> np.ndarray | None:
+        """``face`` in ``style`` seen through ``view`` (an ``app.sketch.view.View``, e.g. the
+        editor's canvas): BGR uint8 of the view's size, or None before the sketch is drawn."""
+        if self.assets is None or face is None:
+            return None
+        t = time.perf_counter()
+        image = self._renderer(style, "canvas").with_view(view).image(np.asarray(face, dtype=float))
+        self.last_canvas_ms = (time.perf_counter() - t) * 1000.0
+        return image
 
     def render(self, face: np.ndarray, style: str = "sketch") -> np.ndarray | None:
         if self.assets is None or face is None:

@@ -1,22 +1,23 @@
 """Sessions: an editor state as a ``.mien.json`` file, and back.
 
-The format (version 1; documented in docs/editor.md)::
+The format (version 2; documented in docs/editor.md)::
 
-    {"format": "mien-session", "format_version": 1, "saved_by": "mien 0.1.0",
+    {"format": "mien-session", "format_version": 2, "saved_by": "mien 0.1.0",
      "photo": {"path": "hopper.png", "absolute_path": "/…/hopper.png", "sha256": "…",
                "width": 400, "height": 440},
      "layout": "face80",
      "landmarks": {"source": "landmarker", "auto": [[x, y], …], "neutral": [[x, y], …]},
      "mode": "expression", "method": "map-mp",
-     "preset": {"label": "happy", "intensity": 0.8} or null,
+     "mix": [{"label": "happy", "weight": 0.6}, {"label": "surprise", "weight": 0.4}] or null,
      "controls": [{"index": 60, "position": [x, y], "track": [[x, y], …]}, …],
      "face": [[x, y], …],
-     "keyframes": [{"name": "happy 0.8", "duration": 1.0, "method": "map-mp", "preset": …,
+     "keyframes": [{"name": "happy 0.6 + surprise 0.4", "duration": 1.0, "method": "map-mp", "mix": …,
                     "controls": […], "face": [[x, y], …]}, …],
      "selected": 0 or null,
      "settings": {"show_curves": true, …, "export_format": "gif", "export_fps": 12.0, …}}
 
-Coordinates are the photo's pixels.  ``photo.path`` is relative to the session's
+Version 1 had one ``"preset": {"label", "intensity"}`` where version 2 has ``"mix"``; it is
+still read (as a mix of one).  Coordinates are the photo's pixels.  ``photo.path`` is relative to the session's
 folder when the photo lies beside or below it (the pair can be moved together),
 ``absolute_path`` is the fallback.  A session whose photo is missing or changed
 still loads (with a warning): the landmarks and the expressions are the user's work.
@@ -28,18 +29,18 @@ import hashlib
 import json
 import math
 import os
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
-from app.document.state import (
-    Control, EditorState, KeyframeSpec, PhotoInfo, Preset, Settings, frozen_points,
-)
+from app.document.session_reader import SessionReader, read_settings
+from app.document.state import EditorState, KeyframeSpec, Mix, PhotoInfo
 from app.limits import MAX_KEYFRAMES, MAX_PHOTO_SIDE
+from app.paths import is_inside
 
 FORMAT = "mien-session"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 SUFFIX = ".mien.json"
 MAX_BYTES = 64 * 1024 * 1024
 
@@ -80,8 +81,8 @@ def _controls(controls) -> list:
              "track": [[round(x, 3), round(y, 3)] for x, y in c.track]} for c in controls]
 
 
-def _preset(preset: Preset | None):
-    return None if preset is None else {"label": preset.label, "intensity": preset.intensity}
+def _mix(mix: Mix | None):
+    return None if mix is None else [{"label": label, "weight": weight} for label, weight in mix.parts]
 
 
 def _photo_entry(photo: PhotoInfo | None, session_path: Path | None) -> dict | None:
@@ -109,9 +110,9 @@ def state_to_dict(state: EditorState, session_path: str | os.PathLike | None = N
         "layout": "face80",
         "landmarks": {"source": state.landmark_source, "auto": _points(state.auto_landmarks),
                       "neutral": _points(state.neutral)},
-        "mode": state.mode, "method": state.method, "preset": _preset(state.preset),
+        "mode": state.mode, "method": state.method, "mix": _mix(state.mix),
         "controls": _controls(state.controls), "face": _points(state.face),
-        "keyframes": [{"name": k.name, "duration": k.duration, "method": k.method, "preset": _preset(k.preset),
+        "keyframes": [{"name": k.name, "duration": k.duration, "method": k.method, "mix": _mix(k.mix),
                        "controls": _controls(k.controls), "face": _points(k.face)} for k in state.keyframes],
         "selected": state.selected,
         "settings": asdict(state.settings),
@@ -141,119 +142,7 @@ class LoadedSession:
     photo_found: bool
 
 
-class _Reader:
-    def __init__(self, where: str):
-        self.where = where
-        self.bounds = None          # (low, high) coordinates points may take, once the photo is known
-
-    def fail(self, what: str):
-        raise ValueError(f"{self.where}: {what}")
-
-    def get(self, doc: dict, key: str, kind, optional: bool = False):
-        if key not in doc or doc[key] is None:
-            if optional:
-                return None
-            self.fail(f"'{key}' is missing")
-        value = doc[key]
-        if kind is float and isinstance(value, int) and not isinstance(value, bool):
-            value = float(value)
-        if not isinstance(value, kind) or (kind in (int, float) and isinstance(value, bool)):
-            names = {str: "text", int: "an integer", float: "a number", dict: "an object", list: "a list"}
-            self.fail(f"'{key}' must be {names.get(kind, kind.__name__)}")
-        return value
-
-    def points(self, value, what: str, n: int | None = 80) -> np.ndarray:
-        try:
-            a = np.array(value, dtype=float)
-        except (TypeError, ValueError, OverflowError):
-            self.fail(f"{what} must be a list of [x, y] numbers of sensible size")
-        if a.ndim != 2 or a.shape[1] != 2 or (n is not None and len(a) != n):
-            self.fail(f"{what} must be {n if n else 'N'} [x, y] pairs, got shape {a.shape}")
-        if not np.all(np.isfinite(a)):
-            self.fail(f"{what} holds NaN or infinite coordinates")
-        if self.bounds is not None and len(a) and (np.any(a < self.bounds[0]) or np.any(a > self.bounds[1])):
-            self.fail(f"{what} lies far outside the photo")
-        return frozen_points(a) if len(a) else a
-
-    def preset(self, value, what: str) -> Preset | None:
-        if value is None:
-            return None
-        if not isinstance(value, dict):
-            self.fail(f"{what} must be an object or null")
-        from app.data.pairs import EXPRESSIONS, canonical_label
-
-        label = canonical_label(str(self.get(value, "label", str)))
-        if label not in EXPRESSIONS:
-            self.fail(f"{what}: unknown expression {label!r}")
-        intensity = self.get(value, "intensity", float)
-        if not (math.isfinite(intensity) and 0.0 <= intensity <= 2.0):
-            self.fail(f"{what}: intensity must be between 0 and 2")
-        return Preset(label, intensity)
-
-    def controls(self, value, what: str) -> tuple[Control, ...]:
-        if not isinstance(value, list):
-            self.fail(f"{what} must be a list")
-        out = {}
-        for i, c in enumerate(value):
-            if not isinstance(c, dict):
-                self.fail(f"{what}[{i}] must be an object")
-            index = self.get(c, "index", int)
-            if not 0 <= index < 80:
-                self.fail(f"{what}[{i}]: landmark {index} does not exist (0-79)")
-            if index in out:
-                self.fail(f"{what}: landmark {index} is dragged twice")
-            position = self.points([c.get("position")], f"{what}[{i}].position", 1)[0]
-            track = c.get("track") or []
-            track = self.points(track, f"{what}[{i}].track", None) if track else ()
-            out[index] = Control.make(index, position, track)
-        return tuple(out[k] for k in sorted(out))
-
-    def method(self, value, what: str) -> str:
-        from app.document.state import EDITOR_METHODS
-
-        if value not in EDITOR_METHODS:
-            self.fail(f"{what}: unknown method {value!r} (known: {', '.join(EDITOR_METHODS)})")
-        return value
-
-
-def _settings(reader: _Reader, doc) -> tuple[Settings, list[str]]:
-    if doc is None:
-        return Settings(), []
-    if not isinstance(doc, dict):
-        reader.fail("'settings' must be an object")
-    known = {f.name: f for f in fields(Settings)}
-    values, ignored = {}, []
-    for key, value in doc.items():
-        if key not in known:
-            ignored.append(key)
-            continue
-        default = getattr(Settings(), key)
-        if isinstance(default, bool):
-            if not isinstance(value, bool):
-                reader.fail(f"setting '{key}' must be true or false")
-        elif isinstance(default, (int, float)):
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                reader.fail(f"setting '{key}' must be a number")
-            value = type(default)(value)
-        elif not isinstance(value, str):
-            reader.fail(f"setting '{key}' must be text")
-        values[key] = value
-    try:
-        settings = Settings(**values)
-    except ValueError as exc:
-        reader.fail(str(exc))
-    return settings, ([f"ignored unknown settings: {', '.join(ignored)}"] if ignored else [])
-
-
-def _inside(path: Path, folder: Path) -> bool:
-    try:
-        path.resolve().relative_to(folder.resolve())
-        return True
-    except (ValueError, OSError):
-        return False
-
-
-def _photo(reader: _Reader, doc, session_path: Path, allow_outside: bool) -> tuple[PhotoInfo, list[str], bool]:
+def _photo(reader: SessionReader, doc, session_path: Path, allow_outside: bool) -> tuple[PhotoInfo, list[str], bool]:
     """The session's photo: its path is taken relative to the session's folder, and a photo
     outside that folder (an absolute path, ``../..``) is used only when ``allow_outside`` --
     a session from someone else must not pull any picture of the machine into an export."""
@@ -270,7 +159,7 @@ def _photo(reader: _Reader, doc, session_path: Path, allow_outside: bool) -> tup
     folder = session_path.parent
     candidates = [folder / rel] + ([Path(absolute)] if absolute else [])
     warnings = []
-    outside = [p for p in candidates if not _inside(p, folder)]
+    outside = [p for p in candidates if not is_inside(p, folder)]
     if not allow_outside:
         if outside and not any(p.is_file() for p in candidates if p not in outside):
             warnings.append(f"the photo {rel} lies outside the session's folder: not opened "
@@ -298,7 +187,7 @@ def read_session(path: str | os.PathLike, allow_outside_photo: bool = True) -> L
     from app.images import require_regular_file
 
     path = Path(path)
-    reader = _Reader(str(path))
+    reader = SessionReader(str(path))
     if not path.exists():
         reader.fail("no such session file")
     require_regular_file(path, "a session")
@@ -334,7 +223,7 @@ def read_session(path: str | os.PathLike, allow_outside_photo: bool = True) -> L
     if mode not in ("expression", "landmarks"):
         reader.fail(f"unknown mode {mode!r}")
     method = reader.method(doc.get("method", "map-mp"), "method")
-    preset = reader.preset(doc.get("preset"), "preset")
+    mix = reader.mix(doc, "")
     controls = reader.controls(doc.get("controls", []), "controls")
     keyframes = []
     raw_keys = doc.get("keyframes", [])
@@ -354,24 +243,43 @@ def read_session(path: str | os.PathLike, allow_outside_photo: bool = True) -> L
         keyframes.append(KeyframeSpec(
             name=str(k.get("name") or f"key {i + 1}"), duration=duration,
             method=reader.method(k.get("method", "map-mp"), f"{what}.method"),
-            preset=reader.preset(k.get("preset"), f"{what}.preset"),
+            mix=reader.mix(k, f"{what}."),
             controls=reader.controls(k.get("controls", []), f"{what}.controls"),
             face=reader.points(k.get("face"), f"{what}.face")))
     selected = doc.get("selected")
     if selected is not None and (not isinstance(selected, int) or not 0 <= selected < len(keyframes)):
         selected = None
-    settings, more = _settings(reader, doc.get("settings"))
+    settings, more = read_settings(reader, doc.get("settings"))
     state = EditorState(photo=photo, auto_landmarks=auto, landmark_source=source, neutral=neutral, mode=mode,
-                        method=method, preset=preset, controls=controls, keyframes=tuple(keyframes),
+                        method=method, mix=mix, controls=controls, keyframes=tuple(keyframes),
                         selected=selected, settings=settings)
     return LoadedSession(state, tuple(warnings + more), found)
 
 
-def restore(loaded: LoadedSession, solver) -> EditorState:
-    """The loaded state with its preset's drags and its face solved by ``solver``."""
+def _known_parts(mix: Mix | None, known: set, dropped: set) -> Mix | None:
+    if mix is None:
+        return None
+    parts = tuple((label, w) for label, w in mix.parts if label in known)
+    dropped.update(label for label, _ in mix.parts if label not in known)
+    return Mix(parts) if parts else None
+
+
+def restore(loaded: LoadedSession, solver, warn=None) -> EditorState:
+    """The loaded state with its mix's drags and its face solved by ``solver``.
+
+    A mix may name an expression the present model was not trained on (a session made with
+    another model): that part is left out and ``warn(text)`` hears which; the rest of the
+    work opens.  The keyframes keep the faces they were saved with.
+    """
+    from dataclasses import replace
+
     from app.document import commands
 
     state = loaded.state
-    if state.preset is not None:
-        state = commands.with_preset(state, state.preset, solver)
-    return commands.solve(state, solver)
+    known = set(solver.labels()) | set(solver.action_units())
+    dropped: set[str] = set()
+    keys = tuple(replace(k, mix=_known_parts(k.mix, known, dropped)) for k in state.keyframes)
+    state = state.evolve(mix=_known_parts(state.mix, known, dropped), keyframes=keys)
+    if dropped and warn is not None:
+        warn(f"the expression model has no {', '.join(sorted(dropped))}: left out of the mix")
+    return commands.solve(commands.with_mix(state, state.mix, solver), solver)

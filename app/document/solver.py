@@ -16,7 +16,7 @@ PRESET_CONTROLS = "paper15"     # the points a preset drags (the paper's 15 cont
 
 
 class ModelSolver:
-    """``propagate`` and ``preset_controls`` for ``app.document.commands``.
+    """``propagate`` and ``mix_controls`` for ``app.document.commands``.
 
     Parameters
     ----------
@@ -40,14 +40,28 @@ class ModelSolver:
             self.last_ms = (time.perf_counter() - t) * 1000.0
         return out
 
-    def preset_controls(self, neutral, label: str, intensity: float) -> dict:
-        """The drags that stand for a trained expression: its motion added to this face at the
-        paper's 15 controls (``ExpressionModel.preset_targets``).  They are the preset's full
-        targets; when a part of the face cannot follow them, the propagation holds it back
-        and says so, as for the user's own drags."""
+    def mix_controls(self, neutral, mix) -> dict:
+        """The drags that stand for a ``Mix`` of trained expressions on this face, at the paper's
+        15 controls.  Each expression's motion, mapped into this person's frame and scaled by
+        its weight, is added to the face as it is (``ExpressionModel.preset_targets``); the
+        motions of the parts add up, as shape keys do.  The targets are affine in the weight
+        (the person's frame does not depend on it), so the sum is taken over the parts'
+        displacements.  They are the mix's full targets: when a part of the face cannot follow
+        them, the propagation holds it back and says so, as for the user's own drags."""
+        neutral = np.asarray(neutral, dtype=float)
+        total: dict[int, np.ndarray] = {}
         with self.lock:
-            drags = self.model.preset_targets(neutral, label, float(intensity), PRESET_CONTROLS)
-        return {int(i): tuple(float(v) for v in p) for i, p in drags.items()}
+            for label, weight in mix.parts:
+                for i, p in self.model.preset_targets(neutral, label, float(weight), PRESET_CONTROLS).items():
+                    total[int(i)] = total.get(int(i), 0.0) + (np.asarray(p, dtype=float) - neutral[int(i)])
+        return {i: tuple(float(v) for v in neutral[i] + d) for i, d in sorted(total.items())}
+
+    def action_units(self) -> tuple[str, ...]:
+        """The FACS action units the model has learned motions for ("au1", "au12", …), if any."""
+        import re
+
+        units = [l for l in self.model.labels_ if re.fullmatch(r"au\d{1,2}", str(l))]
+        return tuple(sorted(units, key=lambda l: int(l[2:])))
 
     def labels(self) -> tuple[str, ...]:
         from app.data.pairs import EXPRESSIONS

@@ -18,6 +18,9 @@ MODES = ("expression", "landmarks")
 STYLES = ("sketch", "photo", "both")
 EXPORT_FORMATS = ("gif", "mp4", "png", "svg")
 INTERPOLATIONS = ("controls", "faces")
+# The canvas under the points: the photo as it is with the feature curves, the photo warped
+# to the face on screen, or the sketch.
+CANVAS_VIEWS = ("curves", "warped", "sketch")
 
 
 def frozen_points(points) -> np.ndarray:
@@ -59,17 +62,77 @@ class Control:
         return Control(int(index), _xy(position), tuple(_xy(p) for p in track))
 
 
-@dataclass(frozen=True)
-class Preset:
-    """One of the model's trained expressions at an intensity (0..2)."""
+MAX_WEIGHT = 2.0          # a trained expression at most twice as strong as it was learned
 
-    label: str
-    intensity: float
+
+@dataclass(frozen=True)
+class Mix:
+    """Trained expressions at once, each at its own weight (0..2): their motions add up.
+
+    ``parts`` are (label, weight) pairs, in the order they were added, none at weight 0.
+    A preset button is a mix of one part; the mixer's sliders change one part's weight,
+    like a shape key's (``app.document.solver.ModelSolver.mix_controls`` turns it into drags).
+    """
+
+    parts: tuple[tuple[str, float], ...]
+
+    def __post_init__(self):
+        labels = [label for label, _ in self.parts]
+        if not labels:
+            raise ValueError("a mix needs at least one expression")
+        if len(set(labels)) != len(labels):
+            raise ValueError("an expression appears twice in the mix")
+        for label, weight in self.parts:
+            if not (np.isfinite(weight) and 0.0 < weight <= MAX_WEIGHT):
+                raise ValueError(f"the weight of {label} must be above 0 and at most {MAX_WEIGHT:g}, got {weight}")
+
+    @staticmethod
+    def of(label: str, weight: float) -> "Mix":
+        """One expression at ``weight`` (a preset)."""
+        return Mix(((str(label), _weight(weight)),))
+
+    def weight(self, label: str) -> float:
+        return dict(self.parts).get(label, 0.0)
+
+    def with_weight(self, label: str, weight: float) -> "Mix | None":
+        """This mix with ``label`` at ``weight`` (0 takes it out; None when nothing is left)."""
+        weight = _weight(weight)
+        parts = [(l, w) for l, w in self.parts if l != label]
+        if weight > 0:
+            at = next((k for k, (l, _) in enumerate(self.parts) if l == label), len(parts))
+            parts.insert(at, (str(label), weight))
+        return Mix(tuple(parts)) if parts else None
+
+    @property
+    def name(self) -> str:
+        """"happy 0.6 + surprise 0.4" (the name of a keyframe made of it)."""
+        return " + ".join(f"{label} {weight:.2g}" for label, weight in self.parts)
+
+
+def known_mix_label(label: str) -> str | None:
+    """``label`` as a mix names it (a trained expression, or a FACS action unit ``au12``), or
+    None if it is neither."""
+    import re
+
+    from app.data.pairs import EXPRESSIONS, canonical_label
+
+    text = str(label).strip().lower()
+    if re.fullmatch(r"au\d{1,2}", text):
+        return text
+    text = canonical_label(text)
+    return text if text in EXPRESSIONS else None
+
+
+def _weight(value) -> float:
+    w = float(value)
+    if not (np.isfinite(w) and 0.0 <= w <= MAX_WEIGHT):
+        raise ValueError(f"a weight must be between 0 and {MAX_WEIGHT:g}, got {value}")
+    return w
 
 
 @dataclass(frozen=True, eq=False)
 class KeyframeSpec:
-    """A face of the timeline: how it was made (preset, controls, method) and the face itself.
+    """A face of the timeline: how it was made (mix, controls, method) and the face itself.
 
     ``duration`` is the time in seconds from this keyframe to the next one (for the
     last keyframe: how long it is held at the end).
@@ -78,7 +141,7 @@ class KeyframeSpec:
     name: str
     duration: float
     method: str
-    preset: Preset | None
+    mix: Mix | None
     controls: tuple[Control, ...]
     face: np.ndarray
 
@@ -114,8 +177,14 @@ class Settings:
     export_size: int = 512
     interpolation: str = "controls"
     ease: str = "ease-in-out"
+    export_path: str = ""              # where the last export went ("" : not chosen yet)
+    canvas_view: str = "curves"        # what the canvas shows under the points (CANVAS_VIEWS)
 
     def __post_init__(self):
+        if "\0" in self.export_path or len(self.export_path) > 4096:
+            raise ValueError("the export path is not a usable file name")
+        if self.canvas_view not in CANVAS_VIEWS:
+            raise ValueError(f"unknown canvas view {self.canvas_view!r} (known: {', '.join(CANVAS_VIEWS)})")
         if self.sketch_style not in STYLES:
             raise ValueError(f"unknown sketch style {self.sketch_style!r} (known: {', '.join(STYLES)})")
         if self.export_format not in EXPORT_FORMATS:
@@ -145,8 +214,8 @@ class EditorState:
     neutral : (N, 2) or None -- the corrected neutral landmarks (None while still looking)
     mode : "expression" or "landmarks"
     method : the propagation method (``EDITOR_METHODS``)
-    preset : Preset or None; ``preset_controls`` are the drags it stands for
-    controls : the user's dragged controls (they override preset drags of the same point)
+    mix : Mix or None -- the trained expressions mixed in; ``mix_controls`` are the drags it stands for
+    controls : the user's dragged controls (they override the mix's drags of the same point)
     face : (N, 2) or None -- the propagated expression for the present controls
     held_back : HeldBack or None -- set when the face does not follow the drags all the way
     keyframes : tuple of KeyframeSpec, in play order; ``selected`` is one of them or None
@@ -159,8 +228,8 @@ class EditorState:
     neutral: np.ndarray | None = None
     mode: str = "expression"
     method: str = "map-mp"
-    preset: Preset | None = None
-    preset_controls: tuple[Control, ...] = ()
+    mix: Mix | None = None
+    mix_controls: tuple[Control, ...] = ()
     controls: tuple[Control, ...] = ()
     face: np.ndarray | None = None
     held_back: HeldBack | None = None
@@ -182,8 +251,8 @@ class EditorState:
         return self.neutral is not None
 
     def control_map(self) -> dict[int, tuple[float, float]]:
-        """The drags the model sees: preset drags, overridden by the user's controls."""
-        out = {c.index: c.position for c in self.preset_controls}
+        """The drags the model sees: the mix's drags, overridden by the user's controls."""
+        out = {c.index: c.position for c in self.mix_controls}
         out.update({c.index: c.position for c in self.controls})
         return out
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.document.state import EditorState, KeyframeSpec
+from app.document.state import EditorState
 
 
 def keyframe_times(keyframes) -> list[float]:
@@ -32,16 +32,9 @@ def frame_count(state: EditorState) -> int:
     return max(1, int(round(duration(state.keyframes) * state.settings.export_fps)))
 
 
-def _drags(key: KeyframeSpec, neutral, solver) -> dict:
-    drags = {}
-    if key.preset is not None:
-        drags.update(solver.preset_controls(neutral, key.preset.label, key.preset.intensity))
-    drags.update({c.index: c.position for c in key.controls})
-    return drags
-
-
 def build_timeline(state: EditorState, solver):
     """An ``app.sketch.keyframes.Timeline`` of the state's keyframes."""
+    from app.document.commands import keyframe_drags
     from app.sketch.keyframes import Keyframe, Timeline
 
     if not state.keyframes:
@@ -54,7 +47,7 @@ def build_timeline(state: EditorState, solver):
         keys = [Keyframe(t, geometry=np.asarray(k.face)) for t, k in zip(times, state.keyframes)]
     else:
         for t, k in zip(times, state.keyframes):
-            drags = _drags(k, state.neutral, solver)
+            drags = keyframe_drags(k, state.neutral, solver)
             keys.append(Keyframe(t, controls=drags) if drags else Keyframe(t, geometry=np.asarray(state.neutral)))
     method = state.method
     return Timeline(keys, neutral=np.asarray(state.neutral),

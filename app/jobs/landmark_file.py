@@ -8,8 +8,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from app.jobs.landmarks import LOW_QUALITY, named
+
 SHAPE_SUFFIXES = (".json", ".pts")
-LOW_QUALITY = 0.35           # right fits of the shipped model score 0.45-0.6, wrong ones under 0.35
 
 
 def shape_target(path, k: int | None = None) -> Path:
@@ -18,12 +19,6 @@ def shape_target(path, k: int | None = None) -> Path:
     if path.suffix.lower() not in SHAPE_SUFFIXES:
         raise ValueError(f"output {path} must end in .json or .pts")
     return path if k is None else path.with_name(f"{path.stem}_{k}{path.suffix}")
-
-
-def named(photo, exc: BaseException) -> str:
-    """The error's text, led by the photo's name unless it names it already."""
-    text = str(exc).replace("the image", "the photo").replace("image: ", "")
-    return text if str(photo) in text else f"{photo}: {text}"
 
 
 def _landmarker(model):
@@ -61,7 +56,7 @@ def write_landmarks(photo, target=None, model=None, show=None, all_faces: bool =
         notes = ""
         if getattr(fit, "turned", 0):
             notes += f"; the photo lies turned: {fit.turned} degrees clockwise bring the face upright"
-        if fit.quality < LOW_QUALITY:
+        if fit.quality < LOW_QUALITY:           # app.jobs.landmarks.describe_quality says why
             notes += "; the fit looks unreliable: check the points (--show)"
         lines.append(f"face {k}: quality {fit.quality:.2f} of 1, detector score {fit.score:.2f}, "
                      f"box x={x:.0f} y={y:.0f} w={w:.0f} h={h:.0f}{notes}")

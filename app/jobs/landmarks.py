@@ -28,6 +28,10 @@ SIDE_SUFFIX = ".face80.json"              # hopper.png -> hopper.face80.json
 HAND_SUFFIX = ".hand" + SIDE_SUFFIX       # hopper.png -> hopper.hand.face80.json
 MEAN_FACE = "mean face"
 LANDMARKER = "landmarker"
+# The landmarker's fit quality (``app.asm.Landmarker.quality``): right fits of the shipped
+# model score 0.45-0.6 on HELEN, wrong ones under 0.35.
+LOW_QUALITY = 0.35
+GOOD_QUALITY = 0.45
 
 
 @dataclass(frozen=True)
@@ -75,6 +79,23 @@ def read_landmarks(path, image: np.ndarray | None = None) -> np.ndarray:
     return points
 
 
+def named(photo, exc: BaseException) -> str:
+    """The error's text, led by the photo's name unless it names it already."""
+    text = str(exc).replace("the image", "the photo").replace("image: ", "")
+    return text if str(photo) in text else f"{photo}: {text}"
+
+
+def describe_quality(quality: float) -> str:
+    """The landmarker's fit quality in words: what it is, and what to do about it."""
+    if quality < LOW_QUALITY:
+        verdict = "low: the points may be off the face, check them in Landmarks mode"
+    elif quality < GOOD_QUALITY:
+        verdict = "fair: check the eyes and the mouth"
+    else:
+        verdict = "good"
+    return f"fit quality {quality:.2f} of 1, {verdict}"
+
+
 def _landmarker_placement(image: np.ndarray, landmarker, at) -> Placement:
     """The landmarker's fit; raises ``NoFaceFound`` / ``LandmarkerUnavailable`` (or ImportError)."""
     if landmarker is None:
@@ -87,7 +108,7 @@ def _landmarker_placement(image: np.ndarray, landmarker, at) -> Placement:
         raise ValueError("the landmarker returned no usable shape")
     faces = tuple(landmarker.detect(image)) if hasattr(landmarker, "detect") else ()
     quality = getattr(fit, "quality", None)
-    extra = f" (quality {quality:.2f} of 1)" if isinstance(quality, float) else ""
+    extra = f" ({describe_quality(quality)})" if isinstance(quality, float) else ""
     turned = int(getattr(fit, "turned", 0))
     if at is not None:
         extra = f" on the face you clicked{extra}"
@@ -137,8 +158,6 @@ def photo_landmarks(photo_path, image: np.ndarray, landmarks_path=None, landmark
     if mean_face is None:
         if isinstance(error, ImportError):
             raise ValueError(f"automatic landmarks are not available ({error}); pass --landmarks FILE") from None
-        from app.jobs.landmark_file import named
-
         raise type(error)(named(photo_path, error)) from None
     h, w = image.shape[:2]
     return Placement(np.asarray(mean_face(w, h), dtype=float), MEAN_FACE,

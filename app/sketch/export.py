@@ -59,13 +59,12 @@ def check_output_folder(output: str | os.PathLike) -> None:
     named_as_file = Path(text).suffix.lower() in (".gif", ".mp4", ".png", ".svg", ".jpg", ".jpeg")
     folder_ok = text.endswith(("/", os.sep)) or Path(text).suffix == "" or (target.is_dir() and not named_as_file)
     check_target(target, folder_ok=folder_ok)
+    if folder_ok:
+        _check_frame_folder(target)
 
 
-@contextlib.contextmanager
-def atomic_folder(target: str | os.PathLike):
-    """Yield an empty temporary folder next to ``target``; it becomes ``target`` on success."""
-    target, parent = _folder_of(target)
-    check_target(target, folder_ok=True)
+def _check_frame_folder(target: Path) -> None:
+    """A frame folder may replace a previous one, never a folder of other files or a file."""
     if target.exists() and not target.is_dir():
         raise OSError(f"cannot write frames to {target}: it exists and is not a folder")
     if target.is_dir():
@@ -73,6 +72,14 @@ def atomic_folder(target: str | os.PathLike):
         if foreign:
             raise OSError(f"cannot write frames to {target}: the folder holds other files ({foreign[0]}); "
                           "choose a new or empty folder")
+
+
+@contextlib.contextmanager
+def atomic_folder(target: str | os.PathLike):
+    """Yield an empty temporary folder next to ``target``; it becomes ``target`` on success."""
+    target, parent = _folder_of(target)
+    check_target(target, folder_ok=True)
+    _check_frame_folder(target)
     sweep_stale_temps(target)
     tmp = parent / temp_name(target)
     tmp.mkdir()

@@ -99,6 +99,14 @@ class FrameRenderer:
         self.background = background
         self.photo_warp = PhotoWarp(photo, binding.mesh_, photo_resolution) if style != "sketch" else None
 
+    def with_view(self, view: View) -> "FrameRenderer":
+        """The same renderer framing another ``view`` (the photo's texture is shared)."""
+        import copy
+
+        other = copy.copy(self)
+        other.view = view
+        return other
+
     def _photo_and_lines(self, geometry):
         """The warped photo (mouth painted, lightened under ink for "both") and the ink strokes."""
         vertices = self.binding.mesh_.warp_vertices(geometry)

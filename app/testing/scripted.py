@@ -69,6 +69,14 @@ def click_commands(x, y, button: int = 1, hold: float = 0.2):
             ("mouseup", button), ("sleep", hold)]
 
 
+def file_dialog_points(dpg, width: int = 760, height: int = 480) -> dict:
+    """Viewport pixels of a modal file chooser's "File Name" field and OK button (Dear PyGui
+    centres it in the viewport; measured on 2.3.1 from a screenshot)."""
+    x0 = (dpg.get_viewport_client_width() - width) // 2
+    y0 = (dpg.get_viewport_client_height() - height) // 2
+    return {"name": (x0 + 340, y0 + height - 41), "ok": (x0 + 19, y0 + height - 18)}
+
+
 def item_centre(dpg, tag) -> tuple[int, int]:
     (x, y), (w, h) = dpg.get_item_rect_min(tag), dpg.get_item_rect_size(tag)
     return int(x + w / 2), int(y + h / 2)
@@ -165,7 +173,9 @@ def scenario_main(scenarios: dict, argv=None, editor_kwargs=None) -> int:
     options = getattr(spec, "options", {})
     editor = Editor(autosaver=Autosaver(delay=float(options.get("autosave_delay", 2.0))), **(editor_kwargs or {}))
     app = EditorApp(editor, offer_recovery=options.get("offer_recovery", True))
-    if options.get("open_sample", True):
+    if options.get("open") is not None:          # a path, as on the command line
+        editor.open(options["open"]())
+    elif options.get("open_sample", True):
         editor.open(sample_photo())
 
     def script(app):

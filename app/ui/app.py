@@ -15,14 +15,16 @@ import traceback
 from collections import deque
 from pathlib import Path
 
-import numpy as np
 
 from app.document.actions import ACTIONS, MENUS
 from app.ui import theme
 from app.ui.drawing import Redraw
 from app.ui.input import CanvasInput
 from app.ui.timing import FrameClock, process_age
+from app.ui.window_actions import WindowActions
 
+CANVAS_VIEW_LABELS = {"curves": "photo and curves", "warped": "photo warped to the face", "sketch": "sketch"}
+MODAL_GAP_FRAMES = 3      # frames between one modal dialog closing and the next opening
 LEFT_WIDTH = 292
 RIGHT_WIDTH = 324
 TIMELINE_HEIGHT = 148
@@ -30,7 +32,7 @@ STATUS_HEIGHT = 28
 MENU_HEIGHT = 22
 
 
-class EditorApp(Redraw, CanvasInput):
+class EditorApp(Redraw, CanvasInput, WindowActions):
     """The window around an ``Editor``; ``run()`` shows it until it is closed (or a script ends).
 
     It renders the editor's state and turns input into the editor's method calls; the
@@ -56,9 +58,17 @@ class EditorApp(Redraw, CanvasInput):
         self._preview_key = None
         self._preview_time = 0.0
         self._photo_key = None
+        self._framed = None
+        self._canvas_key = None           # what the canvas's warped photo / sketch was rendered for
+        self._canvas_time = 0.0
+        self.before = False               # the before/after key is held: the neutral is shown
         self._pan_from = None
         self._mods: set[str] = set()
         self._layout_size = None
+        self._recovery_offer = None       # a crashed editor's work, waiting for the screen to be free
+        self._modal_seen = -MODAL_GAP_FRAMES  # the last frame a modal dialog was on screen
+        self._after_modal = deque()            # what a dialog's answer opens next (once it has gone)
+        self._after_save = None           # what Save as… was asked for (quitting, opening)
         self.errors: list[str] = []  # unexpected exceptions caught in callbacks (tests read these)
         self._build()
 
@@ -74,8 +84,11 @@ class EditorApp(Redraw, CanvasInput):
         installed = theme.install(dpg)
         self.fonts, self.themes = installed["fonts"], installed
         w, h = self.size
+        # the close button asks about unsaved work first (``quit``): the viewport does not close
+        # by itself, Dear PyGui calls the exit callback instead
         dpg.create_viewport(title=self.title, width=w, height=h, x_pos=self.pos[0], y_pos=self.pos[1],
-                            min_width=900, min_height=600, clear_color=theme.BG)
+                            min_width=900, min_height=600, clear_color=theme.BG, disable_close=True)
+        dpg.set_exit_callback(lambda: self.act(self.quit))
         # no window background: the viewport's clear colour is the same, and software OpenGL
         # pays for every full-screen fill
         with dpg.window(tag="main", no_scrollbar=True, no_background=True):
@@ -91,6 +104,8 @@ class EditorApp(Redraw, CanvasInput):
                 dpg.bind_item_theme(bar, self.themes["status"])
                 with dpg.group(horizontal=True):
                     self.status_text = dpg.add_text("")
+                    with dpg.tooltip(self.status_text):
+                        self.status_tip = dpg.add_text("", wrap=700)
                     self.perf_text = dpg.add_text("", color=theme.TEXT_DIM)
         if "small" in self.fonts:
             dpg.bind_item_font(self.perf_text, self.fonts["small"])
@@ -127,7 +142,15 @@ class EditorApp(Redraw, CanvasInput):
             self.title_text = dpg.add_text("", color=theme.TEXT_DIM)
 
     def _view_toggles(self) -> None:
+        from app.document.state import CANVAS_VIEWS
+
         dpg = self.dpg
+        dpg.add_separator()
+        self.canvas_view_items = {}
+        for mode in CANVAS_VIEWS:
+            self.canvas_view_items[mode] = dpg.add_menu_item(
+                label=f"Canvas: {CANVAS_VIEW_LABELS[mode]}", check=True, user_data=mode,
+                callback=lambda s, a, u: self.act(self.editor.set_canvas_view, u))
         dpg.add_separator()
         self.view_items = {}
         for key, label in (("show_curves", "Feature curves"), ("show_points", "Landmark points"),
@@ -151,7 +174,7 @@ class EditorApp(Redraw, CanvasInput):
             dpg.add_menu_item(label="(none yet)", enabled=False, parent=self.recent_menu)
         for path in items:
             dpg.add_menu_item(label=path, parent=self.recent_menu,
-                              callback=lambda s, a, u: self.act(self.open_path, u), user_data=path)
+                              callback=lambda s, a, u: self.act(self.open_recent, u), user_data=path)
 
     def _layout(self) -> None:
         dpg = self.dpg
@@ -210,6 +233,8 @@ class EditorApp(Redraw, CanvasInput):
         dpg.run_callbacks(dpg.get_callback_queue())
 
     def _after_first_frame(self) -> None:
+        """Look for a crashed editor's work; it is offered once no other message is on screen
+        (a photo on the command line that failed to open shows its error first)."""
         if not self.offer_recovery:
             return
         from app.document.recovery import find_recoverable
@@ -217,7 +242,7 @@ class EditorApp(Redraw, CanvasInput):
         autosaver = self.editor.autosaver
         items = find_recoverable(own=autosaver.path if autosaver is not None else None)
         if items:
-            self.dialogs.offer_recovery(items[0])
+            self._recovery_offer = items[0]
 
     def act(self, fn, *args, **kwargs):
         """Run an interface action; anything unexpected is shown, logged, and survived."""
@@ -235,79 +260,24 @@ class EditorApp(Redraw, CanvasInput):
         self.editor.fail(f"Unexpected error (the editor keeps running): {text}", "Unexpected error")
 
     def _show_alerts(self) -> None:
-        if self.editor.alerts and not self.dialogs.alert_visible() and not self.dialogs.recovery_visible():
+        """One message at a time: the editor's alerts in order, then the recovery offer.
+
+        A modal opened in the frames right after another one closed is closed again by Dear
+        PyGui (2.3.1: its popup is still being dismissed), so the next one waits a few frames.
+        """
+        if self.dialogs.modal_visible():
+            self._modal_seen = self.frames
+            return
+        if self.frames - self._modal_seen < MODAL_GAP_FRAMES:
+            return
+        if self._after_modal:
+            self._after_modal.popleft()()
+        elif self.editor.alerts:
             title, message = self.editor.alerts.popleft()
             self.dialogs.show_alert(title, message)
-
-    # -- the window's own actions (menus, keys, panels) ----------------------------
-    def ask_open(self) -> None:
-        self.dialogs.ask_open()
-
-    def ask_save(self) -> None:
-        self.dialogs.ask_save()
-
-    def show_shortcuts(self) -> None:
-        self.dialogs.show_shortcuts()
-
-    def quit(self) -> None:
-        self.dpg.stop_dearpygui()
-
-    def open_path(self, path: str) -> None:
-        self.editor.stop_play()
-        self.editor.open(path)
-        self._fill_recent()
-
-    def save(self) -> None:
-        if not self.editor.save():
-            self.dialogs.ask_save()
-
-    def save_as(self, path: str) -> None:
-        self.editor.save(path)
-        self._fill_recent()
-
-    def _fit_default(self) -> None:
-        state = self.editor.state
-        if state.neutral is not None and state.photo is not None:
-            lo, hi = np.min(state.neutral, 0), np.max(state.neutral, 0)
-            face_area = float(np.prod(hi - lo))
-            if face_area < 0.3 * state.photo.width * state.photo.height:
-                self.fit_face()
-                return
-        self.canvas.fit()
-
-    def fit_face(self) -> None:
-        from app.sketch.view import head_box
-
-        state = self.editor.state
-        if state.neutral is None or state.photo is None:
-            self.canvas.fit()
-            return
-        self.canvas.fit(head_box(np.asarray(state.neutral), (state.photo.width, state.photo.height),
-                                 aspect=self.canvas.width / self.canvas.height))
-        self._canvas_rev = -1
-
-    def fit_photo(self) -> None:
-        self.canvas.fit()
-        self._canvas_rev = -1
-
-    def apply_preset(self, label: str) -> None:
-        self.editor.apply_preset(label, float(self.dpg.get_value(self.tools.intensity)))
-
-    def export(self) -> None:
-        path = self.dpg.get_value(self.output.path).strip()
-        if not path:
-            self.dialogs.ask_export_path()
-            return
-        self.editor.start_export(path)
-
-    def answer_recovery(self, item, answer: str) -> None:
-        from app.document import recovery
-
-        if answer == "recover":
-            self.editor.recover(item)
-        elif answer == "decline":
-            target = recovery.decline(item)
-            self.editor.say(f"Put the autosave aside in {target}")
+        elif self._recovery_offer is not None:
+            item, self._recovery_offer = self._recovery_offer, None
+            self.dialogs.offer_recovery(item)
 
     # -- for scripts (tests, screenshots) --------------------------------------------
     def screen_point(self, index: int) -> tuple[int, int]:

@@ -35,6 +35,10 @@ class Canvas:
         self.drawlist = dpg.add_drawlist(self.width, self.height, parent=parent)
         d = self.drawlist
         self._photo = dpg.draw_image(self._blank, (0, 0), (1, 1), parent=d)
+        # the warped photo or the sketch, rendered for a view of the canvas (``show_rendered``)
+        self._rendered = dpg.draw_image(self._blank, (0, 0), (1, 1), parent=d, show=False)
+        self._rendered_texture = None
+        self._rendered_view = None
         self._layers = {name: dpg.add_draw_layer(parent=d)
                         for name in ("ghost", "curves", "tracks", "points", "controls", "overlay")}
         self._curve_items: dict[str, int] = {}
@@ -99,6 +103,7 @@ class Canvas:
         """Show ``image`` (BGR) stretched over a photo of ``size`` = (w, h) pixels (its own by default)."""
         dpg = self.dpg
         old = self._texture
+        self.show_rendered(None)
         if image is None:
             self._texture = None
             dpg.configure_item(self._photo, texture_tag=self._blank)
@@ -118,6 +123,32 @@ class Canvas:
             dpg.delete_item(old)
         self.fit()
 
+    def show_rendered(self, bgr: np.ndarray | None, view=None) -> None:
+        """Show ``bgr``, rendered through ``view`` (an ``app.sketch.view.View`` of the canvas), over
+        the photo; None shows the photo again."""
+        dpg, old = self.dpg, self._rendered_texture
+        if bgr is None:
+            self._rendered_texture = self._rendered_view = None
+            dpg.configure_item(self._rendered, show=False)
+        else:
+            h, w = bgr.shape[:2]
+            self._rendered_texture = dpg.add_static_texture(w, h, to_rgba(bgr), parent=self._registry)
+            self._rendered_view = view
+            dpg.configure_item(self._rendered, texture_tag=self._rendered_texture)
+            self._place_rendered()
+        if old is not None:
+            dpg.delete_item(old)
+
+    def _place_rendered(self) -> None:
+        """Where the rendered picture lies under the present zoom and pan (it was rendered for
+        an earlier one while the next render waits its turn)."""
+        v = self._rendered_view
+        if v is None:
+            return
+        corners = v.invert(np.array([[0.0, 0.0], [float(v.size[0]), float(v.size[1])]]))
+        a, b = self.view.to_canvas(corners)
+        self.dpg.configure_item(self._rendered, pmin=tuple(a), pmax=tuple(b), show=True)
+
     # -- drawing ---------------------------------------------------------------
     def _polyline(self, store: dict, key: str, layer: str, points, color, thickness: float) -> None:
         item = store.get(key)
@@ -136,6 +167,7 @@ class Canvas:
                                pmax=tuple(self.view.to_canvas((w, h))), show=True)
         else:
             dpg.configure_item(self._photo, show=False)
+        self._place_rendered()
         curve_colour = theme.CURVE if mode == "expression" else theme.CURVE_LANDMARKS
         for store, lines, layer, colour, width in ((self._curve_items, scene.curves, "curves", curve_colour, 1.6),
                                                    (self._ghost_items, scene.ghost, "ghost", theme.GHOST, 1.2)):
@@ -155,7 +187,8 @@ class Canvas:
             dpg.configure_item(self._hover, show=False)
         dpg.configure_item(self._message, text=message, pos=(20, 20))
         dpg.configure_item(self._zoom, text=f"{self.view.scale * 100:.0f} %   ·   wheel: zoom   ·   drag the "
-                                            "background: pan   ·   F: fit" if self.image_size else "")
+                                            "background: pan   ·   F: fit   ·   V: view   ·   hold \\: before"
+                           if self.image_size else "")
 
     def _draw_points(self, points) -> None:
         dpg = self.dpg

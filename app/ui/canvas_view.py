@@ -50,3 +50,14 @@ class CanvasView:
 
     def panned(self, dx: float, dy: float) -> "CanvasView":
         return CanvasView(self.scale, (self.offset[0] + float(dx), self.offset[1] + float(dy)))
+
+
+def face_box(points, margin: float = 0.12, forehead: float = 0.3) -> tuple[float, float, float, float]:
+    """The region the editor opens on: the landmarks' box with ``margin`` of the face's size on
+    each side and ``forehead`` above the brows (the points fill most of the canvas)."""
+    p = np.asarray(points, dtype=float)
+    lo, hi = p.min(0), p.max(0)
+    size = float(max(hi - lo))
+    return (float(lo[0] - margin * size), float(lo[1] - forehead * size),
+            float(hi[0] + margin * size), float(hi[1] + margin * size))
+

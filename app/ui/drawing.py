@@ -15,14 +15,21 @@ from app.ui.scene import build_scene
 from app.ui.timing import summary
 
 PREVIEW_INTERVAL = 0.25      # seconds between sketch previews while dragging or playing (each costs ~8 ms)
+CANVAS_INTERVAL = 0.12       # seconds between renders of the warped photo / sketch canvas while busy
+CANVAS_RENDER_SIDE = 1400    # longest side of the canvas render when idle (half of it while busy)
+CANVAS_STYLES = {"warped": "photo", "sketch": "sketch"}    # canvas view -> FrameRenderer style
 
 
 class Redraw:
     """State -> widgets, for ``EditorApp``."""
 
     def _shown(self):
-        """The face to draw: the playing frame, else the state's (None)."""
-        return self.editor.playing_face()
+        """The face to draw instead of the state's: the playing frame, the neutral while the
+        before/after key is held; else None (the state's own)."""
+        playing = self.editor.playing_face()
+        if playing is None and self.before and self.editor.state.ready:
+            return self.editor.state.neutral
+        return playing
 
     def update_canvas(self) -> None:
         ed = self.editor
@@ -32,6 +39,10 @@ class Redraw:
             self._photo_key = photo_key
             size = (state.photo.width, state.photo.height) if state.photo else None
             self.canvas.set_photo(ed.photo, size)
+            self._fit_default()
+        framed = (photo_key, state.neutral is not None)
+        if framed != self._framed:             # the landmarks arrived: frame the face
+            self._framed = framed
             self._fit_default()
         scene = build_scene(state, self.canvas.view, self._shown())
         if not state.photo:
@@ -57,10 +68,13 @@ class Redraw:
             self.output.sync(ed)
             for key, item in self.view_items.items():
                 self.dpg.set_value(item, getattr(ed.state.settings, key))
+            for mode, item in self.canvas_view_items.items():
+                self.dpg.set_value(item, ed.state.settings.canvas_view == mode)
             self.timeline.sync(ed, ed.playhead())
         elif ed.export_job is not None:
             self.output.sync(ed)
         self._update_preview()
+        self._update_canvas_view()
         self._status()
 
     def _update_preview(self) -> None:
@@ -84,10 +98,64 @@ class Redraw:
             rgba = None
         self.output.show_pixels(rgba)
 
+    def _update_canvas_view(self) -> None:
+        """The warped photo or the sketch under the points, when the canvas shows one: rendered
+        for the canvas's zoom and pan when the face or the framing changed, at most every
+        ``CANVAS_INTERVAL`` and at half resolution while dragging or playing."""
+        from app.sketch.view import View
+
+        ed = self.editor
+        mode = ed.state.settings.canvas_view
+        if mode not in CANVAS_STYLES or ed.preview.assets is None or ed.photo is None:
+            if self._canvas_key is not None:
+                self._canvas_key = None
+                self.canvas.show_rendered(None)
+            return
+        face = self._shown()
+        face = ed.state.shown_face() if face is None else face
+        busy = ed.gesture is not None or ed.playback is not None or self._pan_from is not None
+        v, size = self.canvas.view, (self.canvas.width, self.canvas.height)
+        key = (id(face), mode, v, size, id(ed.preview.assets), busy)
+        now = time.perf_counter()
+        if key == self._canvas_key or (busy and now - self._canvas_time < CANVAS_INTERVAL):
+            return
+        self._canvas_key, self._canvas_time = key, now
+        k = min(1.0, CANVAS_RENDER_SIDE / max(size)) * (0.5 if busy else 1.0)
+        view = View(v.scale * k, (v.offset[0] * k, v.offset[1] * k),
+                    (max(2, round(size[0] * k)), max(2, round(size[1] * k))))
+        try:
+            image = ed.preview.render_view(face, CANVAS_STYLES[mode], view)
+        except ValueError as exc:
+            ed.say(f"Canvas view: {exc}", "warning")
+            image = None
+        self.canvas.show_rendered(image, view)
+
+    def _clipped(self, text: str, width: float) -> str:
+        """``text`` cut with "…" to fit ``width`` pixels (the whole message is in the dialog or the
+        tooltip), so the timing beside it stays on the bar."""
+        key = (text, int(width))
+        if key == getattr(self, "_clip_memo", (None,))[0]:
+            return self._clip_memo[1]
+        size = self.dpg.get_text_size(text)
+        out = text
+        if size and size[0] > width > 0:
+            lo, hi = 0, len(text)
+            while lo < hi:                                  # the longest prefix that fits
+                mid = (lo + hi + 1) // 2
+                fits = (self.dpg.get_text_size(text[:mid] + "…") or (0,))[0] <= width
+                lo, hi = (mid, hi) if fits else (lo, mid - 1)
+            out = text[:lo].rstrip() + "…"
+        self._clip_memo = (key, out)
+        return out
+
     def _status(self) -> None:
         dpg, ed = self.dpg, self.editor
         colour = {"info": theme.TEXT, "warning": theme.WARNING, "error": theme.ERROR}[ed.status.level]
-        dpg.set_value(self.status_text, ed.status.text)
+        small = self.fonts.get("small", 0)
+        perf_width = (dpg.get_text_size(dpg.get_value(self.perf_text), font=small) or (0,))[0]
+        room = dpg.get_viewport_client_width() - perf_width - 40
+        dpg.set_value(self.status_text, self._clipped(ed.status.text, room))
+        dpg.set_value(self.status_tip, ed.status.text)
         dpg.configure_item(self.status_text, color=colour)
         med, p95 = summary(self.update_ms)
         start = f"start {self.first_frame_s:.2f} s" if self.first_frame_s is not None else ""

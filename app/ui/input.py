@@ -9,10 +9,15 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
 from app.document.actions import action_for_key
+
+DEAD_ZONE = 28.0      # canvas pixels around the points where a missed press does not pan
 
 # Dear PyGui key constants by the names the action table uses.
 NAMED_KEYS = {"Delete": "mvKey_Delete", "Space": "mvKey_Spacebar"}
+BEFORE_AFTER_KEY = "mvKey_Backslash"     # held: the neutral face (before), released: the expression
 
 
 class CanvasInput:
@@ -31,7 +36,7 @@ class CanvasInput:
         return self.canvas.to_local(self.dpg.get_mouse_pos(local=False))
 
     def _modal_open(self) -> bool:
-        return self.dialogs.alert_visible() or self.dialogs.recovery_visible()
+        return self.dialogs.modal_visible() or self.dialogs.chooser_visible()
 
     def on_mouse_down(self, button) -> None:
         dpg = self.dpg
@@ -42,12 +47,21 @@ class CanvasInput:
         radius = self.canvas.pick_radius_image()
         if button == dpg.mvMouseButton_Left:
             self.editor.stop_play()
-            if not self.act(self.editor.pointer_down, image_xy, "left", radius):
-                self._pan_from = local
+            if not self.act(self.editor.pointer_down, image_xy, "left", radius) and not self._near_miss(local):
+                self._pan_from = local          # the background, well away from every point: pan
         elif button == dpg.mvMouseButton_Right:
             self.act(self.editor.pointer_down, image_xy, "right", radius)
         elif button == dpg.mvMouseButton_Middle:
             self._pan_from = local
+
+    def _near_miss(self, local) -> bool:
+        """The press missed a point but was close to one: it was meant for the point, so it
+        does not pan the photo away (the middle button always pans)."""
+        face = self.editor.state.shown_face()
+        if face is None:
+            return False
+        d = np.hypot(*(self.canvas.view.to_canvas(face) - np.asarray(local, dtype=float)).T)
+        return bool(d.min() <= DEAD_ZONE)
 
     def on_mouse_move(self) -> None:
         local = self._mouse_local()
@@ -68,6 +82,8 @@ class CanvasInput:
             self._canvas_rev = -1
         elif self.canvas.contains(local) and self.dpg.is_item_hovered(self.canvas.drawlist):
             self.act(ed.hover, self.canvas.to_image(local), self.canvas.pick_radius_image())
+        elif ed.hovered is not None:            # the pointer left the canvas: no hover ring
+            self.act(ed.hover, None, 0.0)
 
     def on_mouse_up(self, button) -> None:
         self._pan_from = None
@@ -92,8 +108,17 @@ class CanvasInput:
             return "shift"
         return None
 
+    def _before_after(self, key, held: bool) -> bool:
+        if key != getattr(self.dpg, BEFORE_AFTER_KEY, None) or (held and self._typing()):
+            return False
+        if self.before != held:
+            self.before = held
+            self._canvas_rev = -1
+        return True
+
     def on_key_up(self, key) -> None:
         self._mods.discard(self._modifier(key))
+        self._before_after(key, False)
 
     def on_key(self, key) -> None:
         # Modifiers are tracked from the ordered press/release callbacks: asking is_key_down() when
@@ -102,7 +127,7 @@ class CanvasInput:
         if mod is not None:
             self._mods.add(mod)
             return
-        if self._modal_open():
+        if self._modal_open() or self._before_after(key, True):
             return
         name = self._key_names().get(key)
         action = action_for_key(name, self._mods) if name else None

@@ -12,7 +12,9 @@ import numpy as np
 from app.ui import theme
 from app.document.preview import PREVIEW_SIZE
 from app.animation.methods import get_method
+from app.document.files import CANCELLED
 from app.document.state import EDITOR_METHODS, EXPORT_FORMATS
+from app.wording import counted
 
 FORMAT_LABELS = {"gif": "GIF animation", "mp4": "MP4 video (H.264)", "png": "PNG frames (folder)",
                  "svg": "SVG frames (folder)"}
@@ -31,7 +33,7 @@ def _key(mapping: dict, label: str) -> str:
 
 
 class ToolPanel:
-    """Mode, landmarks, presets, solver, display, model information."""
+    """Mode, landmarks, the expression mix, solver, display, model information."""
 
     def __init__(self, dpg, app, parent, width: int):
         self.dpg, self.app = dpg, app
@@ -52,16 +54,16 @@ class ToolPanel:
                                                callback=lambda s, a: app.act(app.editor.set_setting, mirror=a))
                 dpg.add_button(label="Reset", callback=lambda: app.act(app.editor.reset_landmarks))
             dpg.add_separator()
-            _title(dpg, "EXPRESSION PRESETS", fonts)
-            half = (width - 30) // 2
-            for row in range(0, len(labels), 2):
-                with dpg.group(horizontal=True):
-                    for label in labels[row:row + 2]:
-                        dpg.add_button(label=label.capitalize(), width=half, tag=f"preset_{label}",
-                                       callback=lambda s, a, u: app.act(app.apply_preset, u), user_data=label)
-            self.intensity = dpg.add_slider_float(label="Intensity", default_value=1.0, min_value=0.0,
-                                                  max_value=2.0, format="%.2f", width=width - 100,
-                                                  callback=lambda s, a: app.act(app.editor.preset_intensity, a))
+            _title(dpg, "EXPRESSION MIX", fonts)
+            self.weights = {}
+            for label in labels:
+                self._mix_row(label, label.capitalize(), width)
+            units = app.editor.solver.action_units()
+            self.units = units
+            if units:
+                with dpg.collapsing_header(label="Action units (FACS)", default_open=False):
+                    for unit in units:
+                        self._mix_row(unit, unit.upper(), width)
             dpg.add_separator()
             _title(dpg, "SOLVER", fonts)
             self.method = dpg.add_combo([METHOD_LABELS[m] for m in EDITOR_METHODS], width=width - 24,
@@ -71,10 +73,26 @@ class ToolPanel:
             self.solve_text = dpg.add_text("", color=theme.TEXT_DIM, wrap=width - 24)
             with dpg.group(horizontal=True):
                 dpg.add_button(label="Clear all controls", callback=lambda: app.act(app.editor.clear_controls))
-                dpg.add_button(label="Clear preset", callback=lambda: app.act(app.editor.clear_preset))
+                dpg.add_button(label="Clear mix", callback=lambda: app.act(app.editor.clear_mix))
             dpg.add_separator()
             with dpg.collapsing_header(label="Model", default_open=False):
                 self.model_text = dpg.add_text("", wrap=width - 30, color=theme.TEXT_DIM)
+
+    def _mix_row(self, label: str, text: str, width: int) -> None:
+        """A mixer row: a button that sets this expression alone, a slider for its weight."""
+        dpg, app = self.dpg, self.app
+        with dpg.group(horizontal=True):
+            button = dpg.add_button(label=text, width=86, tag=f"preset_{label}", user_data=label,
+                                    callback=lambda s, a, u: app.act(app.editor.apply_preset, u, 1.0))
+            with dpg.tooltip(button):
+                dpg.add_text(f"{text} alone; the slider mixes it with the others")
+            slider = dpg.add_slider_float(default_value=0.0, min_value=0.0, max_value=2.0, format="%.2f",
+                                          width=width - 118, tag=f"weight_{label}", user_data=label,
+                                          callback=lambda s, a, u: app.act(app.editor.set_mix_weight, u, a))
+        with dpg.item_handler_registry() as handlers:
+            dpg.add_item_deactivated_after_edit_handler(callback=lambda: app.act(app.editor.end_slider))
+        dpg.bind_item_handler_registry(slider, handlers)
+        self.weights[label] = slider
 
     def sync(self, editor) -> None:
         dpg, s = self.dpg, editor.state
@@ -84,15 +102,15 @@ class ToolPanel:
                       "Drag points onto the face to correct them; nothing else moves.")
         dpg.set_value(self.source, f"Source: {s.landmark_source}" if s.photo else "No photo")
         dpg.set_value(self.mirror, s.settings.mirror)
-        if s.preset is not None and not dpg.is_item_active(self.intensity):
-            dpg.set_value(self.intensity, s.preset.intensity)
-        for label in self.labels:
-            active = s.preset is not None and s.preset.label == label
-            dpg.bind_item_theme(f"preset_{label}", self.app.themes["accent"] if active else 0)
+        for label, slider in self.weights.items():
+            weight = s.mix.weight(label) if s.mix is not None else 0.0
+            if not dpg.is_item_active(slider):
+                dpg.set_value(slider, weight)
+            dpg.bind_item_theme(f"preset_{label}", self.app.themes["accent"] if weight > 0 else 0)
         dpg.set_value(self.method, METHOD_LABELS[s.method])
         n = len(s.controls)
         dpg.set_value(self.solve_text, f"{n} control{'s' * (n != 1)}"
-                      + (f" + {len(s.preset_controls)} preset drags" if s.preset_controls else "")
+                      + (f" + {len(s.mix_controls)} drags of the mix" if s.mix_controls else "")
                       + f"\nlast solve {editor.solver.last_ms:.2f} ms")
 
     def show_model(self, info: dict) -> None:
@@ -145,7 +163,9 @@ class OutputPanel:
                                  "is solved by the model (natural in-betweens); blend = the keyframe faces\n"
                                  "are blended point by point.")
             with dpg.group(horizontal=True):
-                self.path = dpg.add_input_text(default_value="", width=width - 70, hint="output file")
+                self.path = dpg.add_input_text(default_value="", width=width - 70, hint="output file",
+                                               callback=lambda s, a: app.act(app.editor.set_setting,
+                                                                             export_path=a.strip()))
                 dpg.add_button(label="…", width=30, callback=lambda: app.act(app.dialogs.ask_export_path))
             with dpg.group(horizontal=True):
                 self.export = dpg.add_button(label="Export", width=80, callback=lambda: app.act(app.export))
@@ -162,11 +182,8 @@ class OutputPanel:
         dpg.set_value(self.fps, s.export_fps)
         dpg.set_value(self.size, s.export_size)
         dpg.set_value(self.interp, INTERPOLATION_LABELS[s.interpolation])
-        if not dpg.get_value(self.path) and editor.state.photo is not None:
-            from pathlib import Path
-
-            p = Path(editor.state.photo.path)
-            dpg.set_value(self.path, str(p.with_name(p.stem + "_expression.gif")))
+        if editor.state.photo is not None and not dpg.is_item_active(self.path):
+            dpg.set_value(self.path, editor.export_destination())
         assets = editor.preview.assets
         dpg.set_value(self.preview_text, "drawing the sketch…" if assets is None and editor.state.ready
                       else (f"{assets.strokes} strokes, warped and drawn in {editor.preview.last_ms:.1f} ms"
@@ -174,13 +191,20 @@ class OutputPanel:
         job = editor.export_job
         dpg.configure_item(self.cancel, enabled=job is not None)
         if job is not None:
-            dpg.set_value(self.progress, job.fraction)
-            dpg.configure_item(self.progress, overlay=f"{job.fraction * 100:.0f} %")
+            progress, overlay, result = job.fraction, f"{job.fraction * 100:.0f} %", ""
+        elif editor.export_error is not None:
+            cancelled = editor.export_error == CANCELLED
+            progress, overlay = 0.0, "cancelled" if cancelled else "failed"
+            result = editor.export_error if cancelled else f"Not exported: {editor.export_error}"
         elif editor.last_export is not None:
             r = editor.last_export
-            dpg.set_value(self.progress, 1.0)
-            dpg.configure_item(self.progress, overlay="done")
-            dpg.set_value(self.result, f"{r['frames']} frames in {r['seconds']:.1f} s: {r['path']}")
+            progress, overlay = 1.0, "done"
+            result = f"{counted(r['frames'], 'frame')} in {r['seconds']:.1f} s: {r['path']}"
+        else:
+            progress, overlay, result = 0.0, "", ""
+        dpg.set_value(self.progress, progress)
+        dpg.configure_item(self.progress, overlay=overlay)
+        dpg.set_value(self.result, result)
 
     @staticmethod
     def _grey(size: int) -> np.ndarray:
@@ -236,7 +260,7 @@ class TimelinePanel:
         dpg, s = self.dpg, editor.state
         keys = s.keyframes
         total = duration(keys)
-        dpg.set_value(self.info, f"{len(keys)} keyframes · {total:.2f} s · {frame_count(s) if keys else 0} frames "
+        dpg.set_value(self.info, f"{counted(len(keys), 'keyframe')} · {total:.2f} s · {counted(frame_count(s), 'frame')} "
                                  f"at {s.settings.export_fps:g} fps" if keys else
                       "Add the face on screen as a keyframe, then change it and add another")
         dpg.configure_item(self.play, label="Stop" if playhead is not None else "Play")

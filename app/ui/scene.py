@@ -61,8 +61,11 @@ def curve_polylines(face: np.ndarray, layout_name: str = "face80") -> dict:
 
 
 def build_scene(state: EditorState, view: CanvasView, face: np.ndarray | None = None) -> Scene:
-    """The scene of ``state`` (or of ``face`` instead of the state's, e.g. while playing)."""
-    face = state.shown_face() if face is None else face
+    """The scene of ``state``, or of ``face`` instead of the state's (a frame while playing, the
+    neutral for before/after): then without the controls, tracks and links, which belong to
+    the state's own face."""
+    own = face is None
+    face = state.shown_face() if own else face
     if face is None:
         return Scene({}, {}, None, (), {}, None)
     s = state.settings
@@ -73,7 +76,7 @@ def build_scene(state: EditorState, view: CanvasView, face: np.ndarray | None = 
         ghost = {k: view.to_canvas(v) for k, v in curve_polylines(state.neutral).items()}
     marks, tracks, links = (), {}, np.zeros((0, 2, 2))
     points = view.to_canvas(face)
-    if expression:
+    if expression and own:
         user = {c.index for c in state.controls}
         marks = tuple(ControlMark(i, tuple(float(v) for v in view.to_canvas(p)), i in user)
                       for i, p in sorted(state.control_map().items()))
