@@ -1,0 +1,60 @@
+"""Where the editor suggests saving: beside the user's photo, never inside the installation."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+from app.document import places
+from app.paths import PROJECT_ROOT, sample_photo
+
+
+def test_a_users_photo_gets_its_own_folder(tmp_path):
+    photo = tmp_path / "me.jpg"
+    photo.write_bytes(b"")
+    assert places.suggested_session_path(photo) == tmp_path / "me.mien.json"
+    assert places.suggested_export_path(photo) == tmp_path / "me_expression.gif"
+
+
+def test_the_bundled_sample_gets_a_user_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert places.suggested_session_path(sample_photo()) == tmp_path / "hopper.mien.json", \
+        "the current directory, when it is writable and not inside the installation"
+    monkeypatch.chdir(PROJECT_ROOT)
+    home = tmp_path / "home"
+    (home / "Bilder").mkdir(parents=True)
+    (home / ".config").mkdir()
+    (home / ".config" / "user-dirs.dirs").write_text('XDG_PICTURES_DIR="$HOME/Bilder"\n')
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(home / ".config"))
+    assert places.user_folder(home=home) == home / "Bilder", "the desktop's pictures folder, localised"
+    (home / ".config" / "user-dirs.dirs").unlink()
+    (home / "Documents").mkdir()
+    assert places.user_folder(home=home) == home / "Documents"
+    assert places.user_folder(cwd=home / "absent", home=tmp_path / "nohome") == tmp_path / "nohome"
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root may write to any folder")
+def test_a_photo_in_a_read_only_folder_gets_a_user_folder(tmp_path, monkeypatch):
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    (folder / "x.png").write_bytes(b"")
+    folder.chmod(0o555)
+    monkeypatch.chdir(tmp_path)
+    try:
+        assert places.output_folder(folder / "x.png") == tmp_path
+    finally:
+        folder.chmod(0o755)
+
+
+def test_typed_paths_and_the_choosers_answer(tmp_path):
+    from app.ui.dialogs import chosen_path
+
+    assert places.typed_path("/abs/x.json", tmp_path) == places.Path("/abs/x.json")
+    assert places.typed_path("~/x.json", tmp_path) == places.Path.home() / "x.json"
+    assert places.typed_path("sub/x.json", tmp_path) == tmp_path / "sub" / "x.json"
+    # what Dear PyGui 2.3.1's chooser answered when "/tmp/w/abs.mien.json" was typed in .../sub
+    answer = {"file_path_name": "/tmp/w/sub//tmp/w/abs.mien.json", "file_name": "/tmp/w/abs.mien.json",
+              "current_path": "/tmp/w/sub"}
+    assert chosen_path(answer) == "/tmp/w/abs.mien.json"
+    assert chosen_path({"file_path_name": "/a/b.png", "file_name": "b.png", "current_path": "/a"}) == "/a/b.png"
