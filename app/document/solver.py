@@ -15,6 +15,11 @@ import numpy as np
 PRESET_CONTROLS = "paper15"     # the points a preset drags (the paper's 15 controls, Sect. 5.4)
 
 
+def _action_unit(label: str) -> int | None:
+    """12 for a mix's "au12", None for an expression's label."""
+    return int(label[2:]) if label.startswith("au") and label[2:].isdigit() else None
+
+
 class ModelSolver:
     """``propagate`` and ``mix_controls`` for ``app.document.commands``.
 
@@ -52,16 +57,17 @@ class ModelSolver:
         total: dict[int, np.ndarray] = {}
         with self.lock:
             for label, weight in mix.parts:
-                for i, p in self.model.preset_targets(neutral, label, float(weight), PRESET_CONTROLS).items():
+                unit = _action_unit(label)
+                targets = (self.model.au_targets(neutral, {unit: float(weight)}, PRESET_CONTROLS) if unit
+                           else self.model.preset_targets(neutral, label, float(weight), PRESET_CONTROLS))
+                for i, p in targets.items():
                     total[int(i)] = total.get(int(i), 0.0) + (np.asarray(p, dtype=float) - neutral[int(i)])
         return {i: tuple(float(v) for v in neutral[i] + d) for i, d in sorted(total.items())}
 
     def action_units(self) -> tuple[str, ...]:
-        """The FACS action units the model has learned motions for ("au1", "au12", …), if any."""
-        import re
-
-        units = [l for l in self.model.labels_ if re.fullmatch(r"au\d{1,2}", str(l))]
-        return tuple(sorted(units, key=lambda l: int(l[2:])))
+        """The FACS action units the model has learned mean motions for, as a mix names them
+        ("au1", "au12", …); none for a model trained on pairs that record no action units."""
+        return tuple(f"au{n}" for n in sorted(getattr(self.model, "action_units_", ())))
 
     def labels(self) -> tuple[str, ...]:
         from app.data.pairs import EXPRESSIONS

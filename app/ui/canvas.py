@@ -130,6 +130,7 @@ class Canvas:
         if bgr is None:
             self._rendered_texture = self._rendered_view = None
             dpg.configure_item(self._rendered, show=False)
+            dpg.configure_item(self._photo, show=self.image_size is not None)
         else:
             h, w = bgr.shape[:2]
             self._rendered_texture = dpg.add_static_texture(w, h, to_rgba(bgr), parent=self._registry)
@@ -163,8 +164,9 @@ class Canvas:
         dpg = self.dpg
         if self.image_size is not None:
             w, h = self.image_size
+            # under a rendered canvas the photo is not drawn: software OpenGL pays for every fill
             dpg.configure_item(self._photo, pmin=tuple(self.view.to_canvas((0, 0))),
-                               pmax=tuple(self.view.to_canvas((w, h))), show=True)
+                               pmax=tuple(self.view.to_canvas((w, h))), show=self._rendered_view is None)
         else:
             dpg.configure_item(self._photo, show=False)
         self._place_rendered()

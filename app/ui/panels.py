@@ -12,6 +12,7 @@ import numpy as np
 from app.ui import theme
 from app.document.preview import PREVIEW_SIZE
 from app.animation.methods import get_method
+from app.data.facs import au_label
 from app.document.files import CANCELLED
 from app.document.state import EDITOR_METHODS, EXPORT_FORMATS
 from app.wording import counted
@@ -63,7 +64,7 @@ class ToolPanel:
             if units:
                 with dpg.collapsing_header(label="Action units (FACS)", default_open=False):
                     for unit in units:
-                        self._mix_row(unit, unit.upper(), width)
+                        self._mix_row(unit, unit.upper(), width, tip=au_label(int(unit[2:])))
             dpg.add_separator()
             _title(dpg, "SOLVER", fonts)
             self.method = dpg.add_combo([METHOD_LABELS[m] for m in EDITOR_METHODS], width=width - 24,
@@ -78,14 +79,14 @@ class ToolPanel:
             with dpg.collapsing_header(label="Model", default_open=False):
                 self.model_text = dpg.add_text("", wrap=width - 30, color=theme.TEXT_DIM)
 
-    def _mix_row(self, label: str, text: str, width: int) -> None:
+    def _mix_row(self, label: str, text: str, width: int, tip: str | None = None) -> None:
         """A mixer row: a button that sets this expression alone, a slider for its weight."""
         dpg, app = self.dpg, self.app
         with dpg.group(horizontal=True):
             button = dpg.add_button(label=text, width=86, tag=f"preset_{label}", user_data=label,
                                     callback=lambda s, a, u: app.act(app.editor.apply_preset, u, 1.0))
             with dpg.tooltip(button):
-                dpg.add_text(f"{text} alone; the slider mixes it with the others")
+                dpg.add_text(f"{tip or text} alone; the slider mixes it with the others")
             slider = dpg.add_slider_float(default_value=0.0, min_value=0.0, max_value=2.0, format="%.2f",
                                           width=width - 118, tag=f"weight_{label}", user_data=label,
                                           callback=lambda s, a, u: app.act(app.editor.set_mix_weight, u, a))
