@@ -252,6 +252,11 @@ def test_failed_and_empty_exports_are_reported(editor, tmp_path, monkeypatch):
     monkeypatch.undo()
     assert editor.start_export(str(tmp_path / "fine")) and editor.export_error is None
     assert editor.state.settings.export_path == str(tmp_path / "fine.gif"), "the export path is in the session"
+    editor.pump()
+    while editor.export_job is not None:
+        editor.pump()
+    editor.new()
+    assert editor.state.settings.export_path == "", "a new session does not export over the last one's file"
 
 
 def test_opening_over_unsaved_work_keeps_a_copy(editor, photo, state_dir):

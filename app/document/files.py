@@ -45,6 +45,13 @@ class SessionFiles:
         self._saved = state
         self.revision += 1
 
+    def _carried_settings(self):
+        """The settings a new photo or session starts with: the display and export choices
+        carry over, the export's file does not (it belongs to the work before)."""
+        from dataclasses import replace
+
+        return replace(self.state.settings, export_path="")
+
     def _keep_unsaved(self) -> str:
         """Opening something else over unsaved work: a copy goes to ``recovery/replaced/`` first.
 
@@ -76,8 +83,7 @@ class SessionFiles:
         if self.state.ready and self.photo is None:
             return self._relink(image, info)
         kept = self._keep_unsaved()
-        keep = self.state.settings
-        self._reset(commands.open_photo(info, keep), image, None)
+        self._reset(commands.open_photo(info, self._carried_settings()), image, None)
         if kept:
             self.alerts.append(("Unsaved work kept", kept.strip(" ()")))
         self.say(f"Looking for the face in {Path(path).name}…")
@@ -174,7 +180,7 @@ class SessionFiles:
     def new(self) -> None:
         """An empty editor (the work before, if unsaved, is kept in the recovery folder)."""
         kept = self._keep_unsaved()
-        self._reset(EditorState(settings=self.state.settings), None, None)
+        self._reset(EditorState(settings=self._carried_settings()), None, None)
         if self.autosaver is not None:
             self.autosaver.discard()
         self.say("New session: open a photo (Ctrl+O)" + kept)
