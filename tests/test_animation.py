@@ -266,7 +266,7 @@ def test_evaluate_cli_json(tmp_path):
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     report = json.loads(out.read_text())
-    assert report["n_pairs"] == 30 and set(report["methods"]) == {"map-mp", "tps", "controls-only"}
+    assert report["n_pairs"] == 2 * 30 and set(report["methods"]) == {"map-mp", "tps", "controls-only"}
     for figures in report["methods"].values():
         assert 0 < figures["nme_mean"] < 1 and 0 < figures["nme_median"] < 1
     assert report["wild"]["methods"]["map-mp"]["implausible"] == 0.0

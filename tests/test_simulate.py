@@ -81,11 +81,12 @@ def test_intensity_orders_motion(sim):
     assert means[0] < means[1] < means[2]
 
 
-def test_calibration_meets_target(ar22_dir):
+@pytest.mark.parametrize("source", ["anthropometric", "ict"])
+def test_calibration_meets_target(ar22_dir, source):
     from app.data.calibrate import calibration_rows
     from app.data.readers import read_ar22
-    rows = calibration_rows(read_ar22(ar22_dir),
-                            simulate_database(400, 0, intensities=(1.0,), labels=("happy", "anger")))
+    rows = calibration_rows(read_ar22(ar22_dir), simulate_database(400, 0, intensities=(1.0,),
+                                                                   labels=("happy", "anger"), source=source))
     assert len(rows) == 18
     failed = [(r["expression"], r["point"]) for r in rows if not r["within_target"]]
     assert not failed
@@ -96,13 +97,16 @@ def test_cli_simulate_and_calibrate(tmp_path, ar22_dir):
     r = subprocess.run([sys.executable, "-m", "app", "data", "simulate", "--people", "3", "--seed", "1",
                         "-o", str(out)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    assert len(PairsArchive.load(out)) == 3 * 6 * 3
+    pairs = PairsArchive.load(out)
+    assert len(pairs) == 2 * 3 * 6 * 3 and pairs.sources() == {"anthropometric": 54, "ict": 54}
     js = tmp_path / "cal.json"
     r = subprocess.run([sys.executable, "-m", "app", "data", "calibrate", "--ar", str(ar22_dir),
                         "--people", "60", "--json", str(js)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    rows = json.loads(js.read_text())["rows"]
-    assert all("within_target" in row for row in rows) and len(rows) == 18
+    report = json.loads(js.read_text())["sources"]
+    assert set(report) == {"anthropometric", "ict"}
+    for rows in report.values():
+        assert all("within_target" in row for row in rows) and len(rows) == 18
 
 
 @pytest.mark.parametrize("args, message", [
@@ -110,6 +114,7 @@ def test_cli_simulate_and_calibrate(tmp_path, ar22_dir):
     (["data", "simulate", "-o", "/nonexistent/dir/x.npz"], "does not exist"),
     (["data", "simulate", "-o", "x.txt"], "must end in .npz"),
     (["data", "simulate", "--intensities", "a,b", "-o", "x.npz"], "comma-separated"),
+    (["data", "extract-ict", "/nonexistent/kit.npz", "-o", "x.npz"], "no such ICT Face Model Light"),
     (["data", "convert", "--from", "ar22", "/nonexistent", "-o", "x.npz"], "not a folder"),
     (["data", "calibrate", "--ar", "/nonexistent"], "not a folder"),
 ])

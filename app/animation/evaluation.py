@@ -108,8 +108,8 @@ def convert_pairs(pairs: PairsArchive, layout: str) -> PairsArchive:
 
     if pairs.layout == get_layout(layout).name:
         return pairs
-    return PairsArchive(convert(pairs.neutral, pairs.layout, layout), convert(pairs.expression, pairs.layout, layout),
-                        pairs.subject, pairs.label, get_layout(layout).name, pairs.intensity)
+    return pairs.with_shapes(convert(pairs.neutral, pairs.layout, layout),
+                             convert(pairs.expression, pairs.layout, layout), get_layout(layout).name)
 
 
 def fit_model(pairs: PairsArchive, variance: float = 0.95) -> ExpressionModel:

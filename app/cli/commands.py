@@ -29,7 +29,10 @@ def register_data(sub) -> None:
     p.set_defaults(handler="app.cli.data_cmd:convert")
 
     p = data.add_parser("simulate", help="Write a simulated face80 expression database (.npz).")
-    p.add_argument("--people", type=int, default=80, help="number of simulated people (default 80)")
+    p.add_argument("--people", type=int, default=80, help="simulated people of each source (default 80)")
+    p.add_argument("--source", choices=["anthropometric", "ict", "both"], default="both",
+                   help="anthropometric: faces built from anthropometric proportions; ict: heads of the ICT "
+                        "Face Model Light; both (default, measured best): --people of each")
     p.add_argument("--seed", type=int, default=0, help="random seed; same seed, same archive")
     p.add_argument("--intensities", default="0.35,0.7,1.0",
                    help="comma-separated expression intensities per person (default 0.35,0.7,1.0)")
@@ -39,9 +42,18 @@ def register_data(sub) -> None:
     p = data.add_parser("calibrate", help="Compare simulated smile/anger motion with real AR pairs.")
     p.add_argument("--ar", required=True, help="the AR 22-point folder (e.g. ../shared/data/ar22)")
     p.add_argument("--people", type=int, default=400, help="simulated people to average (default 400)")
+    p.add_argument("--source", choices=["anthropometric", "ict", "both"], default="both",
+                   help="which simulator to compare (default both: one table each)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", dest="json_out", default=None, help="write the rows as JSON")
     p.set_defaults(handler="app.cli.data_cmd:calibrate")
+
+    p = data.add_parser("extract-ict", help="Rebuild the shipped extract of the ICT Face Model Light.")
+    p.add_argument("kit", nargs="?", default=None,
+                   help="the full kit (default ../shared/third_party/ict-facekit/ict_facekit_light.npz)")
+    p.add_argument("-o", "--output", default=None,
+                   help="extract to write (default: the shipped assets/ict-facekit/face80-rows.npz)")
+    p.set_defaults(handler="app.cli.data_cmd:extract_ict")
 
     p = data.add_parser("show", help="Draw a pairs archive (or one shape file) as a picture.")
     p.add_argument("path", help=".npz pairs archive, .pts or .json shape")

@@ -44,9 +44,11 @@ def simulate(args) -> int:
     out = _check_output(args.output, ".npz")
     if args.people < 1 or args.people > 100000:
         raise MienError("--people must be between 1 and 100000")
-    pairs = simulate_database(args.people, args.seed, _parse_floats(args.intensities, "--intensities"))
+    pairs = simulate_database(args.people, args.seed, _parse_floats(args.intensities, "--intensities"),
+                              source=args.source)
     pairs.save(out)
-    print(f"wrote {out}: {len(pairs)} face80 pairs, {args.people} people x 6 expressions x "
+    sources = ", ".join(f"{name} {count}" for name, count in pairs.sources().items())
+    print(f"wrote {out}: {len(pairs)} face80 pairs ({sources}), {args.people} people per source x 6 expressions x "
           f"{len(set(pairs.intensity.tolist()))} intensities (seed {args.seed})")
     return 0
 
@@ -55,17 +57,34 @@ def calibrate(args) -> int:
     from app.atomic import write_text
     from app.data.calibrate import calibration_rows, format_rows
     from app.data.readers import read_ar22
-    from app.data.simulate.generator import simulate_database
+    from app.data.simulate.generator import SOURCES, simulate_database
 
+    if args.people < 1 or args.people > 100000:
+        raise MienError("--people must be between 1 and 100000")
     real = read_ar22(args.ar)
-    sim = simulate_database(args.people, args.seed, intensities=(1.0,), labels=("happy", "anger"))
-    rows = calibration_rows(real, sim)
-    print(f"real: {len(real)} AR pairs of {len(real.subjects)} people; simulated: {args.people} people "
-          f"at intensity 1.0 (seed {args.seed}); motion / outer-eye-corner distance")
-    print(format_rows(rows))
+    report = {}
+    for source in SOURCES if args.source == "both" else (args.source,):
+        sim = simulate_database(args.people, args.seed, intensities=(1.0,), labels=("happy", "anger"), source=source)
+        rows = calibration_rows(real, sim)
+        print(f"{source}: real {len(real)} AR pairs of {len(real.subjects)} people; simulated {args.people} people "
+              f"at intensity 1.0 (seed {args.seed}); motion / outer-eye-corner distance")
+        print(format_rows(rows))
+        report[source] = rows
     if args.json_out:
-        write_text(args.json_out, json.dumps({"rows": rows}, indent=1) + "\n")
+        write_text(args.json_out, json.dumps({"sources": report}, indent=1) + "\n")
         print(f"wrote {args.json_out}")
+    return 0
+
+
+def extract_ict(args) -> int:
+    from app.data.simulate.ict.basis import extract_path, full_kit_path
+    from app.data.simulate.ict.extract import write_extract
+
+    kit = Path(args.kit) if args.kit else full_kit_path()
+    out = _check_output(args.output, ".npz") if args.output else extract_path()
+    rows = write_extract(out, kit)
+    print(f"wrote {out}: {rows.basis.n_rows} rows of the landmark table, {rows.basis.n_identity} identity modes, "
+          f"{len(rows.basis.expression_names)} expression shapes (from {kit})")
     return 0
 
 

@@ -48,9 +48,8 @@ def calibration_rows(real: PairsArchive, simulated: PairsArchive) -> list[dict]:
     """One row per expression x shared point comparing real and simulated mean motion."""
     if real.layout != "ar22":
         raise ValueError("calibration compares against AR 22-point pairs")
-    sim22 = PairsArchive(convert(simulated.neutral, simulated.layout, "ar22"),
-                         convert(simulated.expression, simulated.layout, "ar22"),
-                         simulated.subject, simulated.label, "ar22", simulated.intensity)
+    sim22 = simulated.with_shapes(convert(simulated.neutral, simulated.layout, "ar22"),
+                                  convert(simulated.expression, simulated.layout, "ar22"), "ar22")
     layout = get_layout("ar22")
     rows = []
     for label in EXPRESSIONS:

@@ -2,7 +2,10 @@
 
 Arrays: ``neutral (K, N, 2)``, ``expression (K, N, 2)``, ``subject (K,)``
 strings, ``label (K,)`` strings, ``layout`` a string; optional ``intensity (K,)``
-(1.0 = the expression's full apex, for simulated data) and ``format_version``.
+(1.0 = the expression's full apex, for simulated data), ``source (K,)`` strings
+(which simulator made a pair), ``action_units (K, A)`` with
+``action_unit_numbers (A,)`` (the FACS action units a pair shows and how strongly,
+1 = a prototype's full apex) and ``format_version``.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from app.landmarks import get_layout
 from app.npz import open_npz, save_npz
 
 FORMAT_VERSION = 1
+OPTIONAL = ("intensity", "source", "action_units", "action_unit_numbers")
 EXPRESSIONS = ("happy", "anger", "disgust", "fear", "sadness", "surprise")
 # Other names real sets use for the same expressions.
 LABEL_ALIASES = {"smile": "happy", "happiness": "happy", "angry": "anger", "sad": "sadness",
@@ -35,6 +39,9 @@ class PairsArchive:
     label: np.ndarray
     layout: str
     intensity: np.ndarray | None = None
+    source: np.ndarray | None = None
+    action_units: np.ndarray | None = None
+    action_unit_numbers: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = get_layout(self.layout).n_points
@@ -54,11 +61,29 @@ class PairsArchive:
         intensity = None if self.intensity is None else np.asarray(self.intensity, dtype=float)
         if intensity is not None and intensity.shape != (k,):
             raise ValueError("intensity needs one entry per pair")
+        source = None if self.source is None else np.asarray(self.source).astype(str)
+        if source is not None and source.shape != (k,):
+            raise ValueError("source needs one entry per pair")
+        units, numbers = self._checked_action_units(k)
         for name, value in (("neutral", neutral), ("expression", expression), ("subject", subject),
-                            ("label", label), ("intensity", intensity)):
+                            ("label", label), ("intensity", intensity), ("source", source),
+                            ("action_units", units), ("action_unit_numbers", numbers)):
             if value is not None:
                 value.setflags(write=False)
             object.__setattr__(self, name, value)
+
+    def _checked_action_units(self, k: int):
+        if (self.action_units is None) != (self.action_unit_numbers is None):
+            raise ValueError("action units need their numbers (and the numbers their units)")
+        if self.action_units is None:
+            return None, None
+        units = np.asarray(self.action_units, dtype=float)
+        numbers = np.asarray(self.action_unit_numbers).astype(int)
+        if numbers.ndim != 1 or units.shape != (k, len(numbers)) or len(set(numbers.tolist())) != len(numbers):
+            raise ValueError(f"action_units must be (pairs, {len(numbers)}) for distinct action unit numbers")
+        if not np.all(np.isfinite(units)):
+            raise ValueError("action units contain NaN or infinite values")
+        return units, numbers
 
     def __len__(self) -> int:
         return len(self.neutral)
@@ -69,16 +94,32 @@ class PairsArchive:
 
     def select(self, mask) -> "PairsArchive":
         mask = np.asarray(mask)
+
+        def pick(array):
+            return None if array is None else array[mask]
+
         return PairsArchive(self.neutral[mask], self.expression[mask], self.subject[mask],
-                            self.label[mask], self.layout,
-                            None if self.intensity is None else self.intensity[mask])
+                            self.label[mask], self.layout, pick(self.intensity), pick(self.source),
+                            pick(self.action_units), self.action_unit_numbers)
+
+    def with_shapes(self, neutral: np.ndarray, expression: np.ndarray, layout: str) -> "PairsArchive":
+        """The same pairs (subjects, labels, sources, action units) with other shapes, e.g. converted."""
+        return PairsArchive(neutral, expression, self.subject, self.label, layout, self.intensity, self.source,
+                            self.action_units, self.action_unit_numbers)
+
+    def sources(self) -> dict:
+        """{source: number of pairs}; pairs of no recorded source count as ``"unspecified"``."""
+        names = self.source if self.source is not None else np.full(len(self), "unspecified")
+        found, counts = np.unique(names, return_counts=True)
+        return {str(f): int(c) for f, c in zip(found, counts)}
 
     def save(self, path: str | Path) -> None:
         arrays = dict(neutral=self.neutral, expression=self.expression, subject=self.subject,
                       label=self.label, layout=np.array(self.layout),
                       format_version=np.array(FORMAT_VERSION))
-        if self.intensity is not None:
-            arrays["intensity"] = self.intensity
+        for name in OPTIONAL:
+            if getattr(self, name) is not None:
+                arrays[name] = getattr(self, name)
         save_npz(path, arrays)
 
     @classmethod
@@ -87,8 +128,9 @@ class PairsArchive:
             version = int(data["format_version"]) if "format_version" in data else 1
             if version > FORMAT_VERSION:
                 raise ValueError(f"pairs format {version} is newer than this Mien reads")
+            optional = {name: data[name] if name in data else None for name in OPTIONAL}
             return cls(data["neutral"], data["expression"], data["subject"], data["label"],
-                       str(data["layout"]), data["intensity"] if "intensity" in data else None)
+                       str(data["layout"]), **optional)
 
     @staticmethod
     def concatenate(archives: list["PairsArchive"]) -> "PairsArchive":
@@ -96,6 +138,8 @@ class PairsArchive:
         if len(layouts) != 1:
             raise ValueError(f"cannot join archives of layouts {sorted(layouts)}")
         with_intensity = all(a.intensity is not None for a in archives)
+        with_source = any(a.source is not None for a in archives)
+        units, numbers = _joined_action_units(archives)
         return PairsArchive(
             np.concatenate([a.neutral for a in archives]),
             np.concatenate([a.expression for a in archives]),
@@ -103,4 +147,21 @@ class PairsArchive:
             np.concatenate([a.label for a in archives]),
             archives[0].layout,
             np.concatenate([a.intensity for a in archives]) if with_intensity else None,
+            np.concatenate([a.source if a.source is not None else np.full(len(a), "unspecified")
+                            for a in archives]) if with_source else None,
+            units, numbers,
         )
+
+
+def _joined_action_units(archives: list[PairsArchive]):
+    """Action units of joined archives over the union of their numbers; an action unit an
+    archive's simulator never used is 0 there.  None unless every archive has them."""
+    if not all(a.action_units is not None for a in archives):
+        return None, None
+    numbers = np.array(sorted(set().union(*(a.action_unit_numbers.tolist() for a in archives))), dtype=int)
+    blocks = []
+    for a in archives:
+        block = np.zeros((len(a), len(numbers)))
+        block[:, np.searchsorted(numbers, a.action_unit_numbers)] = a.action_units
+        blocks.append(block)
+    return np.concatenate(blocks), numbers

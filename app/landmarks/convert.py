@@ -42,7 +42,7 @@ def _jaw(shape: np.ndarray, indices, n: int) -> np.ndarray:
     return np.vstack([right, left[1:]])
 
 
-def _lower_brow_edge(upper: np.ndarray, eye_centre: np.ndarray, scale: float) -> np.ndarray:
+def lower_brow_edge(upper: np.ndarray, eye_centre: np.ndarray, scale: float) -> np.ndarray:
     """Synthesised lower brow edge for layouts that mark only the upper edge.
 
     ``upper`` is the 5-point upper arc (end, 3 interior, end).  The 3 interior points
@@ -93,10 +93,10 @@ def _ibug68_to_face80(s: np.ndarray) -> np.ndarray:
     out[0:15] = _jaw(s, range(0, 17), 15)
     right_upper = s[17:22]                                   # outer -> inner
     out[15:20] = right_upper
-    out[20:23] = _lower_brow_edge(right_upper, s[36:42].mean(0), d)[::-1]   # inner -> outer
+    out[20:23] = lower_brow_edge(right_upper, s[36:42].mean(0), d)[::-1]   # inner -> outer
     left_upper = s[22:27]                                    # inner -> outer
     out[23:28] = left_upper
-    out[28:31] = _lower_brow_edge(left_upper, s[42:48].mean(0), d)[::-1]    # outer -> inner
+    out[28:31] = lower_brow_edge(left_upper, s[42:48].mean(0), d)[::-1]    # outer -> inner
     out[31:36] = _arc(s, (36, 37, 38, 39), 5)
     out[36:39] = _arc(s, (39, 40, 41, 36), 5)[1:4]
     out[39] = s[36:42].mean(0)

@@ -48,6 +48,11 @@ PROTOTYPES: dict[str, list[dict[int, float]]] = {
     ],
 }
 
+# Every action unit a prototype uses: the columns of a pairs archive's action units.
+PROTOTYPE_AUS = tuple(sorted({au for variants in PROTOTYPES.values() for v in variants for au in v}))
+# Action units that only appear once an expression is strong enough (lips part, jaw drops).
+ONSET = {25: 0.25, 26: 0.35, 27: 0.45}
+
 # Head-pose habits (degrees of pitch, + chin down) that go with some expressions.
 POSE_HABIT = {"anger": 2.0, "sadness": 1.5, "surprise": -1.0}
 
@@ -79,6 +84,19 @@ class Style:
             out[au] = (level, self.asymmetry[au])
         return out
 
+    def expressed(self, label: str, intensity: float,
+                  rng: np.random.Generator) -> dict[int, tuple[float, tuple[float, float]]]:
+        """``{au: (level, (right, left) side weights)}`` of ``label`` at ``intensity`` (0 neutral,
+        1 apex): lips part and the jaw drops only beyond their ``ONSET``."""
+        if intensity <= 0:
+            return {}
+        out = {}
+        for au, (level, side) in self.action_units(label, rng).items():
+            onset = ONSET.get(au, 0.0)
+            response = max(0.0, (intensity - onset) / (1.0 - onset)) if onset else intensity
+            out[au] = (level * response, side)
+        return out
+
     def warp(self, au: int, displacement: np.ndarray, face: np.ndarray) -> np.ndarray:
         """This person's variant of an action's motion: the warp on the right, its mirror on the left."""
         m = self.au_warp[au]
@@ -90,13 +108,17 @@ class Style:
         return out
 
 
-def sample_style(rng: np.random.Generator) -> Style:
-    aus = sorted({au for variants in PROTOTYPES.values() for v in variants for au in v})
+def sample_style(rng: np.random.Generator, au_gain_sd: dict | None = None,
+                 asymmetry_sd: dict | None = None) -> Style:
+    """A person's style; ``au_gain_sd`` and ``asymmetry_sd`` give an action unit its own spread
+    (default: ``AU_GAIN_SD`` and ``ASYMMETRY_SD`` for every one)."""
+    aus = PROTOTYPE_AUS
+    au_gain_sd, asymmetry_sd = au_gain_sd or {}, asymmetry_sd or {}
     expressiveness = float(np.exp(GAIN_SD * rng.standard_normal()))
-    au_gain = {au: float(np.exp(AU_GAIN_SD * rng.standard_normal())) for au in aus}
+    au_gain = {au: float(np.exp(au_gain_sd.get(au, AU_GAIN_SD) * rng.standard_normal())) for au in aus}
     asymmetry = {}
     for au in aus:
-        a = ASYMMETRY_SD * rng.standard_normal()
+        a = asymmetry_sd.get(au, ASYMMETRY_SD) * rng.standard_normal()
         asymmetry[au] = (1.0 + a, 1.0 - a)
     variant = {label: int(rng.integers(len(v))) for label, v in PROTOTYPES.items()}
     au_warp = {}

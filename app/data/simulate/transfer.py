@@ -18,7 +18,8 @@ from app.landmarks import get_layout
 def simulated_motion(label: str, intensity: float = 1.0, seed: int = 0):
     """``(neutral, expression)`` (80, 2) of one simulated person, same camera, no marking noise."""
     from app.data.pairs import EXPRESSIONS
-    from app.data.simulate.generator import project, sample_person
+    from app.data.simulate.camera import project
+    from app.data.simulate.generator import sample_person
 
     if label not in EXPRESSIONS:
         raise ValueError(f"unknown expression {label!r} (known: {', '.join(EXPRESSIONS)})")

@@ -23,7 +23,8 @@ from app.data.simulate.render.paint import (
 from app.data.simulate.render.scene import background, body, camera_effects, glasses, occluder
 from app.data.simulate.render.surface import HeadSurface, inverse_map
 from app.data.pairs import EXPRESSIONS
-from app.data.simulate.generator import Camera, head_rotation, project, sample_person
+from app.data.simulate.camera import Camera, head_rotation, project
+from app.data.simulate.generator import sample_person
 
 POSE_SD_DEG = (14.0, 9.0, 9.0)       # yaw, pitch, roll: wider than the simulator's posed photos
 POSE_LIMIT_DEG = (32.0, 22.0, 35.0)

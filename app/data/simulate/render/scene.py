@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from app.data.simulate.render.paint import noise_field
-from app.data.simulate.generator import Camera, project
+from app.data.simulate.camera import Camera, project
 
 
 def _muted(rng, n: int = 3) -> np.ndarray:

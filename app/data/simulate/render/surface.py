@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.data.simulate.render.canvas import Canvas, support
-from app.data.simulate.generator import Camera, project
+from app.data.simulate.camera import Camera, project
 from app.landmarks.curves import smooth_curve
 
 

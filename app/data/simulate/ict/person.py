@@ -1,0 +1,111 @@
+"""A 3-D person of the ICT kit: identity + expression + pose, and the face80 points a camera sees.
+
+One module for everyone who needs such a person: the expression database
+(``database.py``, on the shipped rows) and the renderer of the landmarker's
+training faces (on the full mesh).  ``Head.shape`` works on any
+``MorphableBasis``: the full mesh gives every vertex, the extract gives the
+landmark table's rows; ``landmark_rows`` turns full-mesh vertices into the rows.
+
+>>> kit = load_extract()
+>>> head = Head(identity=sample_identity(rng, kit.basis), expression={"mouthSmile_L": 0.8}, camera=camera)
+>>> points = face80_image(head.shape(kit.basis), kit.table, camera)      # (80, 2) pixels
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from app.data.simulate.camera import Camera, image_points, pose
+from app.data.simulate.ict.basis import MorphableBasis
+from app.data.simulate.ict.table import CONTOUR, LandmarkTable, outline_points
+
+
+def sample_identity(rng: np.random.Generator, basis: MorphableBasis) -> np.ndarray:
+    """Identity weights of a random person: N(0, 1) per mode, as the kit's modes are scaled."""
+    return rng.standard_normal(basis.n_identity)
+
+
+@dataclass(frozen=True)
+class Head:
+    """A person at one moment: who (identity weights), what they do (the kit's expression
+    shape weights), how large they move (``motion_scale``: expressions are scanned on the
+    generic head and scale with the person's size), and the camera (head pose included)."""
+
+    identity: np.ndarray
+    expression: dict = field(default_factory=dict)
+    camera: Camera | None = None
+    motion_scale: float = 1.0
+
+    def neutral_shape(self, basis: MorphableBasis) -> np.ndarray:
+        """The person's neutral (R, 3), canonical millimetres, not posed."""
+        return basis.identity_shape(self.identity)
+
+    def shape(self, basis: MorphableBasis) -> np.ndarray:
+        """The person making the expression (R, 3), canonical millimetres, not posed."""
+        return self.neutral_shape(basis) + self.motion_scale * basis.expression_delta(self.expression)
+
+    def posed(self, basis: MorphableBasis) -> np.ndarray:
+        """The expression turned with the head (R, 3), in the camera's frame."""
+        if self.camera is None:
+            raise ValueError("the head has no camera")
+        return pose(self.shape(basis), self.camera)
+
+
+def landmark_rows(vertices: np.ndarray, table: LandmarkTable) -> np.ndarray:
+    """The table's rows (R, 3) of full-mesh ``vertices`` (V, 3)."""
+    return table.matrix(len(vertices)) @ np.asarray(vertices, dtype=float)
+
+
+def face80_points3d(rows: np.ndarray, table: LandmarkTable) -> np.ndarray:
+    """face80 in 3-D (80, 3) from the table's rows; contour points at their frontal positions."""
+    return np.asarray(rows)[table.point_rows]
+
+
+def face80_image(rows: np.ndarray, table: LandmarkTable, camera: Camera,
+                 points3d: np.ndarray | None = None) -> np.ndarray:
+    """The face80 points (80, 2) a camera sees of the rows (R, 3, canonical, not posed).
+
+    ``points3d`` replaces the non-contour points (e.g. after ``enforce_anatomy``); the
+    contour is the outline of the posed skin (``outline_points``), each pupil the centre of
+    the iris the lids leave visible (``visible_pupil``).
+    """
+    posed_rows = pose(rows, camera)
+    points = pose(face80_points3d(rows, table) if points3d is None else points3d, camera)
+    points[CONTOUR] = outline_points(posed_rows, table, camera.rotation, camera.eye)
+    image = image_points(points, camera)
+    for pupil, lids in PUPIL_LIDS.items():
+        radius = IRIS_RADIUS_MM * camera.pixels_per_mm * camera.distance_mm / (camera.distance_mm - points[pupil, 2])
+        image[pupil] = visible_pupil(image[pupil], image[list(lids[0])], image[list(lids[1])], radius)
+    return image
+
+
+# face80 pupil -> (upper lid from corner to corner, lower lid from corner to corner)
+PUPIL_LIDS = {39: ((31, 32, 33, 34, 35), (31, 38, 37, 36, 35)), 48: ((40, 41, 42, 43, 44), (40, 47, 46, 45, 44))}
+IRIS_RADIUS_MM = 5.9        # the visible iris is about 11.8 mm across in adults
+
+
+def visible_pupil(centre: np.ndarray, upper: np.ndarray, lower: np.ndarray, radius: float) -> np.ndarray:
+    """Where an annotator marks the pupil: the middle of the iris the lids leave visible.
+
+    The iris is a disc of ``radius`` pixels about ``centre``; the lids (polylines from corner
+    to corner, image pixels) cover what lies above the upper and below the lower lid at the
+    pupil.  A lower lid raised by a smile hides the bottom of the iris and the mark moves up;
+    measured along the eye's own vertical (the corners' line turned by 90 degrees).
+    """
+    axis = upper[-1] - upper[0]
+    axis /= np.linalg.norm(axis) + 1e-12
+    down = np.array([-axis[1], axis[0]])
+    if down[1] < 0:
+        down = -down
+
+    def lid_at(line: np.ndarray) -> float:
+        along = (line - centre) @ axis
+        order = np.argsort(along)
+        return float(np.interp(0.0, along[order], ((line - centre) @ down)[order]))
+
+    top, bottom = max(-radius, lid_at(upper)), min(radius, lid_at(lower))
+    if top >= bottom:                   # the lids meet: the eye is closed at the pupil
+        return centre + 0.5 * (lid_at(upper) + lid_at(lower)) * down
+    return centre + 0.5 * (top + bottom) * down
