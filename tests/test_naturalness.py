@@ -147,6 +147,23 @@ def test_only_the_parts_that_would_become_unnatural_are_held_back(model):
     assert result.followed > 0.5
 
 
+def test_parts_pushed_by_the_others_are_moved_on_one_at_a_time(model, monkeypatch):
+    """Where the priors lower the held-back brow with the other parts' drags, moving each part on
+    alone (``_part_by_part``) follows more of the preset than one fraction for all of them."""
+    import app.animation.propagator as propagator
+
+    low = low_brow_face(model, into_eye=0.0)
+    drags = model.preset_targets(low, "anger", 1.0)
+    with_parts = model.propagator("map-mp").propagate(low, drags)
+    monkeypatch.setattr(propagator, "PART_PASSES", 0)
+    model.clear_cache()
+    joint_only = model.propagator("map-mp").propagate(low, drags)
+    assert with_parts.natural and joint_only.natural
+    assert with_parts.followed > joint_only.followed + 0.005
+    for result in (with_parts, joint_only):
+        assert not any(violations(result.face, neutral=low).values())
+
+
 def test_wild_drags_give_faces_the_independent_check_accepts(model):
     pairs = simulate_database(people=4, seed=11, intensities=(1.0,))
     rng = np.random.default_rng(7)

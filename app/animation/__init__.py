@@ -19,8 +19,16 @@ from app.animation.node_solver import SolverSettings
 from app.animation.propagator import Propagation, Propagator
 
 DEFAULT_MODEL_FILE = "expression-face80.npz"
-# How the shipped model is built (``mien model build``): simulated people, seed, intensities.
-DEFAULT_TRAINING = {"people": 300, "seed": 0, "intensities": (0.35, 0.7, 1.0)}
+# How the shipped model is built (``mien model build``): simulated people of each source, seed,
+# intensities, sources (docs/benchmarks.md: both sources measure best on held-out simulated people).
+DEFAULT_TRAINING = {"people": 300, "seed": 0, "intensities": (0.35, 0.7, 1.0), "source": "both"}
+
+
+def default_training_description() -> str:
+    t = DEFAULT_TRAINING
+    sources = "anthropometric and ICT" if t["source"] == "both" else t["source"]
+    return (f"the simulated database ({t['people']} people of each source: {sources}; seed {t['seed']}; "
+            f"intensities {', '.join(map(str, t['intensities']))})")
 
 
 def default_model_path():
@@ -43,8 +51,8 @@ def build_default_model() -> ExpressionModel:
     from app.data.simulate.generator import simulate_database
 
     pairs = simulate_database(**DEFAULT_TRAINING)
-    return ExpressionModel(layout="face80").fit_pairs(pairs)
+    return ExpressionModel(layout="face80").fit_pairs(pairs, description=default_training_description())
 
 
 __all__ = ["ExpressionModel", "Propagator", "Propagation", "SolverSettings", "METHODS", "get_method",
-           "default_model", "default_model_path", "build_default_model"]
+           "default_model", "default_model_path", "build_default_model", "default_training_description"]

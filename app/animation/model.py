@@ -3,6 +3,7 @@
 >>> model = ExpressionModel().fit(neutral, expression, labels=labels)     # (K, N, 2) each
 >>> face = model.propagate(my_neutral, {60: (x, y), 66: (x2, y2)})          # (N, 2)
 >>> smile = model.expression(my_neutral, "happy", intensity=0.8)
+>>> drags = model.au_targets(my_neutral, {12: 0.8, 6: 0.5})                 # FACS action units
 
 ``ExpressionModel.fit(neutral, expression, layout="face80", variance=0.95)`` also
 works on the class itself and returns a new fitted model.
@@ -60,7 +61,11 @@ class ExpressionModel:
     mean_neutral_ : (N, 2) array, outer-eye-corner distance 1
     nodes_ : dict of NodePrior, one per tree node
     labels_ : tuple of the expression labels seen in training
+    action_units_ : tuple of the FACS action units (ints) with a learned mean motion; empty
+        when the training pairs recorded none
     n_pairs_, n_subjects_ : int
+    training_ : dict, what the model was trained on: ``sources`` {name: pairs} and a
+        ``description``
     """
 
     def __init__(self, layout: str = "face80", variance: float = 0.95,
@@ -72,8 +77,14 @@ class ExpressionModel:
 
     # -- training ------------------------------------------------------------
     @_ClassOrInstanceMethod
-    def fit(self, neutral, expression, labels=None, intensity=None, subjects=None) -> "ExpressionModel":
-        """Learn the priors from neutral/expression pairs (K, N, 2) in any image frame."""
+    def fit(self, neutral, expression, labels=None, intensity=None, subjects=None, action_units=None,
+            action_unit_numbers=None, sources=None, description: str = "") -> "ExpressionModel":
+        """Learn the priors from neutral/expression pairs (K, N, 2) in any image frame.
+
+        ``action_units`` (K, A) are the intensities of the FACS action units
+        ``action_unit_numbers`` (A,) each pair shows, if known (simulated pairs); ``sources``
+        {name: pairs} and ``description`` say what the pairs were, for ``describe``.
+        """
         layout = get_layout(self.layout)
         neutral = np.asarray(neutral, dtype=float)
         expression = np.asarray(expression, dtype=float)
@@ -85,6 +96,7 @@ class ExpressionModel:
         if not (np.all(np.isfinite(neutral)) and np.all(np.isfinite(expression))):
             raise ValueError("training pairs contain NaN or infinite coordinates")
         labels = np.asarray(labels if labels is not None else ["expression"] * len(neutral)).astype(str)
+        units, numbers = _checked_action_units(action_units, action_unit_numbers, len(neutral))
         expression = align_expressions(neutral, expression, layout)
         mean = mean_neutral_shape(neutral, layout)
         nodes = {}
@@ -97,22 +109,27 @@ class ExpressionModel:
                 node_mean = fit_similarity(aligned, mean[idx]).apply(aligned)
             t = node_transforms(neutral, idx, node_mean)
             nodes[name] = fit_node_prior(name, idx, t.apply(neutral[:, idx]), t.apply(expression[:, idx]),
-                                         node_mean, labels, intensity, self.variance, self.motion_mean)
+                                         node_mean, labels, intensity, self.variance, self.motion_mean, units)
         self.layout_ = layout
         self.mean_neutral_ = mean
         self.nodes_ = nodes
         self.labels_ = tuple(sorted(set(labels.tolist())))
         self.n_pairs_ = len(neutral)
         self.n_subjects_ = len(set(subjects)) if subjects is not None else len(neutral)
+        self.action_units_ = tuple(int(a) for a in numbers)
+        self.training_ = {"sources": dict(sources or {"unspecified": len(neutral)}), "description": str(description)}
         self._propagators = {}
         return self
 
-    def fit_pairs(self, pairs) -> "ExpressionModel":
-        """Fit on a ``PairsArchive`` (its layout must be the model's)."""
+    def fit_pairs(self, pairs, description: str = "") -> "ExpressionModel":
+        """Fit on a ``PairsArchive`` (its layout must be the model's), its action units and
+        sources included."""
         if pairs.layout != get_layout(self.layout).name:
             raise ValueError(f"pairs are {pairs.layout}, the model is {self.layout}")
         return self.fit(pairs.neutral, pairs.expression, labels=pairs.label, intensity=pairs.intensity,
-                        subjects=pairs.subject)
+                        subjects=pairs.subject, action_units=pairs.action_units,
+                        action_unit_numbers=pairs.action_unit_numbers, sources=pairs.sources(),
+                        description=description)
 
     def _check_fitted(self):
         if not hasattr(self, "nodes_"):
@@ -172,18 +189,47 @@ class ExpressionModel:
         from app.data.pairs import canonical_label
 
         self._check_fitted()
-        x0 = check_face(neutral, self.layout_)
         label = canonical_label(str(label).strip().lower())
         root = self.nodes_[self.layout_.root]
         if label not in root.label_motion:
             raise ValueError(f"unknown expression {label!r} (known: {', '.join(sorted(root.label_motion))})")
-        if not np.isfinite(intensity) or not 0.0 <= intensity <= 2.0:
-            raise ValueError(f"intensity must be between 0 and 2, got {intensity!r}")
+        _check_intensity(intensity)
         if intensity == 0:
             return {}
+        return self._motion_targets(neutral, intensity * root.label_motion[label], controls)
+
+    def au_targets(self, neutral, intensities: dict, controls: str = "paper15") -> dict:
+        """The drags {index: (x, y)} of FACS action units ``{au: intensity}`` on this person.
+
+        ``au`` is a number (12) or a name ("AU12"); each action unit's mean motion at
+        intensity 1 (root node, learned in ``fit`` from pairs that record their action units)
+        is scaled by its intensity (0-2) and the sum added to the face, as ``preset_targets``
+        does with a label's motion.
+        """
+        self._check_fitted()
+        root = self.nodes_[self.layout_.root]
+        if not self.action_units_:
+            raise ValueError("this model learned no action units (its training pairs recorded none)")
+        motion = np.zeros(root.dim)
+        for au, intensity in dict(intensities).items():
+            number = _au_number(au)
+            if number not in self.action_units_:
+                raise ValueError(f"unknown action unit {au!r} (known: "
+                                 f"{', '.join(f'AU{a}' for a in self.action_units_)})")
+            _check_intensity(intensity)
+            motion += float(intensity) * root.au_motion[self.action_units_.index(number)]
+        if not np.any(motion):
+            return {}
+        return self._motion_targets(neutral, motion, controls)
+
+    def _motion_targets(self, neutral, motion: np.ndarray, controls: str) -> dict:
+        """``motion`` (root node frame) mapped into this person's frame and added to the face,
+        at the ``controls``."""
+        x0 = check_face(neutral, self.layout_)
+        root = self.nodes_[self.layout_.root]
         frame = node_transforms(x0, root.indices, root.mean_neutral)
         x0_node = frame.apply(x0[root.indices])
-        target = frame.inverse().apply(x0_node + intensity * root.label_motion[label].reshape(-1, 2))
+        target = frame.inverse().apply(x0_node + motion.reshape(-1, 2))
         idx = self.layout_.control_set(controls)
         return {int(i): target[np.searchsorted(root.indices, i)] for i in idx}
 
@@ -201,6 +247,7 @@ class ExpressionModel:
         meta = {"format": "mien-expression-model", "format_version": FORMAT_VERSION,
                 "layout": self.layout_.name, "variance": self.variance, "labels": list(self.labels_),
                 "n_pairs": self.n_pairs_, "n_subjects": self.n_subjects_,
+                "action_units": list(self.action_units_), "training": self.training_,
                 "settings": {k: getattr(self.settings, k) for k in
                              ("sigma_control", "sigma_estimate", "sigma_x0", "keep_identity", "read_out")},
                 "nodes": list(self.nodes_)}
@@ -225,6 +272,8 @@ class ExpressionModel:
             model.labels_ = tuple(meta["labels"])
             model.n_pairs_ = int(meta["n_pairs"])
             model.n_subjects_ = int(meta["n_subjects"])
+            model.action_units_ = tuple(int(a) for a in meta.get("action_units", ()))
+            model.training_ = meta.get("training", {"sources": {"unspecified": model.n_pairs_}, "description": ""})
         return model
 
     def clear_cache(self) -> None:
@@ -237,6 +286,33 @@ class ExpressionModel:
         """What the model is: for the editor's model panel and ``mien model info``."""
         self._check_fitted()
         return {"layout": self.layout_.name, "pairs": self.n_pairs_, "subjects": self.n_subjects_,
-                "labels": list(self.labels_), "variance": self.variance,
+                "labels": list(self.labels_), "action_units": list(self.action_units_),
+                "trained_on": self.training_, "variance": self.variance,
                 "nodes": {n: {"points": len(p.indices), "motion_modes": p.motion.n_components,
                               "shape_modes": p.shape.n_components} for n, p in self.nodes_.items()}}
+
+
+def _check_intensity(intensity) -> None:
+    if not np.isfinite(intensity) or not 0.0 <= intensity <= 2.0:
+        raise ValueError(f"intensity must be between 0 and 2, got {intensity!r}")
+
+
+def _au_number(au) -> int:
+    """12, "12" or "AU12" -> 12."""
+    text = str(au).strip().upper()
+    text = text[2:] if text.startswith("AU") else text
+    if not text.isdigit():
+        raise ValueError(f"not an action unit: {au!r} (give a number or a name such as AU12)")
+    return int(text)
+
+
+def _checked_action_units(units, numbers, k: int):
+    if units is None and numbers is None:
+        return None, ()
+    if units is None or numbers is None:
+        raise ValueError("action units need their numbers (and the numbers their units)")
+    units = np.asarray(units, dtype=float)
+    numbers = tuple(int(a) for a in np.asarray(numbers).ravel())
+    if units.shape != (k, len(numbers)) or not np.all(np.isfinite(units)):
+        raise ValueError(f"action units must be a finite ({k}, {len(numbers)}) array")
+    return units, numbers

@@ -32,6 +32,7 @@ from app.animation.tps import tps_warp
 MODES = ("full", "two-subtree")
 SOLVERS = ("exact", "paper-gd")
 SETTING_NAMES = ("sigma_control", "sigma_estimate", "sigma_x0", "keep_identity", "read_out")
+PART_PASSES = 2     # rounds of moving held-back parts on one at a time (``_part_by_part``)
 
 
 @dataclass(frozen=True, eq=False)
@@ -190,8 +191,12 @@ class Propagator:
         With one group, every control moves the same fraction of the way.  With several,
         each part's drag is first followed as far as it stays natural on its own, then all of
         them together as far as they stay natural together -- so a brow pulled into the eye
-        stops while the mouth dragged with it follows in full.  Every step is a search along
-        a line of the affine propagation; the better of the two answers is kept.
+        stops while the mouth dragged with it follows in full.  Where the parts move each
+        other (the priors lower a brow with the other brow's and the lids' drags), together
+        they stop short of every part's own fraction; each part held back is then moved on,
+        the others kept where they are, as far as the whole face stays natural
+        (``_part_by_part``).  Every step is a search along a line of the affine propagation;
+        the better of the answers is kept.
         """
         test = self._cache.naturalness(x0)
         resolved, reasons = judge_drag(face, test)
@@ -209,13 +214,36 @@ class Propagator:
             joint, _ = solve(x0[idx] + fractions[:, None] * (targets - x0[idx]))
             together = closest_natural(at_rest, joint, test)
             if together.natural:
-                best, share = together, together.followed * fractions
-        if best is None or best.followed < 1.0:       # every part as far as the whole stays natural
+                best, share = self._part_by_part(together, together.followed * fractions, groups, x0[idx],
+                                                 targets, solve, test)
+        if best is None or share.min() < 1.0:         # every part as far as the whole stays natural
             whole = closest_natural(at_rest, face, test, reasons)
             if best is None or whole.followed * wanted.sum() > share @ wanted:
                 best, share = whole, np.full(len(idx), whole.followed)
         followed = float(share @ wanted / wanted.sum()) if wanted.sum() > 0 else 1.0
         return Propagation(best.face, min(followed, 1.0 - 1e-9), best.natural, reasons, sweeps)
+
+    @staticmethod
+    def _part_by_part(found, share, groups, rest, targets, solve, test):
+        """Move each part held back further on, one at a time with the others kept, as far as
+        the face stays natural (``PART_PASSES`` rounds over the parts); ``found`` is the natural
+        face of the controls at ``share`` of their way.  Returns the face and the shares."""
+        share = share.copy()
+        for _ in range(PART_PASSES):
+            moved = False
+            for g in np.unique(groups):
+                part = groups == g
+                if share[part].min() >= 1.0:
+                    continue
+                start, _ = solve(rest + share[:, None] * (targets - rest))
+                end, _ = solve(rest + np.where(part, 1.0, share)[:, None] * (targets - rest))
+                step = closest_natural(start, end, test)
+                if step.natural and step.followed > 0:
+                    share[part] += step.followed * (1.0 - share[part])
+                    found, moved = step, True
+            if not moved:
+                break
+        return found, share
 
     def _without_priors(self, x0: np.ndarray, idx: np.ndarray, targets: np.ndarray) -> np.ndarray:
         if self.method.name == "tps":

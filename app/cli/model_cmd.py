@@ -25,7 +25,7 @@ def _progress(label: str):
 
 
 def build(args) -> int:
-    from app.animation import DEFAULT_TRAINING, ExpressionModel, build_default_model, default_model_path
+    from app.animation import ExpressionModel, build_default_model, default_model_path, default_training_description
     from app.animation.evaluation import convert_pairs
     from app.data.pairs import PairsArchive
 
@@ -38,14 +38,13 @@ def build(args) -> int:
         pairs = PairsArchive.load(args.pairs)
         if args.layout:
             pairs = convert_pairs(pairs, args.layout)
-        model = ExpressionModel(layout=pairs.layout, variance=args.variance).fit_pairs(pairs)
         source = f"{args.pairs} ({len(pairs)} pairs, {len(pairs.subjects)} people)"
+        model = ExpressionModel(layout=pairs.layout, variance=args.variance).fit_pairs(pairs, description=source)
     else:
         if args.variance != 0.95 or args.layout:
             raise MienError("the shipped model is built with the defaults; use --pairs to train your own")
         model = build_default_model()
-        source = (f"the simulated database ({DEFAULT_TRAINING['people']} people, seed {DEFAULT_TRAINING['seed']}, "
-                  f"intensities {', '.join(map(str, DEFAULT_TRAINING['intensities']))})")
+        source = default_training_description()
     out.parent.mkdir(parents=True, exist_ok=True)
     model.save(out)
     print(f"wrote {out}: {model.layout_.name} model trained on {source}")
@@ -59,6 +58,11 @@ def info(args) -> int:
     d = ExpressionModel.load(path).describe()
     print(f"{path}: layout {d['layout']}, {d['pairs']} pairs of {d['subjects']} people, "
           f"labels {', '.join(d['labels'])}, variance kept {d['variance']:.0%}")
+    trained = d["trained_on"]
+    sources = ", ".join(f"{name} {count} pairs" for name, count in trained["sources"].items())
+    print(f"  trained on {trained['description'] or 'pairs of unrecorded origin'} ({sources})")
+    print("  action units: " + (", ".join(f"AU{a}" for a in d["action_units"]) or
+                                "none (the training pairs recorded none)"))
     for name, node in d["nodes"].items():
         print(f"  {name:5s} {node['points']:3d} points  motion modes {node['motion_modes']:3d}  "
               f"shape modes {node['shape_modes']:3d}")
