@@ -320,5 +320,10 @@ FIGURES = {"face80": face80, "simulated_grid": simulated_grid, "motion_modes": m
            "landmarker_overlay": landmarker_overlay, "landmarker_ced": landmarker_ced}
 
 if __name__ == "__main__":
+    from make_figures_ict import FIGURES as ICT_FIGURES
+
+    FIGURES.update(ICT_FIGURES)
+
+if __name__ == "__main__":
     for name in sys.argv[1:] or FIGURES:
         FIGURES[name]()

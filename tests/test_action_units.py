@@ -98,3 +98,14 @@ def test_saved_model_keeps_action_units_and_training(model, tmp_path):
     assert r.returncode == 0, r.stderr
     assert "trained on 8 people of each source (anthropometric 144 pairs, ict 144 pairs)" in r.stdout
     assert "action units: AU1, AU2, AU4" in r.stdout
+
+
+def test_the_shipped_model_is_the_documented_build():
+    """``mien model build`` trains on DEFAULT_TRAINING; the shipped file says it was built so."""
+    from app.animation import DEFAULT_TRAINING, default_model, default_training_description
+
+    shipped = default_model()
+    people, per_person = DEFAULT_TRAINING["people"], 6 * len(DEFAULT_TRAINING["intensities"])
+    assert shipped.training_ == {"sources": {"anthropometric": people * per_person, "ict": people * per_person},
+                                 "description": default_training_description()}
+    assert len(shipped.action_units_) == 18
