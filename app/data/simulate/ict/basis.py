@@ -144,7 +144,7 @@ def load_full_kit(path: str | Path | None = None) -> FullKit:
     path = Path(path) if path else full_kit_path()
     keys = ("neutral", "identity", "expression", "expression_names", "polygons", "landmarks_ibug68",
             "group_names", "group_ranges")
-    with open_npz(path, "ICT Face Model Light", keys) as data:
+    with open_npz(path, "kit (ICT Face Model Light)", keys) as data:
         neutral_cm = np.asarray(data["neutral"], dtype=float)
         landmarks = np.asarray(data["landmarks_ibug68"], dtype=np.intp)
         origin = neutral_cm[list(landmarks[list(KIT_INNER_EYE_CORNERS)])].mean(0)

@@ -63,10 +63,10 @@ def load_extract(path: str | Path | None = None) -> KitRows:
     """The shipped rows (default ``assets/ict-facekit/face80-rows.npz``)."""
     path = Path(path) if path else extract_path()
     keys = ("meta", "neutral", "identity", "expression", "expression_names", "row_starts", "point_rows")
-    with open_npz(path, "ICT kit extract", keys) as data:
+    with open_npz(path, "extract of the ICT kit", keys) as data:
         meta = json.loads(str(data["meta"]))
         if meta.get("format") != FORMAT:
-            raise ValueError(f"{path}: not an ICT kit extract")
+            raise ValueError(f"{path}: not an extract of the ICT kit")
         if int(meta.get("format_version", 0)) > FORMAT_VERSION:
             raise ValueError(f"{path}: extract format {meta['format_version']} is newer than this Mien reads")
         basis = MorphableBasis(np.asarray(data["neutral"], dtype=float), np.asarray(data["identity"], dtype=np.float32),

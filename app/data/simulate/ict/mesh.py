@@ -1,9 +1,9 @@
 """Geometry on the kit's mesh for placing landmarks: surface paths, surface points, plane cuts.
 
 Used once, to build the landmark table from the full mesh (``table.py``); every
-result is a set of *rows*: a point as a fixed linear combination of at most
-three vertices (``vertices``, ``weights``), so it follows identity and
-expression exactly (the model is linear).  Positions are measured on the
+result is a set of *rows*: a point as a fixed linear combination of a few
+vertices (``vertices``, ``weights``), so it follows identity and expression
+exactly (the model is linear).  Positions are measured on the
 generic neutral in the canonical frame (mm, y down).
 """
 

@@ -6,9 +6,12 @@ training faces (on the full mesh).  ``Head.shape`` works on any
 ``MorphableBasis``: the full mesh gives every vertex, the extract gives the
 landmark table's rows; ``landmark_rows`` turns full-mesh vertices into the rows.
 
->>> kit = load_extract()
->>> head = Head(identity=sample_identity(rng, kit.basis), expression={"mouthSmile_L": 0.8}, camera=camera)
->>> points = face80_image(head.shape(kit.basis), kit.table, camera)      # (80, 2) pixels
+>>> rows = default_rows()                                  # app.data.simulate.ict.extract
+>>> head = Head(sample_identity(rng, rows.basis), {"mouthSmile_L": 0.8}, camera)
+>>> points = face80_image(head.shape(rows.basis), rows.table, camera)    # (80, 2) pixels
+>>> kit = load_full_kit()                                  # the whole mesh, for a renderer
+>>> vertices = head.posed(kit.basis)                       # (26719, 3), posed
+>>> same = face80_image(landmark_rows(head.shape(kit.basis), rows.table), rows.table, camera)
 """
 
 from __future__ import annotations

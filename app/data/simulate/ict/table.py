@@ -17,8 +17,11 @@ once from the full mesh (``build_table``) and shipped in the extract; the rules
   6-9 % of the eye-corner distance towards the eye), as fixed skin points;
 * alae 53/59: the most lateral vertex of the nostril wing (normal pointing
   sideways, between tip and subnasale);
-* pupils 39/48: the cornea apex (the mean of the eyeball vertices within 1 mm of
-  it, seen frontally), where the pupil is seen;
+* pupils 39/48: the iris centre as seen, the cornea apex on the iris's axis (the
+  mean of the eyeball vertices within 1 mm of it, seen frontally; the iris disc's
+  own vertices are sampled unevenly, their mean lies 0.4 mm off its centre); a
+  photo's mark is then the middle of the iris the lids leave visible
+  (``person.visible_pupil``);
 * contour 0-14: not fixed vertices.  Annotators mark the visible outline of the
   face, which slides over the skin as the head turns (the kit's own jaw vertices
   lie up to 0.2 eye-corner distances inside it at 30 degrees of yaw).  Each point
@@ -51,7 +54,7 @@ MIN_SPACING_MM = 0.3        # candidates closer than this along a cut are one
 FRONTAL_EYE_MM = 1e6        # a camera this far in front sees the generic face frontally
 SKIN_POINT_DEG = 30.0       # a contour point whose kit vertex faces the camera more is a skin point
 OUTLINE_TURN_DEG = 60.0     # contour candidates: surface turned at most this far from facing outwards
-PUPIL_RADIUS_MM = 1.0
+CORNEA_CAP_MM = 1.0         # the pupil: the mean of the eyeball vertices this close to the cornea apex
 # face80 point -> iBUG-68 point of the kit where the two layouts share it.
 SHARED_WITH_IBUG = {15: 17, 16: 18, 17: 19, 18: 20, 19: 21, 23: 22, 24: 23, 25: 24, 26: 25, 27: 26,
                     31: 36, 35: 39, 40: 42, 44: 45, 49: 27, 50: 28, 51: 29, 52: 30,
@@ -174,7 +177,7 @@ def _pupil_rows(kit: FullKit, group: str) -> tuple[list, list]:
     p = kit.basis.neutral
     v = kit.group_vertices(group)
     apex = p[v[np.argmax(p[v, 2])]]
-    cap = v[(np.linalg.norm(p[v, :2] - apex[:2], axis=1) < PUPIL_RADIUS_MM) & (p[v, 2] > apex[2] - 1.0)]
+    cap = v[(np.linalg.norm(p[v, :2] - apex[:2], axis=1) < CORNEA_CAP_MM) & (p[v, 2] > apex[2] - 1.0)]
     return list(cap), [1.0 / len(cap)] * len(cap)
 
 
