@@ -273,6 +273,23 @@ def framing_and_mix(app, report):
                                      "status": ed.status.text}
 
 
+def action_units(app, report):
+    """The FACS sliders: the header opened, the panel scrolled with the wheel, AU12 pulled."""
+    ed, dpg = app.editor, app.dpg
+    yield from wait_idle(app)
+    yield from _click(dpg, "action_units")
+    yield from wait_frames(3)
+    panel = item_centre(dpg, "preset_surprise")                # over the tool panel
+    yield from run_xdo([("mousemove", *panel)] + [("click", 5)] * 12, pause=0.08)
+    yield from wait_frames(4)
+    yield from _slider_drag(dpg, "weight_au12", 90)
+    yield from wait_frames(3)
+    report["mix"] = [list(p) for p in ed.state.mix.parts] if ed.state.mix else []
+    face, neutral = np.asarray(ed.state.face), np.asarray(ed.state.neutral)
+    report["corners_up_px"] = float(neutral[[60, 66], 1].mean() - face[[60, 66], 1].mean())
+    yield from screenshot(app, _dir() / "action_units.png")
+
+
 def large_photo(app, report):
     """A 4000 x 3000 photo: opened, framed on the face, its sketch preview on screen."""
     import time
@@ -297,7 +314,8 @@ def large_photo(app, report):
 
 large_photo.options = {"landmarker": "default"}
 
-SCENARIOS = {f.__name__: f for f in (files, new_session, recover_after_bad_argument, framing_and_mix, large_photo)}
+SCENARIOS = {f.__name__: f for f in (files, new_session, recover_after_bad_argument, framing_and_mix, action_units,
+                                      large_photo)}
 
 if __name__ == "__main__":
     name = sys.argv[1] if len(sys.argv) > 1 else ""

@@ -114,7 +114,7 @@ def test_cli_simulate_and_calibrate(tmp_path, ar22_dir):
     (["data", "simulate", "-o", "/nonexistent/dir/x.npz"], "does not exist"),
     (["data", "simulate", "-o", "x.txt"], "must end in .npz"),
     (["data", "simulate", "--intensities", "a,b", "-o", "x.npz"], "comma-separated"),
-    (["data", "extract-ict", "/nonexistent/kit.npz", "-o", "x.npz"], "no such kit (ICT Face Model Light)"),
+    (["data", "extract-ict", "/nonexistent/kit.npz", "-o", "x.npz"], "kit.npz: no such file"),
     (["data", "convert", "--from", "ar22", "/nonexistent", "-o", "x.npz"], "not a folder"),
     (["data", "calibrate", "--ar", "/nonexistent"], "not a folder"),
 ])

@@ -92,6 +92,14 @@ def test_framing_mixer_views_and_small_things(display, tmp_path_factory):
     assert p["mode"] == "expression" and p["mix"] == "anger 1" and "Expression mode" in p["status"]
 
 
+def test_action_unit_sliders(display, tmp_path_factory):
+    folder, state = tmp_path_factory.mktemp("au"), tmp_path_factory.mktemp("state-au")
+    r = run("tests.gui_work", "action_units", display, state, folder)
+    (label, weight), = r["mix"]
+    assert label == "au12" and weight > 0.3, r["mix"]
+    assert r["corners_up_px"] > 1.0, "AU12, the lip corner puller, raises the mouth corners"
+
+
 def test_a_large_photo_opens_framed_with_its_preview(display, tmp_path_factory):
     folder, state = tmp_path_factory.mktemp("large"), tmp_path_factory.mktemp("state-large")
     r = run("tests.gui_work", "large_photo", display, state, folder)

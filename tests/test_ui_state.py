@@ -119,6 +119,17 @@ def test_the_mixer_adds_the_motions_of_its_expressions(state, solver, neutral):
         commands.set_mix_weight(s, "smug", 0.5, solver)
 
 
+def test_action_units_mix_like_expressions(state, solver, neutral):
+    assert {"au1", "au4", "au12", "au26"} <= set(solver.action_units()), "the shipped model learned FACS motions"
+    s = commands.set_mix_weight(state, "au12", 1.0, solver)
+    expected = solver.model.au_targets(neutral, {12: 1.0})
+    assert all(np.allclose(s.control_map()[i], p, atol=1e-6) for i, p in expected.items())
+    face = np.asarray(s.face)
+    assert face[60, 1] < neutral[60, 1] - 1 and face[66, 1] < neutral[66, 1] - 1, "AU12 pulls the lip corners up"
+    both = commands.set_mix_weight(s, "au26", 1.0, solver)
+    assert both.mix.name == "AU12 1 + AU26 1" and np.asarray(both.face)[7, 1] > face[7, 1] + 1, "AU26 drops the jaw"
+
+
 def test_a_preset_in_landmarks_mode_switches_to_expression_mode(state, solver):
     s = commands.apply_preset(commands.set_mode(state, "landmarks"), "anger", 1.0, solver)
     assert s.mode == "expression" and s.mix.name == "anger 1"

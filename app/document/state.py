@@ -105,8 +105,9 @@ class Mix:
 
     @property
     def name(self) -> str:
-        """"happy 0.6 + surprise 0.4" (the name of a keyframe made of it)."""
-        return " + ".join(f"{label} {weight:.2g}" for label, weight in self.parts)
+        """"happy 0.6 + surprise 0.4", "AU12 0.8" (the name of a keyframe made of it)."""
+        return " + ".join(f"{label.upper() if label.startswith('au') else label} {weight:.2g}"
+                          for label, weight in self.parts)
 
 
 def known_mix_label(label: str) -> str | None:

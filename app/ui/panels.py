@@ -62,7 +62,7 @@ class ToolPanel:
             units = app.editor.solver.action_units()
             self.units = units
             if units:
-                with dpg.collapsing_header(label="Action units (FACS)", default_open=False):
+                with dpg.collapsing_header(label="Action units (FACS)", default_open=False, tag="action_units"):
                     for unit in units:
                         self._mix_row(unit, unit.upper(), width, tip=au_label(int(unit[2:])))
             dpg.add_separator()
