@@ -228,6 +228,12 @@ def framing_and_mix(app, report):
     yield from run_xdo([("key", "ctrl+shift+z")], pause=0.3)
     yield from wait_frames(2)
     report["redo_back"] = ed.state.mix == before
+    # Clear mix: every slider back at 0; Ctrl+Z brings the mix back for the rest of the scenario
+    yield from _click(dpg, "clear_mix")
+    yield from wait_frames(3)
+    report["sliders_after_clear"] = [dpg.get_value(f"weight_{label}") for label in ("happy", "surprise")]
+    yield from run_xdo([("key", "ctrl+z")], pause=0.3)
+    yield from wait_frames(3)
     # the canvas views: V cycles curves -> warped -> sketch; the pixels change around the mouth
     mouth = app.canvas.view.to_canvas(np.asarray(ed.state.face)[60:80])
     x0, y0 = app.canvas.rect_min()

@@ -81,7 +81,7 @@ def test_framing_mixer_views_and_small_things(display, tmp_path_factory):
     assert r["slider_values"] == pytest.approx([w_happy, w_surprise], abs=1e-6)
     assert r["keyframe"] == f"happy {w_happy:.2g} + surprise {w_surprise:.2g}"
     assert r["undo_status"] == "Undone: set mix weight" and [p[0] for p in r["after_undo"]] == ["happy"]
-    assert r["redo_back"]
+    assert r["redo_back"] and r["sliders_after_clear"] == [0.0, 0.0], "Clear mix puts every slider back"
     assert not r["rendered_curves"] and r["rendered_warped"] and r["rendered_sketch"]
     assert r["warped_vs_curves"] > 3, "the warped photo differs from the photo around the mouth"
     assert r["sketch_white"] > 0.4, "the sketch is drawn on paper"

@@ -237,3 +237,28 @@ def test_scene_draws_controls_as_squares_and_tracks(state, solver, neutral):
     landmarks = build_scene(commands.set_mode(s, "landmarks"), view)
     assert landmarks.controls == () and np.allclose(landmarks.points, view.to_canvas(neutral))
     assert build_scene(EditorState(), view).points is None
+    playing = build_scene(s, view, face=neutral)          # a frame while playing, or before/after
+    assert playing.controls == () and playing.tracks == {} and np.allclose(playing.points, view.to_canvas(neutral)), \
+        "the marks belong to the state's own face, not to another one shown"
+
+
+def test_words_for_the_status_line():
+    from app.jobs.landmarks import describe_quality
+    from app.wording import counted
+
+    assert (counted(1, "keyframe"), counted(3, "keyframe"), counted(0, "control")) == \
+        ("1 keyframe", "3 keyframes", "0 controls")
+    assert describe_quality(0.51) == "fit quality 0.51 of 1, good"
+    assert "check the eyes" in describe_quality(0.40) and "Landmarks mode" in describe_quality(0.2)
+
+
+def test_a_photo_too_small_says_how_small_it_may_be(tmp_path):
+    import cv2
+
+    from app.document.session import read_photo_info
+    from app.limits import MIN_PHOTO_SIDE
+
+    path = tmp_path / "tiny.png"
+    cv2.imwrite(str(path), np.zeros((MIN_PHOTO_SIDE - 4, 30, 3), np.uint8))
+    with pytest.raises(ValueError, match=f"30 x {MIN_PHOTO_SIDE - 4}; at least {MIN_PHOTO_SIDE} x {MIN_PHOTO_SIDE} pixels"):
+        read_photo_info(path)

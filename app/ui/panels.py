@@ -74,7 +74,7 @@ class ToolPanel:
             self.solve_text = dpg.add_text("", color=theme.TEXT_DIM, wrap=width - 24)
             with dpg.group(horizontal=True):
                 dpg.add_button(label="Clear all controls", callback=lambda: app.act(app.editor.clear_controls))
-                dpg.add_button(label="Clear mix", callback=lambda: app.act(app.editor.clear_mix))
+                dpg.add_button(label="Clear mix", tag="clear_mix", callback=lambda: app.act(app.editor.clear_mix))
             dpg.add_separator()
             with dpg.collapsing_header(label="Model", default_open=False):
                 self.model_text = dpg.add_text("", wrap=width - 30, color=theme.TEXT_DIM)
