@@ -113,93 +113,126 @@ def _wrinkles(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng) -> Non
         darken(maps.ao, depth * 0.45 * stroke_mask(canvas, line, 1.0, 0.8), 1.0)
 
 
-def paint_eyes(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng, light_xy: np.ndarray) -> None:
-    import cv2
+@dataclass(frozen=True)
+class EyeOutline:
+    """One eye's landmarks on the canvas: the opening, the lids from the outer corner to the
+    inner one (both eyes in the same order), its centre and pupil (mm)."""
 
-    X, Y = canvas.mm_grid()
+    opening: np.ndarray
+    upper: np.ndarray
+    lower: np.ndarray
+    centre: np.ndarray
+    pupil: np.ndarray
+
+
+def eye_outlines(p: np.ndarray) -> tuple[EyeOutline, EyeOutline]:
+    """The right and the left eye's outlines from face80 points ``p``."""
+    out = []
     for eye, pupil, outer_first in ((RIGHT_EYE, 39, True), (LEFT_EYE, 48, False)):
         pts = p[list(eye), :2]
-        opening = canvas.mask(pts, closed=True)
         if outer_first:
-            upper = p[[31, 32, 33, 34, 35], :2]
-            lower = p[[35, 36, 37, 38, 31], :2]
+            upper, lower = p[[31, 32, 33, 34, 35], :2], p[[35, 36, 37, 38, 31], :2]
         else:
-            upper = p[[44, 43, 42, 41, 40], :2]    # outer -> inner, like the right eye
-            lower = p[[40, 47, 46, 45, 44], :2]
-        centre = pts.mean(0)
-        # Eyelid crease and lid skin above the lashes.
-        if look.crease:
-            lift = rng.uniform(3.5, 8.5) * np.array([0.45, 0.9, 1.0, 0.85, 0.35])
-            crease = _offset_curve(upper, -lift, towards=centre)
-            crease_m = stroke_mask(canvas, crease, rng.uniform(0.6, 1.4), rng.uniform(0.4, 1.0))
-            darken(maps.ao, rng.uniform(0.2, 0.55) * crease_m, 1.0)
-        above = _offset_curve(upper, -5.0 * np.array([0.2, 0.8, 1, 0.8, 0.2]), towards=centre)
-        lid_area = canvas.mask(np.vstack([above, upper[::-1]]), closed=True, blur_mm=1.2)
-        lid_colour = look.skin * np.array([0.9, 0.86, 0.95], np.float32)
-        if look.makeup and rng.random() < 0.6:
-            lid_colour = np.clip(rng.uniform(0.2, 0.8, 3), 0, 1).astype(np.float32)
-            blend(maps.albedo, lid_area, lid_colour, rng.uniform(0.3, 0.7))
-        else:
-            blend(maps.albedo, lid_area, lid_colour, 0.5)
-        # Eyeball: sclera, iris, pupil.
-        blend(maps.albedo, opening, look.sclera)
-        iris_r = rng.uniform(5.7, 6.5)
-        c = p[pupil, :2]
-        # Iris and pupil, computed on the eye's neighbourhood only.
-        lo = canvas.px(c - iris_r - 1.0).astype(int)
-        hi = canvas.px(c + iris_r + 1.0).astype(int) + 1
-        lo = np.clip(lo, 0, [canvas.width, canvas.height])
-        hi = np.clip(hi, 0, [canvas.width, canvas.height])
-        box = (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
-        dx, dy = X[box] - c[0], Y[box] - c[1]
-        r = np.sqrt(dx * dx + dy * dy)
-        ang = np.arctan2(dy, dx)
-        streaks = np.zeros_like(r)
-        for f in (7, 13, 23):
-            streaks += np.sin(f * ang + rng.uniform(0, 6.3)) / 3.0
-        iris_col = look.iris[None, None, :] * (1.0 + 0.25 * streaks[..., None] + 0.25 * (r / iris_r)[..., None])
-        limbus = np.clip((r - 0.8 * iris_r) / (0.2 * iris_r), 0, 1)[..., None]
-        iris_col = iris_col * (1 - 0.55 * limbus)
-        iris_m = np.clip((iris_r - r) * canvas.k + 0.5, 0, 1) * opening[box]
-        blend(maps.albedo[box], iris_m, iris_col)
-        pupil_r = rng.uniform(1.2, 2.4)
-        pupil_m = np.clip((pupil_r - r) * canvas.k + 0.5, 0, 1) * opening[box]
-        blend(maps.albedo[box], pupil_m, np.array([0.02, 0.02, 0.02], np.float32))
-        maps.spec[:] = maps.spec * (1 - opening) + opening * rng.uniform(0.5, 1.5)
-        # Catchlight on the cornea, towards the light.
-        cl = c + np.clip(light_xy, -1, 1) * iris_r * 0.45
-        cl_m = canvas.ellipse_mask(cl, (rng.uniform(0.4, 1.0),) * 2, blur_mm=0.15) * opening
-        maps.emit += cl_m[..., None] * rng.uniform(0.3, 0.9)
-        # Pink caruncle at the inner corner.
-        inner = upper[-1]
-        car = canvas.ellipse_mask(inner + 0.12 * (centre - inner), (1.6, 1.1), blur_mm=0.3) * opening
-        blend(maps.albedo, car, np.array([0.55, 0.55, 0.82], np.float32) * look.skin.max(), 0.7)
-        # The upper lid shades the eyeball under it.
-        under_lid = stroke_mask(canvas, smooth_pts(upper), rng.uniform(1.5, 3.5), 1.0) * opening
-        darken(maps.ao, under_lid, rng.uniform(0.5, 0.8))
-        corners = (canvas.ellipse_mask(upper[0], (2.5, 2.5), blur_mm=1.5)
-                   + canvas.ellipse_mask(upper[-1], (2, 2), blur_mm=1.5)) * opening
-        darken(maps.ao, 0.35 * np.clip(corners, 0, 1), 1.0)
-        # Lash line, lashes, lower lid rim.
-        dark = np.minimum(look.hair, look.brow) * 0.5
-        lash_t = rng.uniform(0.7, 1.6) * look.lash_weight
-        # The lash line runs corner to corner along the lid's edge (the landmarks), slightly above it.
-        line = _offset_curve(upper, -0.25 * lash_t * np.array([0.0, 1, 1, 1, 0.0]), towards=centre)
-        blend(maps.albedo, stroke_mask(canvas, line, lash_t, 0.2), dark, rng.uniform(0.6, 0.95))
-        dense = smooth_curve(upper, samples_per_segment=8)[: -6]
-        if look.lash_weight > 0.5:
-            lash_m = np.zeros_like(maps.ao)
-            normal = _offset_curve(dense, np.ones(len(dense)), towards=centre) - dense
-            for q, nrm in zip(dense[::2], normal[::2]):
-                tip = q - nrm * rng.uniform(1.2, 2.8) + (q - centre) * 0.12
-                a, b = canvas.px(q), canvas.px(tip)
-                cv2.line(lash_m, (int(a[0]), int(a[1])), (int(b[0]), int(b[1])), 1.0, 1, cv2.LINE_AA)
-            blend(maps.albedo, lash_m, dark, 0.5 * look.lash_weight)
-        rim = stroke_mask(canvas, smooth_pts(lower), rng.uniform(0.3, 0.8), 0.2)
-        blend(maps.albedo, rim, dark * 1.5 + look.skin * 0.3, rng.uniform(0.2, 0.55))
-        # Lower-lid skin: faint shadow below (tear trough).
-        below = _offset_curve(smooth_pts(lower), 3.0 * np.ones(len(smooth_pts(lower))), towards=centre)
-        darken(maps.ao, rng.uniform(0.05, 0.25) * stroke_mask(canvas, 2 * smooth_pts(lower) - below, 2.0, 1.5), 1.0)
+            upper, lower = p[[44, 43, 42, 41, 40], :2], p[[40, 47, 46, 45, 44], :2]   # outer -> inner
+        out.append(EyeOutline(pts, upper, lower, pts.mean(0), p[pupil, :2]))
+    return out[0], out[1]
+
+
+def paint_eyes(maps: Maps, canvas: Canvas, p: np.ndarray, look: Look, rng, light_xy: np.ndarray) -> None:
+    """Lids, eyeballs and lashes of both eyes (the 2-D renderer paints the eyeball too)."""
+    for eye in eye_outlines(p):
+        paint_lid(maps, canvas, eye, look, rng)
+        _paint_eyeball(maps, canvas, eye, look, rng, light_xy)
+        paint_lashes(maps, canvas, eye, look, rng)
+
+
+def paint_lid(maps: Maps, canvas: Canvas, eye: EyeOutline, look: Look, rng) -> None:
+    """The eyelid crease and the lid's skin above the lashes (eye shadow with make-up)."""
+    upper, centre = eye.upper, eye.centre
+    if look.crease:
+        lift = rng.uniform(3.5, 8.5) * np.array([0.45, 0.9, 1.0, 0.85, 0.35])
+        crease = _offset_curve(upper, -lift, towards=centre)
+        crease_m = stroke_mask(canvas, crease, rng.uniform(0.6, 1.4), rng.uniform(0.4, 1.0))
+        darken(maps.ao, rng.uniform(0.2, 0.55) * crease_m, 1.0)
+    above = _offset_curve(upper, -5.0 * np.array([0.2, 0.8, 1, 0.8, 0.2]), towards=centre)
+    lid_area = canvas.mask(np.vstack([above, upper[::-1]]), closed=True, blur_mm=1.2)
+    lid_colour = look.skin * np.array([0.9, 0.86, 0.95], np.float32)
+    if look.makeup and rng.random() < 0.6:
+        lid_colour = np.clip(rng.uniform(0.2, 0.8, 3), 0, 1).astype(np.float32)
+        blend(maps.albedo, lid_area, lid_colour, rng.uniform(0.3, 0.7))
+    else:
+        blend(maps.albedo, lid_area, lid_colour, 0.5)
+
+
+def _paint_eyeball(maps: Maps, canvas: Canvas, eye: EyeOutline, look: Look, rng, light_xy: np.ndarray) -> None:
+    """Sclera, iris, pupil, catchlight and caruncle in the opening, the lid's shade over them."""
+    X, Y = canvas.mm_grid()
+    opening = canvas.mask(eye.opening, closed=True)
+    upper, centre = eye.upper, eye.centre
+    blend(maps.albedo, opening, look.sclera)
+    iris_r = rng.uniform(5.7, 6.5)
+    c = eye.pupil
+    # Iris and pupil, computed on the eye's neighbourhood only.
+    lo = canvas.px(c - iris_r - 1.0).astype(int)
+    hi = canvas.px(c + iris_r + 1.0).astype(int) + 1
+    lo = np.clip(lo, 0, [canvas.width, canvas.height])
+    hi = np.clip(hi, 0, [canvas.width, canvas.height])
+    box = (slice(lo[1], hi[1]), slice(lo[0], hi[0]))
+    dx, dy = X[box] - c[0], Y[box] - c[1]
+    r = np.sqrt(dx * dx + dy * dy)
+    ang = np.arctan2(dy, dx)
+    streaks = np.zeros_like(r)
+    for f in (7, 13, 23):
+        streaks += np.sin(f * ang + rng.uniform(0, 6.3)) / 3.0
+    iris_col = look.iris[None, None, :] * (1.0 + 0.25 * streaks[..., None] + 0.25 * (r / iris_r)[..., None])
+    limbus = np.clip((r - 0.8 * iris_r) / (0.2 * iris_r), 0, 1)[..., None]
+    iris_col = iris_col * (1 - 0.55 * limbus)
+    iris_m = np.clip((iris_r - r) * canvas.k + 0.5, 0, 1) * opening[box]
+    blend(maps.albedo[box], iris_m, iris_col)
+    pupil_r = rng.uniform(1.2, 2.4)
+    pupil_m = np.clip((pupil_r - r) * canvas.k + 0.5, 0, 1) * opening[box]
+    blend(maps.albedo[box], pupil_m, np.array([0.02, 0.02, 0.02], np.float32))
+    maps.spec[:] = maps.spec * (1 - opening) + opening * rng.uniform(0.5, 1.5)
+    # Catchlight on the cornea, towards the light.
+    cl = c + np.clip(light_xy, -1, 1) * iris_r * 0.45
+    cl_m = canvas.ellipse_mask(cl, (rng.uniform(0.4, 1.0),) * 2, blur_mm=0.15) * opening
+    maps.emit += cl_m[..., None] * rng.uniform(0.3, 0.9)
+    # Pink caruncle at the inner corner.
+    inner = upper[-1]
+    car = canvas.ellipse_mask(inner + 0.12 * (centre - inner), (1.6, 1.1), blur_mm=0.3) * opening
+    blend(maps.albedo, car, np.array([0.55, 0.55, 0.82], np.float32) * look.skin.max(), 0.7)
+    # The upper lid shades the eyeball under it.
+    under_lid = stroke_mask(canvas, smooth_pts(upper), rng.uniform(1.5, 3.5), 1.0) * opening
+    darken(maps.ao, under_lid, rng.uniform(0.5, 0.8))
+    corners = (canvas.ellipse_mask(upper[0], (2.5, 2.5), blur_mm=1.5)
+               + canvas.ellipse_mask(upper[-1], (2, 2), blur_mm=1.5)) * opening
+    darken(maps.ao, 0.35 * np.clip(corners, 0, 1), 1.0)
+
+
+def paint_lashes(maps: Maps, canvas: Canvas, eye: EyeOutline, look: Look, rng) -> None:
+    """Lash line, lashes, the lower lid's rim and the faint shadow under it."""
+    import cv2
+
+    upper, lower, centre = eye.upper, eye.lower, eye.centre
+    dark = np.minimum(look.hair, look.brow) * 0.5
+    lash_t = rng.uniform(0.7, 1.6) * look.lash_weight
+    # The lash line runs corner to corner along the lid's edge (the landmarks), slightly above it.
+    line = _offset_curve(upper, -0.25 * lash_t * np.array([0.0, 1, 1, 1, 0.0]), towards=centre)
+    blend(maps.albedo, stroke_mask(canvas, line, lash_t, 0.2), dark, rng.uniform(0.6, 0.95))
+    dense = smooth_curve(upper, samples_per_segment=8)[: -6]
+    if look.lash_weight > 0.5:
+        lash_m = np.zeros_like(maps.ao)
+        normal = _offset_curve(dense, np.ones(len(dense)), towards=centre) - dense
+        for q, nrm in zip(dense[::2], normal[::2]):
+            tip = q - nrm * rng.uniform(1.2, 2.8) + (q - centre) * 0.12
+            a, b = canvas.px(q), canvas.px(tip)
+            cv2.line(lash_m, (int(a[0]), int(a[1])), (int(b[0]), int(b[1])), 1.0, 1, cv2.LINE_AA)
+        blend(maps.albedo, lash_m, dark, 0.5 * look.lash_weight)
+    rim = stroke_mask(canvas, smooth_pts(lower), rng.uniform(0.3, 0.8), 0.2)
+    blend(maps.albedo, rim, dark * 1.5 + look.skin * 0.3, rng.uniform(0.2, 0.55))
+    # Lower-lid skin: faint shadow below (tear trough).
+    below = _offset_curve(smooth_pts(lower), 3.0 * np.ones(len(smooth_pts(lower))), towards=centre)
+    darken(maps.ao, rng.uniform(0.05, 0.25) * stroke_mask(canvas, 2 * smooth_pts(lower) - below, 2.0, 1.5), 1.0)
 
 
 def smooth_pts(pts: np.ndarray) -> np.ndarray:
