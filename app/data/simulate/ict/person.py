@@ -2,12 +2,17 @@
 
 One module for everyone who needs such a person: the expression database
 (``database.py``, on the shipped rows) and the renderer of the landmarker's
-training faces (on the full mesh).  ``Head.shape`` works on any
-``MorphableBasis``: the full mesh gives every vertex, the extract gives the
-landmark table's rows; ``landmark_rows`` turns full-mesh vertices into the rows.
+training faces (``app/data/simulate/render3d/``, on the full mesh).  A
+``Person`` is who someone is (identity weights, a way of making the EMFACS
+expressions, a personal mix of the kit's shapes, a size); ``Person.head`` puts
+them in a moment (the kit's shape weights and a camera).  ``Head.shape`` works
+on any ``MorphableBasis``: the full mesh gives every vertex, the extract gives
+the landmark table's rows; ``landmark_rows`` turns full-mesh vertices into the rows.
 
 >>> rows = default_rows()                                  # app.data.simulate.ict.extract
->>> head = Head(sample_identity(rng, rows.basis), {"mouthSmile_L": 0.8}, camera)
+>>> person = sample_person(rng, rows)
+>>> units, weights = person.expression("happy", 0.8, rng)  # action units, the kit's shape weights
+>>> head = person.head(weights, camera)
 >>> points = face80_image(head.shape(rows.basis), rows.table, camera)    # (80, 2) pixels
 >>> kit = load_full_kit()                                  # the whole mesh, for a renderer
 >>> vertices = head.posed(kit.basis)                       # (26719, 3), posed
@@ -22,7 +27,17 @@ import numpy as np
 
 from app.data.simulate.camera import Camera, image_points, pose
 from app.data.simulate.ict.basis import MorphableBasis
+from app.data.simulate.ict.facs import sample_mix, shape_weights
 from app.data.simulate.ict.table import CONTOUR, LandmarkTable, outline_points
+from app.data.simulate.prototypes import Style, sample_style
+
+# A person's spread of an action unit's gain (log-normal sd) and of its left/right split:
+# mouth opening varies most between people, smiles are among the most symmetric actions,
+# brow and lip-stretch actions among the least (where not given: the prototypes' defaults).
+AU_GAIN_SD = {1: 0.30, 2: 0.30, 4: 0.30, 5: 0.35, 6: 0.35, 7: 0.35, 9: 0.35, 10: 0.35, 12: 0.25, 15: 0.35,
+              16: 0.40, 17: 0.35, 20: 0.40, 23: 0.40, 24: 0.40, 25: 0.45, 26: 0.45, 27: 0.45}
+ASYMMETRY_SD = {1: 0.10, 2: 0.15, 4: 0.12, 5: 0.08, 6: 0.08, 7: 0.10, 9: 0.10, 10: 0.12, 12: 0.08, 15: 0.12,
+                16: 0.10, 17: 0.05, 20: 0.15, 23: 0.10, 24: 0.10, 25: 0.05, 26: 0.03, 27: 0.03}
 
 
 def sample_identity(rng: np.random.Generator, basis: MorphableBasis) -> np.ndarray:
@@ -54,6 +69,42 @@ class Head:
         if self.camera is None:
             raise ValueError("the head has no camera")
         return pose(self.shape(basis), self.camera)
+
+
+@dataclass(frozen=True)
+class Person:
+    """Who someone is: identity weights, an expression style (``prototypes.py``: the EMFACS
+    variant per expression, gains, asymmetry), a personal mix of each action unit's related
+    shapes (``facs.PERSONAL_MIX``) and ``motion_scale`` (their size against the generic head's,
+    since the kit's expressions are scanned on that head)."""
+
+    identity: np.ndarray
+    style: Style
+    mix: dict
+    motion_scale: float
+
+    def head(self, expression: dict, camera: Camera | None = None) -> Head:
+        return Head(self.identity, expression, camera, self.motion_scale)
+
+    def expression(self, label: str, intensity: float, rng: np.random.Generator) -> tuple[dict, dict]:
+        """``(action units {au: (level, (right, left))}, the kit's shape weights)`` of ``label``."""
+        units = self.style.expressed(label, intensity, rng)
+        return units, shape_weights(units, self.mix)
+
+
+def sample_person(rng: np.random.Generator, rows) -> Person:
+    """A random person of the kit; ``rows`` (``KitRows``: the shipped extract will do) measure
+    the person's size."""
+    identity = sample_identity(rng, rows.basis)
+    style = sample_style(rng, AU_GAIN_SD, ASYMMETRY_SD)
+    mix = sample_mix(rng)
+    neutral = rows.basis.identity_shape(identity)[rows.table.point_rows]
+    generic = rows.basis.neutral[rows.table.point_rows]
+    return Person(identity, style, mix, _eye_corner_distance(neutral) / _eye_corner_distance(generic))
+
+
+def _eye_corner_distance(points3d: np.ndarray) -> float:
+    return float(np.linalg.norm(points3d[31, :2] - points3d[44, :2]))
 
 
 def landmark_rows(vertices: np.ndarray, table: LandmarkTable) -> np.ndarray:
