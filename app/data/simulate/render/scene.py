@@ -54,8 +54,10 @@ def background(rng: np.random.Generator, h: int, w: int) -> np.ndarray:
     return np.clip(img, 0, 1)
 
 
-def body(rng, img: np.ndarray, p3: np.ndarray, camera: Camera, skin: np.ndarray, face_alpha: np.ndarray) -> None:
-    """Neck, shoulders and clothes under the head (drawn before the face layer)."""
+def body(rng, img: np.ndarray, p3: np.ndarray, camera: Camera, skin: np.ndarray, face_alpha: np.ndarray,
+         collar_mm: float | None = None) -> None:
+    """Neck, shoulders and clothes under the head (drawn before the face layer); the collar lies
+    ``collar_mm`` below the chin (default: 40-90 mm at random)."""
     import cv2
 
     h, w = img.shape[:2]
@@ -63,7 +65,8 @@ def body(rng, img: np.ndarray, p3: np.ndarray, camera: Camera, skin: np.ndarray,
     y_gn = p3[7, 1]
     nw = rng.uniform(0.3, 0.4) * face_w
     sw = rng.uniform(1.1, 1.6) * face_w
-    collar = y_gn + rng.uniform(40, 90)
+    drop = rng.uniform(40, 90)
+    collar = y_gn + (drop if collar_mm is None else collar_mm)
     y_sh = y_gn + rng.uniform(80, 120)
     neck3 = np.array([[-nw, p3[60, 1], -40], [-nw, y_gn + 40, -45], [-nw * 1.15, collar + 10, -50],
                       [-sw, y_sh + 30, -70], [-sw * 1.05, y_gn + 500, -70], [sw * 1.05, y_gn + 500, -70],
