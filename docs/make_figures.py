@@ -2,7 +2,9 @@
 
 Every picture is drawn from the project's own code and shipped models; pictures
 that need ../shared/data draw only landmark geometry (the photos there may not
-be reproduced) and are skipped when the folder is absent.
+be reproduced) and are skipped when the folder is absent.  The one exception,
+``renders_vs_helen`` (3-D renders beside HELEN photos, to judge the renders by),
+is drawn only when named and written to /tmp/w, never into the repository.
 """
 
 from __future__ import annotations
@@ -21,10 +23,10 @@ IMG = Path(__file__).resolve().parent / "img"
 GREY = (170, 170, 170)
 
 
-def _save(name: str, image: np.ndarray) -> None:
+def _save(name: str, image: np.ndarray, params=()) -> None:
     IMG.mkdir(exist_ok=True)
     with atomic_path(IMG / name) as tmp:
-        cv2.imwrite(str(tmp), image)
+        cv2.imwrite(str(tmp), image, list(params))
     print(f"wrote docs/img/{name}")
 
 
@@ -315,9 +317,80 @@ def landmarker_ced():
     print("wrote docs/img/landmarker_ced.png")
 
 
+# -- issue 17: the 3-D renderer ----------------------------------------------------------------
+
+RENDER_EYE_PX = 110.0                          # the renders' outer-eye-corner distance, before the tiles
+RENDERS_3D_SEEDS = (6, 3, 11, 14, 12, 22)      # a mix: yaw -21..+34, four expressions, four hair styles
+RENDERS_2D_SEEDS = (0, 1, 2, 3, 4, 5)
+TILE_PX, TILE_EYE_PX = 150, 60.0               # the tile covers 2.5 eye distances: the landmarks' box x ~1.6
+
+
+def _face_tile(image, points, layout, caption=""):
+    """``image`` framed on the centre of its landmarks' box and scaled so its outer eye corners are
+    ``TILE_EYE_PX`` apart (every tile at the same scale), the landmarks drawn small."""
+    outer = list(get_layout(layout).outer_eye_corners())
+    scale = TILE_EYE_PX / float(np.linalg.norm(points[outer[0]] - points[outer[1]]))
+    side = int(np.ceil(TILE_PX / scale))
+    x0, y0 = (np.round(0.5 * (points.min(0) + points.max(0)) - side / 2).astype(int))
+    framed = cv2.copyMakeBorder(image, side, side, side, side, cv2.BORDER_CONSTANT, value=(255, 255, 255))
+    crop = framed[y0 + side:y0 + 2 * side, x0 + side:x0 + 2 * side]
+    tile = cv2.resize(crop, (TILE_PX, TILE_PX), interpolation=cv2.INTER_AREA)
+    tile = draw_shape(tile, (points - [x0, y0]) * (TILE_PX / side), layout, radius=0.9, curves=False)
+    if caption:
+        cv2.rectangle(tile, (0, TILE_PX - 13), (TILE_PX, TILE_PX), (255, 255, 255), -1)
+        _label(tile, caption, (3, TILE_PX - 3), 0.33)
+    return tile
+
+
+def _renders_3d_row():
+    from app.data.simulate.render3d.photo import render_head
+
+    tiles = []
+    for seed in RENDERS_3D_SEEDS:
+        r = render_head(np.random.default_rng(seed), eye_corner_px=RENDER_EYE_PX)
+        tiles.append(_face_tile(r.image, r.points, "face80", f"3-D {r.meta['label']}, yaw {r.meta['yaw']:+.0f}"))
+    return np.hstack(tiles)
+
+
+def renders_3d():
+    """Six 3-D renders of ICT heads above six 2-D renders, at the same scale (needs the full ICT kit)."""
+    from app.data.simulate.ict.basis import full_kit_path
+    from app.data.simulate.render import render_face
+
+    if not full_kit_path().is_file():
+        print(f"skipped renders_3d.png: {full_kit_path()} is absent")
+        return
+    tiles = []
+    for seed in RENDERS_2D_SEEDS:
+        r = render_face(np.random.default_rng(seed), eye_corner_px=RENDER_EYE_PX)
+        tiles.append(_face_tile(r.image, r.points, "face80", f"2-D {r.meta['label']}"))
+    # Photo-like noise does not compress: the smallest PNG keeps the picture under 400 KB.
+    _save("renders_3d.png", np.vstack([_renders_3d_row(), np.hstack(tiles)]), (cv2.IMWRITE_PNG_COMPRESSION, 9))
+
+
+def renders_vs_helen(path=Path("/tmp/w/renders_vs_helen.png")):
+    """The 3-D renders above six HELEN photos at the same scale, for looking at only: HELEN is
+    internal evaluation data, so this is written outside the repository and never by default."""
+    from app.data.readers import read_photo_folder
+    from app.paths import shared_data_dir
+
+    folder = shared_data_dir() / "ibug68-helen-train"
+    if not folder.exists():
+        print(f"skipped {path}: {folder} is absent")
+        return
+    items = read_photo_folder(folder, 68)
+    tiles = [_face_tile(cv2.imread(str(p)), shape, "ibug68", f"HELEN {p.stem}")
+             for p, shape in items[::len(items) // 6][:6]]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path) as tmp:
+        cv2.imwrite(str(tmp), np.vstack([_renders_3d_row(), np.hstack(tiles)]))
+    print(f"wrote {path}")
+
+
 FIGURES = {"face80": face80, "simulated_grid": simulated_grid, "motion_modes": motion_modes,
            "conversions": conversions, "fig5": fig5, "fig6": fig6, "identity": identity,
-           "landmarker_overlay": landmarker_overlay, "landmarker_ced": landmarker_ced}
+           "landmarker_overlay": landmarker_overlay, "landmarker_ced": landmarker_ced, "renders_3d": renders_3d}
+BY_NAME_ONLY = {"renders_vs_helen": renders_vs_helen}     # not docs/img pictures: never drawn by default
 
 if __name__ == "__main__":
     from make_figures_ict import FIGURES as ICT_FIGURES
@@ -326,4 +399,4 @@ if __name__ == "__main__":
 
 if __name__ == "__main__":
     for name in sys.argv[1:] or FIGURES:
-        FIGURES[name]()
+        (FIGURES | BY_NAME_ONLY)[name]()
