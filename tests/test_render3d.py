@@ -205,13 +205,10 @@ def test_the_eye_line_turns_with_the_reported_pose(renders):
 # -- the training set's share of 3-D renders --------------------------------------------------------
 
 EXACT_SHARES = [Fraction(k, 100) for k in (0, 10, 25, 29, 30, 50, 57, 58, 75, 100)]
-FLOAT_ROUNDING = {Fraction(29, 100), Fraction(57, 100), Fraction(58, 100)}
 
 
-@pytest.mark.parametrize("share", [
-    pytest.param(s, marks=pytest.mark.xfail(strict=True, reason="is_3d floors (i + 1) * share: 0.29 * 100 is "
-                                            "28.999999999999996 in floating point, so one face short"))
-    if s in FLOAT_ROUNDING else s for s in EXACT_SHARES], ids=str)
+# 0.29, 0.57 and 0.58 are the shares whose products with 100 fall just short in floating point.
+@pytest.mark.parametrize("share", EXACT_SHARES, ids=str)
 @pytest.mark.parametrize("count", [100, 3000])
 def test_is_3d_gives_the_share_of_faces_evenly_spread(count, share):
     chosen = np.flatnonzero([is_3d(i, float(share)) for i in range(count)])

@@ -58,8 +58,12 @@ def train(args) -> int:
             raise MienError("--count must be between 10 and 200000")
         if not 1 <= args.jobs <= 64:
             raise MienError("--jobs must be between 1 and 64")
-        print(f"rendering and training on {args.count} simulated faces (seed {args.seed}, {args.jobs} jobs)")
-        lm = train_simulated(args.count, args.seed, args.jobs, progress=_progress, local=args.local)
+        if not 0.0 <= args.share_3d <= 1.0:
+            raise MienError("--share-3d must be between 0 and 1")
+        print(f"rendering and training on {args.count} simulated faces ({args.share_3d:.0%} 3-D; seed {args.seed}, "
+              f"{args.jobs} jobs)")
+        lm = train_simulated(args.count, args.seed, args.jobs, progress=_progress, share_3d=args.share_3d,
+                             local=args.local)
     else:
         from app.asm.evaluate import read_annotated
 

@@ -49,8 +49,8 @@ SUPERSAMPLE_EYE_PX = 150.0             # render at least this large between the 
 MOUTH_OPEN_FOR_OCCLUSION = {"jawOpen": 0.6}   # the mouth's inside is seen when it is open
 DETAIL_AO_DIRECTIONS, DETAIL_AO_BIAS_MM = 48, 0.3
 INSIDE_DEPTH_BIAS_MM = 4.0
-NECK_CUT_MM = (80.0, 110.0)
-TEXELS_PER_PIXEL = 0.75                # of the large image: 1.5 texels per photo pixel at s = 2            # the mesh's neck ends this far below the chin (clothes cover it)
+NECK_CUT_MM = (80.0, 110.0)           # the mesh's neck ends this far below the chin
+TEXELS_PER_PIXEL = 0.75                # of the large image: 1.5 texels per photo pixel at s = 2
 
 
 @lru_cache(maxsize=2)

@@ -12,8 +12,9 @@ interpolates any vertex attribute (normals, texture coordinates, positions).
 
 Pixel ``(x, y)`` is sampled at its centre, the point ``(x, y)`` in image
 coordinates (OpenCV's convention, the landmarks' too).  Depth is interpolated
-linearly in the image, which for triangles of a few pixels is exact to far below
-the depth quantum; measured figures in docs/landmarker.md.
+linearly in the image, not perspective-correctly: at the nearest camera (450 mm)
+it is off by up to 0.15 mm, far less than the gaps between surfaces that
+decide what is seen; measured figures in docs/landmarker.md.
 """
 
 from __future__ import annotations
