@@ -234,5 +234,16 @@ def test_a_2d_training_set_does_not_need_the_kit(monkeypatch, tmp_path):
     assert all(g.dtype == np.uint8 and g.ndim == 2 for g in greys)
     assert all(s.shape == (80, 2) and np.all(np.isfinite(s)) for s in shapes)
     assert sum(d is not None for d in detections) >= 8
-    with pytest.raises(ValueError, match="ict_facekit_light"):
+    with pytest.raises(ValueError, match="ict_facekit_light.*--share-3d 0"):
         render_training_set(10, seed=5, share_3d=0.5)
+
+
+@pytest.mark.parametrize("share", ["1.5", "-0.1", "nan"])
+def test_cli_refuses_a_share_outside_0_to_1(tmp_path, share):
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-m", "app", "asm", "train", "--simulated", "--count", "10",
+                        "--share-3d", share, "-o", str(tmp_path / "m.npz")], capture_output=True, text=True)
+    assert r.returncode == 2 and "--share-3d must be between 0 and 1" in r.stderr
+    assert "Traceback" not in r.stderr and not (tmp_path / "m.npz").exists()

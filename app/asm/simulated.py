@@ -24,6 +24,9 @@ from app.asm.train import match_detection
 # detail as it does in photos, sometimes smaller (a small face in a big picture).
 EYE_CORNER_PX = (60.0, 160.0)
 RENDER_3D_STREAM = 3          # the 3-D renders' streams are [seed, index, this]
+# The shipped model's share of 3-D renders: on HELEN and MUCT, of 1000-face sets, 0.75 measured
+# best overall (docs/benchmarks.md, "Training on 3-D renders").
+DEFAULT_SHARE_3D = 0.75
 
 
 def _single_threaded() -> None:
@@ -69,7 +72,11 @@ def render_training_set(count: int, seed: int = 0, jobs: int = 1, progress=None,
     if share_3d > 0:
         from app.data.simulate.ict.basis import load_full_kit
 
-        load_full_kit()           # a missing kit is one clear error here, not one per worker
+        try:
+            load_full_kit()       # a missing kit is one clear error here, not one per worker
+        except ValueError as exc:
+            raise ValueError(f"{exc} (the 3-D renders need the full ICT kit; --share-3d 0 trains on the "
+                             "2-D renders alone)") from None
     tasks = [(seed, i, is_3d(i, share_3d)) for i in range(count)]
     out = []
     if jobs > 1:
@@ -95,7 +102,8 @@ def render_training_set(count: int, seed: int = 0, jobs: int = 1, progress=None,
     return greys, shapes, [o[2] for o in out], [o[3] for o in out]
 
 
-def train_simulated(count: int = 3000, seed: int = 0, jobs: int = 1, progress=None, share_3d: float = 0.0,
+def train_simulated(count: int = 3000, seed: int = 0, jobs: int = 1, progress=None,
+                    share_3d: float = DEFAULT_SHARE_3D,
                     **train_kwargs):
     """The default landmarker: trained on ``count`` renders only, ``share_3d`` of them 3-D."""
     from app.asm.landmarker import Landmarker

@@ -37,9 +37,10 @@ def register(sub) -> None:
     p.add_argument("--count", type=int, default=3000, help="with --simulated: faces to render (default 3000)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0); same seed, same model")
     p.add_argument("--jobs", type=int, default=2, help="with --simulated: render processes (default 2)")
-    p.add_argument("--share-3d", type=float, default=0.0,
+    p.add_argument("--share-3d", type=float, default=None,
                    help="with --simulated: share of the faces drawn by the 3-D renderer (ICT heads; needs "
-                        "the full kit in ../shared/third_party), the rest by the 2-D painter (default 0)")
+                        "the full kit in ../shared/third_party), the rest by the 2-D painter (default 0.75, "
+                        "the shipped model's; 0 needs no kit)")
     p.add_argument("--layout", default=None,
                    help="with --images: layout of the shape files (default: from the point count)")
     p.add_argument("--local", default="patch", choices=["patch", "profile"],

@@ -52,17 +52,18 @@ def train(args) -> int:
         raise MienError(f"cannot write {out}: folder {out.parent} does not exist")
     t0 = time.perf_counter()
     if args.simulated:
-        from app.asm.simulated import train_simulated
+        from app.asm.simulated import DEFAULT_SHARE_3D, train_simulated
 
         if not 10 <= args.count <= 200000:
             raise MienError("--count must be between 10 and 200000")
         if not 1 <= args.jobs <= 64:
             raise MienError("--jobs must be between 1 and 64")
-        if not 0.0 <= args.share_3d <= 1.0:
+        share_3d = DEFAULT_SHARE_3D if args.share_3d is None else args.share_3d
+        if not 0.0 <= share_3d <= 1.0:
             raise MienError("--share-3d must be between 0 and 1")
-        print(f"rendering and training on {args.count} simulated faces ({args.share_3d:.0%} 3-D; seed {args.seed}, "
+        print(f"rendering and training on {args.count} simulated faces ({share_3d:.0%} 3-D; seed {args.seed}, "
               f"{args.jobs} jobs)")
-        lm = train_simulated(args.count, args.seed, args.jobs, progress=_progress, share_3d=args.share_3d,
+        lm = train_simulated(args.count, args.seed, args.jobs, progress=_progress, share_3d=share_3d,
                              local=args.local)
     else:
         from app.asm.evaluate import read_annotated
