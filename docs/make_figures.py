@@ -252,9 +252,15 @@ def landmarker_overlay():
     lm = Landmarker.default()
     photos = [cv2.imread(str(p)) for p in sorted((assets_dir() / "samples").glob("*.png"))]
     rng = np.random.default_rng(2024)   # not the training seed: these renders are new faces
-    renders = [render_face(rng, eye_corner_px=float(rng.uniform(90, 130))).image for _ in range(4)]
+    renders = [(render_face(rng, eye_corner_px=float(rng.uniform(90, 130))).image, "2-D render") for _ in range(2)]
+    from app.data.simulate.ict.basis import full_kit_path
+
+    if full_kit_path().is_file():        # the 3-D renderer needs the full kit (../shared)
+        from app.data.simulate.render3d.photo import render_head
+
+        renders += [(render_head(rng, eye_corner_px=float(rng.uniform(90, 130))).image, "3-D render") for _ in range(2)]
     tiles = []
-    for image, caption in [(p, "sample photo") for p in photos] + [(r, "simulated render") for r in renders]:
+    for image, caption in [(p, "sample photo") for p in photos] + renders:
         fit = lm.fit(image)
         drawn = draw_shape(image, fit.points, "face80", radius=2.0, thickness=1)
         x, y, w, h = (int(v) for v in fit.box)
@@ -274,6 +280,7 @@ def landmarker_overlay():
 
 ASM_EVAL = Path(__file__).resolve().parent.parent / "out" / "asm-eval"
 ASM_LABELS = {"1-default": "shipped model (simulated only)", "2-real-5fold": "trained on HELEN (5-fold CV)",
+              "3-2d-renders-previous": "shipped model before, 2-D renders only",
               "3-haar-previous": "shipped model of the Haar-detector era"}
 
 
@@ -303,7 +310,7 @@ def landmarker_ced():
             starts = np.array([f["start_error"] for f in doc["faces"]])
             ax.plot(grid, [(starts <= g).sum() / n for g in grid], "--", color="grey",
                     label=f"its detector start (mean {starts.mean():.3f})")
-    ax.axvline(0.065, color="k", lw=0.6, ls=":")            # issue 15's target for the shipped model's mean
+    ax.axvline(0.050, color="k", lw=0.6, ls=":")            # issue 17's target for the shipped model's mean
     ax.set_xlabel("error / outer-eye-corner distance (28 shared points)")
     ax.set_ylabel("fraction of faces (detector failures never count)")
     ax.set_title("Landmarker on 300-W HELEN training faces")
