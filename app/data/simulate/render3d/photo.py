@@ -42,7 +42,10 @@ from app.data.simulate.render3d.raster import rasterise
 from app.data.simulate.render3d.skin import generic_points, paint_skin_maps
 from app.data.simulate.render3d.surface import HAIR, Paints, Surfaces, shade_surfaces
 
-POSE_SD_DEG = (18.0, 8.0, 8.0)        # yaw, pitch, roll
+# Head pose spread (yaw, pitch, roll): photos turn the head more often than they tilt it; a yaw
+# of 24 degrees s.d. (a fifth of the heads beyond 30 degrees) against 18 made a 1000-face model
+# 0.0029 better on strongly turned HELEN faces and 0.0004 worse on frontal ones (benchmarks.md).
+POSE_SD_DEG = (24.0, 8.0, 8.0)
 POSE_LIMIT_DEG = (45.0, 20.0, 20.0)
 DISTANCE_MM = (450.0, 2000.0)          # log-uniform: from arm's length to across a room
 SUPERSAMPLE_EYE_PX = 150.0             # render at least this large between the eye corners, then shrink
