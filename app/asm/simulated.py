@@ -24,8 +24,8 @@ from app.asm.train import match_detection
 # detail as it does in photos, sometimes smaller (a small face in a big picture).
 EYE_CORNER_PX = (60.0, 160.0)
 RENDER_3D_STREAM = 3          # the 3-D renders' streams are [seed, index, this]
-# The shipped model's share of 3-D renders: on HELEN and MUCT, of 1000-face sets, 0.75 measured
-# best overall (docs/benchmarks.md, "Training on 3-D renders").
+# The shipped model's share of 3-D renders: of 1000-face sets with 0.5, 0.75 and all 3-D, 0.75
+# measured best on HELEN and MUCT together (docs/benchmarks.md, the landmarker's sixth-session record).
 DEFAULT_SHARE_3D = 0.75
 
 
