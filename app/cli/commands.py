@@ -39,7 +39,8 @@ def register_data(sub) -> None:
     p.add_argument("-o", "--output", required=True, help="pairs archive to write (.npz)")
     p.set_defaults(handler="app.cli.data_cmd:simulate")
 
-    p = data.add_parser("calibrate", help="Compare simulated smile/anger motion with real AR pairs.")
+    p = data.add_parser("calibrate", help="Compare simulated smile/anger motion, and neutrals photographed "
+                                          "twice, with real AR.")
     p.add_argument("--ar", required=True, help="the AR 22-point folder (e.g. ../shared/data/ar22)")
     p.add_argument("--people", type=int, default=400, help="simulated people to average (default 400)")
     p.add_argument("--source", choices=["anthropometric", "ict", "both"], default="both",

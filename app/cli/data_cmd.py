@@ -56,13 +56,15 @@ def simulate(args) -> int:
 def calibrate(args) -> int:
     from app.atomic import write_text
     from app.data.calibrate import calibration_rows, format_rows
-    from app.data.readers import read_ar22
-    from app.data.simulate.generator import SOURCES, simulate_database
+    from app.data.readers import read_ar22, read_ar22_repeats
+    from app.data.repeat_noise import format_repeat_rows, repeat_rows
+    from app.data.simulate.generator import SOURCES, simulate_database, simulate_repeats
 
     if args.people < 1 or args.people > 100000:
         raise MienError("--people must be between 1 and 100000")
     real = read_ar22(args.ar)
-    report = {}
+    real_first, real_second, repeated = read_ar22_repeats(args.ar)
+    report, repeats = {}, {}
     for source in SOURCES if args.source == "both" else (args.source,):
         sim = simulate_database(args.people, args.seed, intensities=(1.0,), labels=("happy", "anger"), source=source)
         rows = calibration_rows(real, sim)
@@ -70,8 +72,14 @@ def calibrate(args) -> int:
               f"at intensity 1.0 (seed {args.seed}); motion / outer-eye-corner distance")
         print(format_rows(rows))
         report[source] = rows
+        if len(repeated) >= 2:
+            repeats[source] = repeat_rows(real_first, real_second, *simulate_repeats(source, args.people, args.seed))
+            print(f"{source}: a neutral face photographed twice (real: {len(repeated)} AR people, -01 and -05)")
+            print(format_repeat_rows(repeats[source]))
+    if len(repeated) < 2:
+        print("no repeated neutral photos (-05) in the AR folder: photo-to-photo variation not compared")
     if args.json_out:
-        write_text(args.json_out, json.dumps({"sources": report}, indent=1) + "\n")
+        write_text(args.json_out, json.dumps({"sources": report, "repeats": repeats}, indent=1) + "\n")
         print(f"wrote {args.json_out}")
     return 0
 

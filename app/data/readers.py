@@ -17,6 +17,7 @@ from app.data.shapes_io import read_pts, read_shape
 
 IMAGE_SUFFIXES = (".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff", ".webp")
 AR_EXPRESSIONS = {"02": "happy", "03": "anger"}           # AR: -01 neutral, -02 smile, -03 anger
+AR_REPEAT = "05"          # AR: -05 the neutral face again in the same session (lit from the left)
 CKPLUS_EMOTIONS = {1: "anger", 2: "contempt", 3: "disgust", 4: "fear", 5: "happy", 6: "sadness",
                    7: "surprise"}
 
@@ -48,6 +49,28 @@ def read_ar22(folder: str | Path) -> PairsArchive:
     if not neutral:
         raise ValueError(f"{folder}: no AR pairs found (expected points_22/<person>/<person>-01.pts)")
     return PairsArchive(np.array(neutral), np.array(expression), np.array(subject), np.array(label), "ar22")
+
+
+def read_ar22_repeats(folder: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The AR people marked neutral twice (``-01`` and ``-05``): first (K, 22, 2), second, subject.
+
+    No expression between the two photos, so their difference is the floor under every
+    pair: marking noise, head motion and how a neutral face varies.  Empty arrays when
+    the folder has no ``-05`` files.
+    """
+    folder = _require_dir(Path(folder), "the AR 22-point markup")
+    root = folder / "points_22" if (folder / "points_22").is_dir() else folder
+    first, second, subject = [], [], []
+    for person_dir in sorted(p for p in root.iterdir() if p.is_dir()):
+        person = person_dir.name
+        a, b = person_dir / f"{person}-01.pts", person_dir / f"{person}-{AR_REPEAT}.pts"
+        if a.is_file() and b.is_file():
+            first.append(read_pts(a, 22))
+            second.append(read_pts(b, 22))
+            subject.append(person)
+    empty = np.zeros((0, 22, 2))
+    return (np.array(first) if first else empty, np.array(second) if second else empty,
+            np.array(subject, dtype=str))
 
 
 def read_muct_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

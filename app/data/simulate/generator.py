@@ -65,6 +65,14 @@ class SimulatedPerson:
         neutral = annotate(project(self.identity.points3d, cam_n), cam_n, rng)
         return neutral, annotate(project(face_e, cam_e), cam_e, rng), units
 
+    def photograph_repeat(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """The neutral face photographed and marked twice (80, 2) each: a pair without expression."""
+        shots = []
+        for _ in range(2):
+            camera = self.photo_camera(rng)
+            shots.append(annotate(project(self.identity.points3d, camera), camera, rng))
+        return shots[0], shots[1]
+
 
 def sample_person(rng: np.random.Generator) -> SimulatedPerson:
     return SimulatedPerson(sample_identity(rng), sample_style(rng), sample_camera(rng))
@@ -106,6 +114,20 @@ def simulate_source(source: str, people: int, seed: int, intensities, labels) ->
     return PairsArchive(np.array(neutral), np.array(expression), subject, np.array(label_out), "face80",
                         np.array(intensity_out), source=np.full(k, source),
                         action_units=np.array(units_out), action_unit_numbers=np.array(PROTOTYPE_AUS))
+
+
+def simulate_repeats(source: str, people: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Each of ``people`` of one source photographed neutral twice: first (K, 80, 2), second.
+
+    What the simulator puts between two photos of a pair besides the expression (head
+    motion, marking noise), to compare with real repeated neutrals (``repeat_noise.py``).
+    """
+    if people < 1:
+        raise ValueError("--people must be at least 1")
+    sample = _person_sampler(source)
+    rng = np.random.default_rng(seed)
+    shots = [sample(rng).photograph_repeat(rng) for _ in range(people)]
+    return np.array([a for a, _ in shots]), np.array([b for _, b in shots])
 
 
 def simulate_database(people: int = 80, seed: int = 0, intensities=DEFAULT_INTENSITIES,

@@ -51,6 +51,15 @@ class IctPerson:
         expression = annotate(face80_image(expression_rows, table, cam_e, face), cam_e, rng)
         return neutral, expression, units
 
+    def photograph_repeat(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """The neutral head photographed and marked twice (80, 2) each: a pair without expression."""
+        rows = self.person.head({}, self.camera).shape(self.rows.basis)
+        shots = []
+        for _ in range(2):
+            camera = habit_camera(self.camera, rng)
+            shots.append(annotate(face80_image(rows, self.rows.table, camera), camera, rng))
+        return shots[0], shots[1]
+
 
 def sample_ict_person(rng: np.random.Generator, rows: KitRows) -> IctPerson:
     person = sample_person(rng, rows)
