@@ -93,6 +93,19 @@ def test_natural_controls_are_met_and_propagated(model, test_pairs):
     assert np.median(misses) < 0.01 and max(misses) < 0.03
 
 
+def test_controls_as_loose_as_estimates_solve_cleanly(model, test_pairs):
+    # sigma_control == sigma_estimate: the controls' update of the compiled solve is empty.
+    import warnings
+
+    pairs, truth = test_pairs
+    drags = _drags(truth[0], LAYOUT.control_set("paper15"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        equal = model.propagate(pairs.neutral[0], drags, sigma_control=0.01, sigma_estimate=0.01)
+    near = model.propagate(pairs.neutral[0], drags, sigma_control=0.0100001, sigma_estimate=0.01)
+    assert np.all(np.isfinite(equal)) and np.abs(equal - near).max() < 1e-3 * _iod(pairs.neutral[0])
+
+
 def test_similarity_equivariance(model, test_pairs):
     pairs, truth = test_pairs
     controls = ranked_controls("face80", 5)
