@@ -7,7 +7,9 @@ from app.animation import METHODS, ExpressionModel, Propagator, default_model, g
 from app.animation.evaluation import ranked_controls, wild_drag
 from app.animation.methods import EDITOR_METHODS, GUARDED
 from app.animation.naturalness import CONTACTS
-from app.animation.responsiveness import drag_targets, mean_motion, preset_reference, respond, responsiveness
+from app.animation.responsiveness import (
+    action_unit_reference, drag_targets, mean_motion, preset_reference, respond, responsiveness,
+)
 from app.data.simulate.generator import simulate_database
 from app.landmarks import convert, get_layout
 from app.landmarks.plausibility import overlaps, violations
@@ -93,11 +95,22 @@ def test_presets_and_small_drags_work_on_a_neutral_whose_brow_is_in_the_eye(mode
     # bisected to ~0 % of its way and Happy, Anger and Disgust moved nothing.
     low = low_brow_face(model)
     reference = preset_reference(model)
-    results = respond(model, low, reference)
+    results = respond(model, low, reference, au_reference=action_unit_reference(model))
     assert all(r.took_effect for r in results), [(r.action, round(r.share, 2)) for r in results if not r.took_effect]
+    assert sum(r.action.startswith("action unit") for r in results) == len(model.action_units_) > 0
     for label in ("happy", "anger", "disgust"):
         share = mean_motion(model.expression(low, label), low, LAYOUT) / reference[label]
         assert share > 0.5, label            # Anger cannot lower this brow: it is already in the eye
+
+
+def test_action_units_are_measured_only_where_the_model_learned_them():
+    pairs = simulate_database(people=6, seed=2)
+    plain = ExpressionModel().fit(pairs.neutral, pairs.expression, labels=pairs.label)
+    assert action_unit_reference(plain) == {}
+    with_units = ExpressionModel().fit_pairs(pairs)
+    learned = action_unit_reference(with_units)
+    assert set(learned) == set(with_units.action_units_)
+    assert all(v > 0 for v in learned.values())
 
 
 def test_natural_drags_on_plausible_faces_give_exactly_the_raw_map(model):

@@ -7,6 +7,8 @@ a millimetre into the eye), so this is measured on faces placed by the landmarke
 
 * A **preset** takes effect when it moves the face at least ``PRESET_SHARE`` as far as it
   moves the model's own mean face (mean point displacement, in eye-corner distances).
+* A **FACS action unit** at intensity 1 (the editor's sliders; models trained on pairs that
+  record their action units) is held to the same share of what it does to the mean face.
 * A **drag** is a point pulled ``DRAG_LENGTH`` eye-corner distances in a natural direction
   (a mouth corner up and out, an inner brow up, the chin down); it takes effect when the
   point follows at least ``DRAG_SHARE`` of the way (its displacement projected on the drag).
@@ -75,11 +77,27 @@ def preset_reference(model, labels=None) -> dict[str, float]:
             for label in (labels or model.labels_)}
 
 
-def respond(model, neutral: np.ndarray, reference: dict[str, float], propagate=None) -> list[ActionResult]:
-    """Every preset of ``reference`` and every simple drag, applied to ``neutral``.
+def action_unit_face(model, neutral: np.ndarray, au: int, propagate=None) -> np.ndarray:
+    """``neutral`` with action unit ``au`` at intensity 1, as the editor's slider makes it."""
+    targets = model.au_targets(neutral, {au: 1.0})
+    return (propagate or model.propagate)(neutral, targets) if targets else np.asarray(neutral, dtype=float)
 
-    ``propagate(neutral, controls) -> face`` is the drag solver under test (default: the
-    model's own ``propagate``); presets go through ``model.expression``.
+
+def action_unit_reference(model) -> dict[int, float]:
+    """How far each learned action unit moves the model's mean face (none for a model
+    trained on pairs without action units)."""
+    mean = model.mean_neutral()
+    return {au: mean_motion(action_unit_face(model, mean, au), mean, model.layout_)
+            for au in getattr(model, "action_units_", ())}
+
+
+def respond(model, neutral: np.ndarray, reference: dict[str, float], propagate=None,
+            au_reference: dict[int, float] | None = None) -> list[ActionResult]:
+    """Every preset of ``reference``, every action unit of ``au_reference`` and every simple
+    drag, applied to ``neutral``.
+
+    ``propagate(neutral, controls) -> face`` is the solver under test for drags and action
+    units (default: the model's own ``propagate``); presets go through ``model.expression``.
     """
     lay = model.layout_
     propagate = propagate or model.propagate
@@ -87,6 +105,9 @@ def respond(model, neutral: np.ndarray, reference: dict[str, float], propagate=N
     for label, yardstick in reference.items():
         moved = mean_motion(model.expression(neutral, label), neutral, lay)
         results.append(ActionResult(f"preset {label}", moved / yardstick if yardstick > 0 else 1.0, PRESET_SHARE))
+    for au, yardstick in (au_reference or {}).items():
+        moved = mean_motion(action_unit_face(model, neutral, au, propagate), neutral, lay)
+        results.append(ActionResult(f"action unit AU{au}", moved / yardstick if yardstick > 0 else 1.0, PRESET_SHARE))
     for name, index, target in drag_targets(neutral, lay):
         face = propagate(neutral, {index: target})
         wanted = target - neutral[index]
@@ -97,17 +118,17 @@ def respond(model, neutral: np.ndarray, reference: dict[str, float], propagate=N
 
 def responsiveness(model, neutrals, progress=None) -> dict:
     """Share of (face, action) cases that did not take effect, overall and per action."""
-    reference = preset_reference(model)
+    reference, au_reference = preset_reference(model), action_unit_reference(model)
     per_action: dict[str, list[float]] = {}
     failed = total = 0
     for k, neutral in enumerate(neutrals):
-        for r in respond(model, np.asarray(neutral, dtype=float), reference):
+        for r in respond(model, np.asarray(neutral, dtype=float), reference, au_reference=au_reference):
             per_action.setdefault(r.action, []).append(r.share)
             failed += not r.took_effect
             total += 1
         if progress:
             progress(k + 1, len(neutrals))
-    required = {a: (PRESET_SHARE if a.startswith("preset") else DRAG_SHARE) for a in per_action}
+    required = {a: (DRAG_SHARE if a.startswith("drag") else PRESET_SHARE) for a in per_action}
     return {"faces": len(neutrals), "cases": total, "failed": failed,
             "failed_share": failed / total if total else 0.0,
             "actions": {a: {"failed_share": float(np.mean(np.asarray(s) < required[a])),

@@ -26,10 +26,12 @@ def register(sub) -> None:
                        description="Train on the training folds, drag the controls to the true expression, "
                                    "score the other points (NME: mean distance / outer-eye-corner distance). "
                                    "With --actions: landmark photos with the shipped landmarker and apply "
-                                   "every preset and a few small natural drags to each.")
+                                   "every preset, every FACS action unit and a few small natural drags to "
+                                   "each.")
     p.add_argument("--pairs", default=None, help="test pairs archive (.npz)")
     p.add_argument("--actions", default=None, metavar="PHOTOS",
-                   help="a folder of photos: how often a preset or a small natural drag has no effect")
+                   help="a folder of photos: how often a preset, an action unit or a small natural drag "
+                        "has no effect")
     p.add_argument("--limit", type=int, default=None, metavar="N", help="with --actions: the first N photos")
     p.add_argument("--train-pairs", default=None,
                    help="train on this archive and test on --pairs (no folds; layouts converted)")

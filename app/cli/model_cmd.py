@@ -115,7 +115,7 @@ def evaluate(args) -> int:
 
 
 def _actions(folder: str, limit: int | None) -> dict:
-    """Landmark the photos, then apply every preset and the small natural drags to each face."""
+    """Landmark the photos, then apply every preset, action unit and small natural drag to each face."""
     from app.animation import default_model
     from app.animation.responsiveness import responsiveness
     from app.asm import Landmarker, NoFaceFound
