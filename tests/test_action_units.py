@@ -52,6 +52,27 @@ def test_au_targets_move_the_face_as_facs_says(model):
     assert np.isfinite(face).all()
 
 
+def _slider_share(model, neutral, au, controls):
+    """How much of the unit's learned motion (at every point) the slider's face makes."""
+    full = model.au_targets(neutral, {au: 1.0}, controls="all")
+    learned = np.array([full[i] for i in range(80)]) - neutral
+    made = model.propagate(neutral, model.au_targets(neutral, {au: 1.0}, controls)) - neutral
+    return float((made * learned).sum() / (learned * learned).sum())
+
+
+def test_sliders_drag_the_points_their_action_unit_moves(model):
+    neutral = model.mean_neutral() * 200 + 300
+    paper15 = set(model.layout_.control_set("paper15").tolist())
+    nose = model.au_controls({9: 1.0})
+    assert paper15 <= set(nose.tolist()) and {53, 59} <= set(nose.tolist())       # AU 9 wrinkles the nose
+    assert set(model.au_controls({12: 1.0, 9: 0.2}).tolist()) >= set(nose.tolist())  # a small unit keeps its own
+    # Cheeks, lids and nose are not among the paper's 15 controls: from those alone the slider
+    # makes a fraction of the unit; with the unit's own points it makes the unit.
+    for au in (6, 7, 9):
+        own, alone = _slider_share(model, neutral, au, None), _slider_share(model, neutral, au, "paper15")
+        assert own > max(0.75, alone + 0.1), (au, own, alone)
+
+
 def test_learned_action_unit_is_the_scanned_one():
     """Trained on the ICT source alone, AU12's mean motion is the kit's mouthSmile seen frontally."""
     from app.data.simulate.ict.extract import default_rows

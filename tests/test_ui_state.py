@@ -128,6 +128,10 @@ def test_action_units_mix_like_expressions(state, solver, neutral):
     assert face[60, 1] < neutral[60, 1] - 1 and face[66, 1] < neutral[66, 1] - 1, "AU12 pulls the lip corners up"
     both = commands.set_mix_weight(s, "au26", 1.0, solver)
     assert both.mix.name == "AU12 1 + AU26 1" and np.asarray(both.face)[7, 1] > face[7, 1] + 1, "AU26 drops the jaw"
+    nose = commands.set_mix_weight(commands.set_mix_weight(state, "happy", 1.0, solver), "au9", 1.0, solver)
+    assert {53, 59} <= set(nose.control_map()), "AU9's slider drags the nose it wrinkles"
+    smile = commands.set_mix_weight(state, "happy", 1.0, solver)
+    assert set(smile.control_map()) == set(solver.model.layout_.control_set("paper15")), "a preset: the 15"
 
 
 def test_a_preset_in_landmarks_mode_switches_to_expression_mode(state, solver):

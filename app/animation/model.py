@@ -26,6 +26,11 @@ from app.npz import open_npz, save_npz
 
 FORMAT_VERSION = 1
 MAX_PROPAGATORS = 16     # propagators (one per method and options) a model keeps for ``propagate``
+# An action unit's slider also drags the points it moves by at least this share of its largest
+# point motion: AU 6's cheeks, AU 9's nose and AU 7's lids are not among the paper's 15 controls,
+# and propagated from them alone the slider made 57 %, 79 % and 73 % of the unit's learned motion
+# (94 %, 99 %, 94 % with them; docs/benchmarks.md, the FACS sliders).
+AU_OWN_POINT_SHARE = 0.25
 
 
 class _ClassOrInstanceMethod:
@@ -178,7 +183,7 @@ class ExpressionModel:
         return self.propagator(method, **options).propagate(neutral, controls).face
 
     # -- presets -------------------------------------------------------------
-    def preset_targets(self, neutral, label: str, intensity: float = 1.0, controls: str = "paper15") -> dict:
+    def preset_targets(self, neutral, label: str, intensity: float = 1.0, controls="paper15") -> dict:
         """The drags {index: (x, y)} that stand for one of the trained expressions on this person.
 
         The label's mean motion per unit intensity (root node, learned in ``fit``) is mapped
@@ -198,14 +203,36 @@ class ExpressionModel:
             return {}
         return self._motion_targets(neutral, intensity * root.label_motion[label], controls)
 
-    def au_targets(self, neutral, intensities: dict, controls: str = "paper15") -> dict:
+    def au_targets(self, neutral, intensities: dict, controls=None) -> dict:
         """The drags {index: (x, y)} of FACS action units ``{au: intensity}`` on this person.
 
         ``au`` is a number (12) or a name ("AU12"); each action unit's mean motion at
         intensity 1 (root node, learned in ``fit`` from pairs that record their action units)
         is scaled by its intensity (0-2) and the sum added to the face, as ``preset_targets``
-        does with a label's motion.
+        does with a label's motion.  The drags sit at ``controls`` (a control set's name or
+        point indices); by default at ``au_controls``: the paper's 15 and the units' own points.
         """
+        motion = self._au_motion(intensities)
+        if not np.any(motion):
+            return {}
+        return self._motion_targets(neutral, motion, self.au_controls(intensities) if controls is None else controls)
+
+    def au_controls(self, intensities: dict, controls: str = "paper15") -> np.ndarray:
+        """Sorted point indices: the ``controls`` set and, for each action unit of ``{au:
+        intensity}`` above 0, every point it moves by at least ``AU_OWN_POINT_SHARE`` of its
+        largest motion (each unit on its own, so a small unit mixed with a large one keeps its
+        points)."""
+        self._check_fitted()
+        out = self.layout_.control_set(controls)
+        indices = self.nodes_[self.layout_.root].indices
+        for au, intensity in dict(intensities).items():
+            size = np.linalg.norm(self._au_motion({au: intensity}).reshape(-1, 2), axis=1)
+            if size.any():
+                out = np.union1d(out, indices[size >= AU_OWN_POINT_SHARE * size.max()])
+        return np.asarray(out, dtype=np.intp)
+
+    def _au_motion(self, intensities: dict) -> np.ndarray:
+        """The root node's motion of ``{au: intensity}`` (checked)."""
         self._check_fitted()
         root = self.nodes_[self.layout_.root]
         if not self.action_units_:
@@ -218,19 +245,17 @@ class ExpressionModel:
                                  f"{', '.join(f'AU{a}' for a in self.action_units_)})")
             _check_intensity(intensity)
             motion += float(intensity) * root.au_motion[self.action_units_.index(number)]
-        if not np.any(motion):
-            return {}
-        return self._motion_targets(neutral, motion, controls)
+        return motion
 
-    def _motion_targets(self, neutral, motion: np.ndarray, controls: str) -> dict:
+    def _motion_targets(self, neutral, motion: np.ndarray, controls) -> dict:
         """``motion`` (root node frame) mapped into this person's frame and added to the face,
-        at the ``controls``."""
+        at the ``controls`` (a control set's name or point indices)."""
         x0 = check_face(neutral, self.layout_)
         root = self.nodes_[self.layout_.root]
         frame = node_transforms(x0, root.indices, root.mean_neutral)
         x0_node = frame.apply(x0[root.indices])
         target = frame.inverse().apply(x0_node + motion.reshape(-1, 2))
-        idx = self.layout_.control_set(controls)
+        idx = self.layout_.control_set(controls) if isinstance(controls, str) else np.asarray(controls, dtype=np.intp)
         return {int(i): target[np.searchsorted(root.indices, i)] for i in idx}
 
     def expression(self, neutral, label: str, intensity: float = 1.0, method: str = "map-mp",

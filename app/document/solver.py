@@ -46,20 +46,25 @@ class ModelSolver:
         return out
 
     def mix_controls(self, neutral, mix) -> dict:
-        """The drags that stand for a ``Mix`` of trained expressions on this face, at the paper's
-        15 controls.  Each expression's motion, mapped into this person's frame and scaled by
-        its weight, is added to the face as it is (``ExpressionModel.preset_targets``); the
-        motions of the parts add up, as shape keys do.  The targets are affine in the weight
-        (the person's frame does not depend on it), so the sum is taken over the parts'
-        displacements.  They are the mix's full targets: when a part of the face cannot follow
-        them, the propagation holds it back and says so, as for the user's own drags."""
+        """The drags that stand for a ``Mix`` of trained expressions and action units on this
+        face.  Each part's motion, mapped into this person's frame and scaled by its weight, is
+        added to the face as it is (``ExpressionModel.preset_targets``, ``au_targets``); the
+        motions of the parts add up, as shape keys do.  Every part is read at the same points —
+        the paper's 15 controls and the points the mix's action units move most
+        (``ExpressionModel.au_controls``) — so the sum is each point's whole motion.  The targets
+        are affine in the weight (the person's frame does not depend on it), so the sum is taken
+        over the parts' displacements.  They are the mix's full targets: when a part of the face
+        cannot follow them, the propagation holds it back and says so, as for the user's own drags."""
         neutral = np.asarray(neutral, dtype=float)
         total: dict[int, np.ndarray] = {}
         with self.lock:
+            units = {_action_unit(label): float(weight) for label, weight in mix.parts if _action_unit(label)}
+            controls = (self.model.au_controls(units, PRESET_CONTROLS) if any(units.values())
+                        else PRESET_CONTROLS)
             for label, weight in mix.parts:
                 unit = _action_unit(label)
-                targets = (self.model.au_targets(neutral, {unit: float(weight)}, PRESET_CONTROLS) if unit
-                           else self.model.preset_targets(neutral, label, float(weight), PRESET_CONTROLS))
+                targets = (self.model.au_targets(neutral, {unit: float(weight)}, controls) if unit
+                           else self.model.preset_targets(neutral, label, float(weight), controls))
                 for i, p in targets.items():
                     total[int(i)] = total.get(int(i), 0.0) + (np.asarray(p, dtype=float) - neutral[int(i)])
         return {i: tuple(float(v) for v in neutral[i] + d) for i, d in sorted(total.items())}
