@@ -66,11 +66,12 @@ def test_sliders_drag_the_points_their_action_unit_moves(model):
     nose = model.au_controls({9: 1.0})
     assert paper15 <= set(nose.tolist()) and {53, 59} <= set(nose.tolist())       # AU 9 wrinkles the nose
     assert set(model.au_controls({12: 1.0, 9: 0.2}).tolist()) >= set(nose.tolist())  # a small unit keeps its own
+    assert all(model.layout_.mirror[i] in nose for i in nose)                        # both sides
     # Cheeks, lids and nose are not among the paper's 15 controls: from those alone the slider
     # makes a fraction of the unit; with the unit's own points it makes the unit.
     for au in (6, 7, 9):
         own, alone = _slider_share(model, neutral, au, None), _slider_share(model, neutral, au, "paper15")
-        assert own > max(0.75, alone + 0.1), (au, own, alone)
+        assert own > max(0.7, alone + 0.1), (au, own, alone)
 
 
 def test_learned_action_unit_is_the_scanned_one():

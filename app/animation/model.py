@@ -221,14 +221,16 @@ class ExpressionModel:
         """Sorted point indices: the ``controls`` set and, for each action unit of ``{au:
         intensity}`` above 0, every point it moves by at least ``AU_OWN_POINT_SHARE`` of its
         largest motion (each unit on its own, so a small unit mixed with a large one keeps its
-        points)."""
+        points), and their mirror images."""
         self._check_fitted()
         out = self.layout_.control_set(controls)
         indices = self.nodes_[self.layout_.root].indices
         for au, intensity in dict(intensities).items():
             size = np.linalg.norm(self._au_motion({au: intensity}).reshape(-1, 2), axis=1)
             if size.any():
-                out = np.union1d(out, indices[size >= AU_OWN_POINT_SHARE * size.max()])
+                own = indices[size >= AU_OWN_POINT_SHARE * size.max()]
+                # Both sides: a symmetric unit's two halves differ a little in the learned mean.
+                out = np.union1d(out, np.union1d(own, self.layout_.mirror[own]))
         return np.asarray(out, dtype=np.intp)
 
     def _au_motion(self, intensities: dict) -> np.ndarray:
