@@ -214,6 +214,8 @@ def _mien(*argv) -> int:
 class _TransferModel:
     """Stand-in expression model for CLI tests: the simulator's motion, moved onto the face."""
 
+    from app.data.pairs import EXPRESSIONS as labels_
+
     def expression(self, neutral, label, intensity=1.0):
         from app.data.simulate.transfer import transfer_expression
 

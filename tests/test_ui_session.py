@@ -146,7 +146,7 @@ def _broken(made, tmp_path, change):
     (lambda d: d["keyframes"][0].update(face="none"), "face"),
     (lambda d: d["mix"][0].update(weight=7), "weight"),
     (lambda d: d["mix"].append(dict(d["mix"][0])), "twice"),
-    (lambda d: d["mix"][0].update(label="smug"), "unknown expression"),
+    (lambda d: d["mix"][0].update(label="12 smile!"), "unknown expression"),
     (lambda d: d.update(mix={"label": "happy"}), "must be a list"),
     (lambda d: d["settings"].update(export_fps="fast"), "number"),
     (lambda d: d["photo"].pop("sha256"), "sha256"),

@@ -12,6 +12,7 @@ simulated expression database; ``mien model build`` rebuilds it.
 from __future__ import annotations
 
 from functools import lru_cache
+from pathlib import Path
 
 from app.animation.methods import METHODS, get_method
 from app.animation.model import ExpressionModel
@@ -44,6 +45,28 @@ def default_model() -> ExpressionModel:
     if not path.is_file():
         raise ValueError(f"the default expression model {path} is missing; rebuild it with `mien model build`")
     return ExpressionModel.load(path)
+
+
+def load_model(path=None) -> ExpressionModel:
+    """The model in ``path`` (a file ``mien model build`` wrote), or the shipped one for None;
+    each file is read once per process."""
+    return default_model() if path is None else _load_model_file(str(Path(path).resolve()))
+
+
+@lru_cache(maxsize=4)
+def _load_model_file(path: str) -> ExpressionModel:
+    if not Path(path).is_file():
+        raise ValueError(f"{path}: no such expression model file")
+    return ExpressionModel.load(path)
+
+
+def model_labels(model: ExpressionModel) -> tuple[str, ...]:
+    """The expressions ``model`` was trained on: the six basic ones in their usual order, then
+    any others a user's own pairs had (CK+'s contempt, say), alphabetically."""
+    from app.data.pairs import EXPRESSIONS
+
+    known = tuple(model.labels_)
+    return tuple(e for e in EXPRESSIONS if e in known) + tuple(sorted(e for e in known if e not in EXPRESSIONS))
 
 
 def build_default_model() -> ExpressionModel:

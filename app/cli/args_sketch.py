@@ -34,7 +34,11 @@ def register(sub) -> None:
                                    "a folder (ending in /) of PNG or SVG frames.")
     _photo_inputs(p, optional=True)
     p.add_argument("--expression", default=None,
-                   help="happy, anger, disgust, fear, sadness or surprise (required without --session)")
+                   help="happy, anger, disgust, fear, sadness or surprise, or another expression the "
+                        "--expression-model learned (required without --session)")
+    p.add_argument("--expression-model", default=None, metavar="MODEL",
+                   help="an expression model from `mien model build --pairs YOURS.npz -o MODEL` "
+                        "(default: the shipped one)")
     p.add_argument("--session", default=None,
                    help="export an editor session's timeline (S.mien.json) instead; its export settings are "
                         "used unless --fps, --size or --style are given")

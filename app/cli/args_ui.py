@@ -10,6 +10,9 @@ def register(sub) -> None:
                                    "PATH is a photo or a saved session (.mien.json).")
     p.add_argument("path", nargs="?", default=None, help="a photo or a session (.mien.json) to open")
     p.add_argument("--size", default="1280x800", help="window size WIDTHxHEIGHT (default 1280x800)")
+    p.add_argument("--expression-model", default=None, metavar="MODEL",
+                   help="an expression model from `mien model build --pairs YOURS.npz -o MODEL` "
+                        "(default: the shipped one)")
     p.add_argument("--no-recovery", dest="recovery", action="store_false",
                    help="do not offer to recover work autosaved by an editor that crashed")
     p.set_defaults(handler="app.cli.ui_cmd:edit")

@@ -55,15 +55,16 @@ def animate(args) -> int:
         raise ValueError("mien animate needs PHOTO and --expression (or --session S.mien.json)")
     if Path(args.photo).is_dir():
         return _animate_folder(args)
-    from app.data.pairs import canonical_label
-    from app.jobs.animate import animate_photo
+    from app.animation import load_model
+    from app.jobs.animate import animate_photo, check_label
     from app.progress import ProgressBar
 
-    bar = ProgressBar(args.frames, f"{canonical_label(args.expression)} {args.style}", stream=sys.stderr)
+    model = load_model(args.expression_model)
+    bar = ProgressBar(args.frames, f"{check_label(args.expression, model)} {args.style}", stream=sys.stderr)
     try:
         result = animate_photo(args.photo, args.output, args.expression, args.intensity, args.frames, args.fps,
                                args.size, args.style, args.frame_format, args.landmarks, args.sketch_svg,
-                               args.details, progress=bar)
+                               args.details, model=model, progress=bar)
     finally:
         if bar.done:
             bar.close()
@@ -78,10 +79,11 @@ def animate(args) -> int:
 
 def _animate_folder(args) -> int:
     """``mien animate DIR --expression happy -o OUTDIR/``: one animation per photo."""
+    from app.animation import load_model
     from app.cli.batch import run_photo_batch
     from app.jobs.animate import animate_into, check_label, check_numbers
 
-    label = check_label(args.expression)
+    label = check_label(args.expression, load_model(args.expression_model))
     suffix = "" if args.batch_format in ("png", "svg") else "." + args.batch_format
     frame_format = args.batch_format if args.batch_format in ("png", "svg") else "png"
     check_numbers(args.intensity, args.frames, args.fps, args.style, args.size)
@@ -89,5 +91,6 @@ def _animate_folder(args) -> int:
         raise ValueError("--landmarks and --sketch are for one photo (side files <stem>.face80.json are read)")
     return run_photo_batch(args, animate_into, lambda p: f"{p.stem}_{label}{suffix}", expression=label,
                            intensity=args.intensity, frames=args.frames, fps=args.fps, size=args.size,
-                           style=args.style, frame_format=frame_format, details=args.details)
+                           style=args.style, frame_format=frame_format, details=args.details,
+                           expression_model=args.expression_model)
 

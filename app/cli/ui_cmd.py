@@ -20,6 +20,10 @@ def edit(args) -> int:
     width, height = _window_size(args.size)
     if args.path is not None and not Path(args.path).exists():
         raise ValueError(f"{args.path}: no such photo or session")
+    from app.animation import load_model
+
+    model = load_model(args.expression_model)              # a bad file fails here, before the window
+
     from app.display import display_problem
 
     problem = display_problem()
@@ -28,7 +32,7 @@ def edit(args) -> int:
                          "`mien animate PHOTO --expression happy -o out.gif` or `mien demo`")
     from app.ui.app import main
 
-    return main(args.path, width, height, offer_recovery=args.recovery)
+    return main(args.path, width, height, offer_recovery=args.recovery, model=model)
 
 
 def _given(args, names) -> dict:
@@ -52,8 +56,10 @@ def _warn(text: str) -> None:
 
 def animate_session(args) -> int:
     """``mien animate --session S.mien.json -o out.gif``: a session's timeline, without the editor."""
-    from app.progress import ProgressBar
+    from app.animation import load_model
     from app.document.export import export_session
+    from app.document.solver import ModelSolver
+    from app.progress import ProgressBar
 
     bar = None
 
@@ -66,6 +72,7 @@ def animate_session(args) -> int:
     try:
         result = export_session(args.session, args.output, frame_format=args.frame_format, report=report,
                                 allow_outside_photo=args.allow_outside_photo, warn=_warn,
+                                solver=ModelSolver(load_model(args.expression_model)),
                                 **_given(args, ("fps", "size", "style")))
     finally:
         if bar is not None and bar.done:

@@ -75,9 +75,9 @@ class ModelSolver:
         return tuple(f"au{n}" for n in sorted(getattr(self.model, "action_units_", ())))
 
     def labels(self) -> tuple[str, ...]:
-        from app.data.pairs import EXPRESSIONS
+        from app.animation import model_labels
 
-        return tuple(e for e in EXPRESSIONS if e in self.model.labels_) or tuple(self.model.labels_)
+        return model_labels(self.model)
 
     def describe(self) -> dict:
         return self.model.describe()

@@ -111,17 +111,18 @@ class Mix:
 
 
 def known_mix_label(label: str) -> str | None:
-    """``label`` as a mix names it (a trained expression, or a FACS action unit ``au12``), or
-    None if it is neither."""
+    """``label`` as a mix names it (an expression such as ``happy`` — a model trained on a user's
+    own pairs may know others, CK+'s ``contempt`` — or a FACS action unit ``au12``), or None if
+    it looks like neither.  Whether the present model knows it is the solver's to say."""
     import re
 
-    from app.data.pairs import EXPRESSIONS, canonical_label
+    from app.data.pairs import canonical_label
 
     text = str(label).strip().lower()
     if re.fullmatch(r"au\d{1,2}", text):
         return text
     text = canonical_label(text)
-    return text if text in EXPRESSIONS else None
+    return text if re.fullmatch(r"[a-z][a-z_-]{0,31}", text) else None
 
 
 def _weight(value) -> float:

@@ -17,13 +17,16 @@ from app.limits import MAX_FRAMES, check_export
 
 
 
-def check_label(label: str) -> str:
-    """The canonical expression label (one-line error for an unknown one, before any work)."""
-    from app.data.pairs import EXPRESSIONS, canonical_label
+def check_label(label: str, model=None) -> str:
+    """The canonical expression label (one-line error for one ``model`` was not trained on, before
+    any work; default the shipped model)."""
+    from app.animation import load_model, model_labels
+    from app.data.pairs import canonical_label
 
+    known = model_labels(model if model is not None else load_model())
     canon = canonical_label(str(label))
-    if canon not in EXPRESSIONS:
-        raise ValueError(f"unknown expression {label!r} (known: {', '.join(EXPRESSIONS)})")
+    if canon not in known:
+        raise ValueError(f"unknown expression {label!r} (known: {', '.join(known)})")
     return canon
 
 
@@ -72,7 +75,7 @@ def animate_face(face: SketchedFace, output: str | Path, expression: str, intens
     """A sketched face going neutral -> ``expression`` -> neutral, written to ``output``."""
     from app.sketch.export import export
 
-    label = check_label(expression)
+    label = check_label(expression, model)
     kind = check_options(output, intensity, frames, fps, style, frame_format, size)
     face.view(size)                                                       # the size, checked before work
     geometries = expression_timeline(face.neutral, label, intensity, frames, fps, model).sample(frames, fps)
@@ -95,7 +98,7 @@ def animate_photo(photo_path: str | Path, output: str | Path, expression: str, i
     """
     from app.images import read_photo
 
-    check_label(expression)
+    check_label(expression, model)
     check_options(output, intensity, frames, fps, style, frame_format, size)
     image = read_photo(photo_path)
     placement = photo_landmarks(photo_path, image, landmarks_path, landmarker=landmarker)
@@ -108,7 +111,10 @@ def animate_photo(photo_path: str | Path, output: str | Path, expression: str, i
     return result
 
 
-def animate_into(photo, target, **options) -> str:
-    """A batch's job: ``animate_photo`` into ``target``; the line for the log."""
-    result = animate_photo(photo, target, **options)
+def animate_into(photo, target, expression_model=None, **options) -> str:
+    """A batch's job: ``animate_photo`` into ``target`` with the model in ``expression_model`` (a
+    path, read once per worker; None: the shipped model); the line for the log."""
+    from app.animation import load_model
+
+    result = animate_photo(photo, target, model=load_model(expression_model), **options)
     return f"{result['frames']} frames -> {Path(result['path']).name} (landmarks: {result['landmarks']})"

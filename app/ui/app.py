@@ -291,14 +291,16 @@ class EditorApp(Redraw, CanvasInput, WindowActions):
 
 
 def main(path: str | None = None, width: int = 1280, height: int = 800, script=None,
-         offer_recovery: bool = True) -> int:
-    """Open the editor (on ``path``, a photo or a session, if given) and run it until closed."""
+         offer_recovery: bool = True, model=None) -> int:
+    """Open the editor (on ``path``, a photo or a session, if given) and run it until closed;
+    ``model`` is the expression model (default: the shipped one)."""
     from app.document.editor import Editor
     from app.document.recovery import Autosaver
+    from app.document.solver import ModelSolver
 
     import signal
 
-    editor = Editor(autosaver=Autosaver())
+    editor = Editor(solver=ModelSolver(model), autosaver=Autosaver())
     app = EditorApp(editor, width, height, offer_recovery=offer_recovery)
     # a polite kill (or a closed terminal) ends the loop normally, so unsaved work is autosaved
     for sig in (signal.SIGTERM, signal.SIGHUP):
