@@ -37,6 +37,10 @@ def test_labels_keep_the_usual_order_then_the_others(own_model_file):
     assert load_model(own_model_file) is load_model(str(own_model_file))      # read once
     with pytest.raises(ValueError, match="no such expression model file"):
         load_model(own_model_file.with_name("absent.npz"))
+    with pytest.raises(ValueError, match="a folder, not an expression model file"):
+        load_model(own_model_file.parent)
+    with pytest.raises(ValueError, match="not an expression model"):
+        load_model(assets_dir() / "asm" / "face80_sim.npz")               # the landmarker's model
 
 
 def test_the_editor_offers_and_mixes_the_models_own_expressions(own_model_file):

@@ -55,6 +55,8 @@ def load_model(path=None) -> ExpressionModel:
 
 @lru_cache(maxsize=4)
 def _load_model_file(path: str) -> ExpressionModel:
+    if Path(path).is_dir():
+        raise ValueError(f"{path}: a folder, not an expression model file")
     if not Path(path).is_file():
         raise ValueError(f"{path}: no such expression model file")
     return ExpressionModel.load(path)
