@@ -41,6 +41,15 @@ def test_labels_keep_the_usual_order_then_the_others(own_model_file):
         load_model(own_model_file.parent)
     with pytest.raises(ValueError, match="not an expression model"):
         load_model(assets_dir() / "asm" / "face80_sim.npz")               # the landmarker's model
+    ar22 = own_model_file.with_name("ar22.npz")
+    pairs = simulate_database(people=6, seed=4, labels=("happy",))
+    from app.landmarks import convert
+
+    ExpressionModel(layout="ar22").fit(convert(pairs.neutral, "face80", "ar22"),
+                                       convert(pairs.expression, "face80", "ar22"), labels=pairs.label).save(ar22)
+    with pytest.raises(ValueError, match="a model of the ar22 layout, and this needs face80"):
+        load_model(ar22)
+    assert load_model(ar22, layout=None).layout_.name == "ar22"
 
 
 def test_the_editor_offers_and_mixes_the_models_own_expressions(own_model_file):

@@ -47,10 +47,20 @@ def default_model() -> ExpressionModel:
     return ExpressionModel.load(path)
 
 
-def load_model(path=None) -> ExpressionModel:
+def load_model(path=None, layout: str | None = "face80") -> ExpressionModel:
     """The model in ``path`` (a file ``mien model build`` wrote), or the shipped one for None;
-    each file is read once per process."""
-    return default_model() if path is None else _load_model_file(str(Path(path).resolve()))
+    each file is read once per process.  ``layout``: the layout the caller works in (the editor
+    and the animations: face80), or None for any."""
+    if path is None:
+        return default_model()
+    model = _load_model_file(str(Path(path).resolve()))
+    if layout is not None and model.layout_.name != layout:
+        from app.landmarks import can_convert
+
+        how = (f"train one with `mien model build --pairs P.npz --layout {layout}`"
+               if can_convert(model.layout_.name, layout) else f"its points do not convert to {layout}")
+        raise ValueError(f"{path}: a model of the {model.layout_.name} layout, and this needs {layout} ({how})")
+    return model
 
 
 @lru_cache(maxsize=4)
