@@ -11,6 +11,9 @@ mean face at 250 px between the outer eye corners, the 15 controls each jittered
 N(0, 4 px) on every call, the pattern compiled once; the same calls with ``natural=False``
 and with the guard, interleaved, so both see the same load.  ``held_back`` is the share of
 those calls the guard held back (they run its line search).
+
+The FACS sliders (``action_unit_slider``): each action unit's slider pulled from 0 to 1 on a
+new face, as the editor's mixer solves it; its first step compiles the unit's pattern.
 """
 
 from __future__ import annotations
@@ -97,4 +100,26 @@ def run(quick: bool = False) -> dict:
         model.expression(neutrals[0], label)
         times.append(time.perf_counter() - start)
     results["expression_preset"] = _percentiles(times)
+    results["action_unit_slider"] = _sliders(model, neutrals[0], 5 if quick else 30)
     return results
+
+
+def _sliders(model, neutral, moves: int) -> dict:
+    """Each learned action unit's slider pulled from 0 to 1 in ``moves`` steps, as the editor's
+    mixer solves it (``ModelSolver.mix_controls``: the unit's own points besides the 15); the first
+    step of a unit compiles its control pattern ("cold")."""
+    from app.document.solver import ModelSolver
+    from app.document.state import Mix
+
+    solver = ModelSolver(model)
+    cold, warm = [], []
+    model.clear_cache()
+    for au in getattr(model, "action_units_", ()):
+        for step in range(moves):
+            start = time.perf_counter()
+            solver.propagate(neutral, solver.mix_controls(neutral, Mix(((f"au{au}", (step + 1) / moves),))),
+                             "map-mp")
+            (cold if step == 0 else warm).append(time.perf_counter() - start)
+    if not cold:
+        return {}
+    return {"cold": _percentiles(cold), "move": _percentiles(warm)}
