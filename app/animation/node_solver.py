@@ -258,15 +258,15 @@ def pattern_operator(base: NodeBase, control_coords: np.ndarray, sigma_control: 
     quad = base.quad
     weights = quad.weights.copy()
     a_c, g_x, g_0 = base.left_constraints, base.left_grad_x, base.left_grad_0
+    w_ctrl = 1.0 / sigma_control ** 2
     if len(control_coords):
-        w_ctrl = 1.0 / sigma_control ** 2
         weights[control_coords] = w_ctrl
         # A control as loose as an estimate changes nothing (and would divide by zero below).
         control_coords = control_coords[~np.isclose(quad.weights[control_coords], w_ctrl, rtol=1e-12, atol=0.0)]
     if len(control_coords):
         u = quad.constraint_rows[control_coords].T                  # (n_z, r)
         v = base.hessian_inv @ u                                    # H^-1 U
-        delta = 1.0 / sigma_control ** 2 - quad.weights[control_coords]
+        delta = w_ctrl - quad.weights[control_coords]
         core = np.linalg.inv(np.diag(1.0 / delta) + u.T @ v)        # (delta^-1 + U^T H^-1 U)^-1
         correction = (base.left @ u) @ core                         # (D, r)
         a_c = a_c - correction @ (v.T @ quad.constraint_rows.T)

@@ -58,9 +58,8 @@ class ModelSolver:
         neutral = np.asarray(neutral, dtype=float)
         total: dict[int, np.ndarray] = {}
         with self.lock:
-            units = {_action_unit(label): float(weight) for label, weight in mix.parts if _action_unit(label)}
-            controls = (self.model.au_controls(units, PRESET_CONTROLS) if any(units.values())
-                        else PRESET_CONTROLS)
+            units = {_action_unit(label): weight for label, weight in mix.parts if _action_unit(label)}
+            controls = self.model.au_controls(units, PRESET_CONTROLS) if units else PRESET_CONTROLS
             for label, weight in mix.parts:
                 unit = _action_unit(label)
                 targets = (self.model.au_targets(neutral, {unit: float(weight)}, controls) if unit
