@@ -34,9 +34,15 @@ STILL_TOLERANCE = 0.012
 
 def normalised_motion(pairs: PairsArchive) -> np.ndarray:
     """Displacements (K, N, 2) after eye-corner alignment, in units of eye-corner distance."""
-    layout = get_layout(pairs.layout)
-    aligned = layout.align_by_eye_corners(pairs.expression, pairs.neutral)
-    return (aligned - pairs.neutral) / layout.eye_corner_distance(pairs.neutral)[:, None, None]
+    return aligned_motion(pairs.neutral, pairs.expression, pairs.layout)
+
+
+def aligned_motion(first: np.ndarray, second: np.ndarray, layout: str) -> np.ndarray:
+    """``second`` (K, N, 2) aligned onto ``first`` by the four eye corners, minus ``first``, in
+    units of ``first``'s outer-eye-corner distance."""
+    lay = get_layout(layout)
+    aligned = lay.align_by_eye_corners(second, first)
+    return (aligned - first) / lay.eye_corner_distance(first)[:, None, None]
 
 
 def _angle_between(u: np.ndarray, v: np.ndarray) -> float:

@@ -19,18 +19,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from app.data.calibrate import aligned_motion
 from app.landmarks import convert, get_layout
 
 
 def repeat_variation(first: np.ndarray, second: np.ndarray, layout: str) -> tuple[np.ndarray, np.ndarray]:
     """Per point (N,): root-mean-square displacement about the mean, and the mean (N, 2), in
     outer-eye-corner distances of the first photo."""
-    lay = get_layout(layout)
     first, second = np.asarray(first, dtype=float), np.asarray(second, dtype=float)
     if first.ndim != 3 or first.shape != second.shape or len(first) < 2:
         raise ValueError("repeated photos need at least two people, the same shape for both photos")
-    aligned = lay.align_by_eye_corners(second, first)
-    motion = (aligned - first) / lay.eye_corner_distance(first)[:, None, None]
+    motion = aligned_motion(first, second, layout)
     mean = motion.mean(0)
     return np.sqrt(((motion - mean) ** 2).sum(-1).mean(0)), mean
 
