@@ -11,7 +11,8 @@ import pytest
 
 from app.paths import assets_dir, sample_photo
 from app.sketch.keyframes import EASINGS, Keyframe, Timeline, there_and_back
-from app.sketch.export import atomic_folder, export, output_kind, write_gif
+from app.sketch.export import export, output_kind, write_gif
+from app.sketch.frame_folder import atomic_folder
 from app.sketch.video import write_mp4
 
 HAND = assets_dir() / "samples" / "hopper.hand.face80.json"
@@ -178,10 +179,56 @@ def test_png_and_svg_frame_folders(tmp_path):
     assert sorted(os.listdir(tmp_path / "pngs")) == ["frame_0000.png", "frame_0001.png"]
     (tmp_path / "mine").mkdir()
     (tmp_path / "mine" / "notes.txt").write_text("keep me")
-    with pytest.raises(OSError, match="holds other files"):
+    with pytest.raises(OSError, match="holds 1 other file"):
         export(_frames(2), tmp_path / "mine", fps=12)
     assert (tmp_path / "mine" / "notes.txt").read_text() == "keep me"
     assert _leftovers(tmp_path) == []
+
+
+_SVG = '<svg xmlns="http://www.w3.org/2000/svg"/>'
+
+
+def test_frames_of_another_kind_are_never_deleted(tmp_path):
+    """SVG frames into a folder of PNG frames: refused; with overwrite, written beside them."""
+    folder = tmp_path / "anim"
+    export(_frames(4), folder, fps=12)
+    before = {name: (folder / name).read_bytes() for name in os.listdir(folder)}
+    with pytest.raises(OSError, match=r"cannot write SVG frames to .*anim: it holds 4 PNG frames.*--overwrite"):
+        export([_SVG] * 3, folder, fps=12, kind="svg")
+    assert {name: (folder / name).read_bytes() for name in os.listdir(folder)} == before
+    export([_SVG] * 3, folder, fps=12, kind="svg", overwrite=True)
+    names = sorted(os.listdir(folder))
+    assert names == sorted(list(before) + [f"frame_{i:04d}.svg" for i in range(3)])
+    assert all((folder / name).read_bytes() == data for name, data in before.items()), "the PNG frames are kept"
+    assert _leftovers(tmp_path) == []
+
+
+def test_overwrite_keeps_the_users_files_and_replaces_only_this_kind(tmp_path):
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    (folder / "notes.txt").write_text("keep me")
+    (folder / "frame_0000.svg").write_text(_SVG)
+    for i in range(5):                                   # an earlier, longer PNG export
+        (folder / f"frame_{i:04d}.png").write_bytes(b"old")
+    export(_frames(2), folder, fps=12, overwrite=True)
+    assert sorted(os.listdir(folder)) == ["frame_0000.png", "frame_0000.svg", "frame_0001.png", "notes.txt"]
+    assert (folder / "notes.txt").read_text() == "keep me" and (folder / "frame_0000.svg").read_text() == _SVG
+    assert (folder / "frame_0000.png").read_bytes() != b"old", "the PNG frames are the new ones"
+    assert _leftovers(tmp_path) == []
+
+
+def test_folder_contents_say_what_is_there(tmp_path):
+    from app.sketch.frame_folder import FolderContents
+
+    assert FolderContents.of(tmp_path / "none").empty
+    (tmp_path / "frame_0000.png").write_bytes(b"x")
+    (tmp_path / "frame_0001.png").write_bytes(b"x")
+    (tmp_path / "frame_0000.svg").write_text(_SVG)
+    (tmp_path / "a.txt").write_text("")
+    c = FolderContents.of(tmp_path)
+    assert c.count("png") == 2 and c.count("svg") == 1 and c.others == ("a.txt",)
+    assert c.describe() == "2 PNG frames and 1 SVG frame and 1 other file (a.txt)"
+    assert not c.only("png") and FolderContents.of(tmp_path / "none").only("svg")
 
 
 @pytest.mark.parametrize("name", ["out.gif", "out.mp4", "out_dir/"])
@@ -259,6 +306,25 @@ def test_cli_animate_end_to_end(tmp_path, capsys, fake_model):
     assert _mien("animate", sample_photo(), "--landmarks", HAND, "--expression", "happy", "--frames", 2,
                  "--size", 64, "--sketch", tmp_path / "own.svg", "-o", tmp_path / "own_frames") == 0
     assert len(list((tmp_path / "own_frames").glob("frame_*.png"))) == 2
+
+
+def test_cli_frame_exports_never_delete_another_kind(tmp_path, capsys, fake_model):
+    """PNG frames, then SVG frames into the same folder: refused in one line; --overwrite puts
+    them beside; the PNG frames survive both."""
+    folder = tmp_path / "frames"
+    common = ("animate", sample_photo(), "--landmarks", HAND, "--expression", "happy", "--frames", 3,
+              "--size", 64, "-o", f"{folder}/")
+    assert _mien(*common) == 0
+    pngs = {p.name: p.read_bytes() for p in folder.iterdir()}
+    capsys.readouterr()
+    assert _mien(*common, "--frame-format", "svg") == 2
+    assert "holds 3 PNG frames" in _one_line_error(capsys)
+    assert {p.name: p.read_bytes() for p in folder.iterdir()} == pngs
+    assert _mien(*common, "--frame-format", "svg", "--overwrite") == 0
+    assert len(list(folder.glob("frame_*.svg"))) == 3
+    assert all((folder / name).read_bytes() == data for name, data in pngs.items())
+    assert _mien(*common) == 2, "a folder of both kinds is no longer this export's alone"
+    assert len(list(folder.glob("frame_*.png"))) == 3
 
 
 def test_cli_animate_with_the_shipped_model(tmp_path):

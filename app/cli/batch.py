@@ -8,11 +8,14 @@ from app.errors import MienError
 
 
 def add_batch_options(p) -> None:
-    """--jobs and --overwrite, for a command given a folder of photos."""
+    """--jobs and --overwrite, for a command given a folder of photos (``--overwrite`` also lets
+    frames go into a folder that holds other files, beside them)."""
     p.add_argument("--jobs", type=int, default=1, metavar="N",
                    help="with a folder of photos: worker processes (default 1)")
     p.add_argument("--overwrite", action="store_true",
-                   help="with a folder of photos: redo outputs that exist (default: skip them)")
+                   help="with a folder of photos: redo outputs that exist (default: skip them); frames into a "
+                        "folder holding other files or frames of the other kind: write them beside those "
+                        "(default: refused; nothing is ever deleted but earlier frames of the same kind)")
 
 
 def run_photo_batch(args, work, target_name, **options) -> int:

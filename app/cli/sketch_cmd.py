@@ -64,7 +64,7 @@ def animate(args) -> int:
     try:
         result = animate_photo(args.photo, args.output, args.expression, args.intensity, args.frames, args.fps,
                                args.size, args.style, args.frame_format, args.landmarks, args.sketch_svg,
-                               args.details, model=model, progress=bar)
+                               args.details, model=model, progress=bar, overwrite=args.overwrite)
     finally:
         if bar.done:
             bar.close()
@@ -92,5 +92,5 @@ def _animate_folder(args) -> int:
     return run_photo_batch(args, animate_into, lambda p: f"{p.stem}_{label}{suffix}", expression=label,
                            intensity=args.intensity, frames=args.frames, fps=args.fps, size=args.size,
                            style=args.style, frame_format=frame_format, details=args.details,
-                           expression_model=args.expression_model)
+                           expression_model=args.expression_model, overwrite=args.overwrite)
 

@@ -23,11 +23,13 @@ def output_for_format(path: str, fmt: str) -> str:
     return base + os.sep if fmt in ("png", "svg") else f"{base}.{fmt}"
 
 
-def export_state(state: EditorState, photo, solver, output: str, sketched=None, report=None) -> dict:
+def export_state(state: EditorState, photo, solver, output: str, sketched=None, report=None,
+                 overwrite: bool = False) -> dict:
     """The whole export of a state: solve every frame, render, write.  ``report(done, total)``.
 
     ``sketched``: the photo's ``SketchedFace`` when the caller has it (the editor's preview),
-    else it is drawn here.
+    else it is drawn here.  ``overwrite``: frames may go into a folder holding other files
+    (beside them; ``app.sketch.frame_folder``).
     """
     from app.jobs.sketched import SketchedFace
     from app.sketch.export import check_output_folder, export
@@ -37,7 +39,8 @@ def export_state(state: EditorState, photo, solver, output: str, sketched=None, 
     from app.limits import check_export
 
     s = state.settings
-    check_output_folder(output)
+    frame_format = s.export_format if s.export_format in ("png", "svg") else "png"
+    check_output_folder(output, frame_format, overwrite)
     n = frame_count(state)
     check_export(n, s.export_size)
     total = 2 * n + 1
@@ -48,13 +51,13 @@ def export_state(state: EditorState, photo, solver, output: str, sketched=None, 
     if report:
         report(n + 1, total)
     frames = sketched.frames(faces, s.sketch_style, s.export_size, frame_format=s.export_format)
-    return export(frames, output, s.export_fps, kind=s.export_format,
+    return export(frames, output, s.export_fps, kind=s.export_format, overwrite=overwrite,
                   progress=(lambda done: report(n + 1 + done, total)) if report else None)
 
 
 def export_session(session_path: str, output: str, fps: float | None = None, size: int | None = None,
                    style: str | None = None, frame_format: str = "png", report=None, solver=None,
-                   allow_outside_photo: bool = False, warn=None) -> dict:
+                   allow_outside_photo: bool = False, warn=None, overwrite: bool = False) -> dict:
     """A saved session's timeline to ``output`` (``.gif``, ``.mp4`` or a frame folder), headless.
 
     ``fps``, ``size`` and ``style`` override the session's export settings when given.  The
@@ -65,7 +68,7 @@ def export_session(session_path: str, output: str, fps: float | None = None, siz
     from app.sketch.export import check_output_folder, output_kind
 
     kind = output_kind(output, frame_format)
-    check_output_folder(output)
+    check_output_folder(output, frame_format, overwrite)
     loaded = read_session(session_path, allow_outside_photo=allow_outside_photo)
     if not loaded.photo_found:
         raise ValueError(f"{session_path}: {loaded.warnings[0]}")
@@ -88,4 +91,4 @@ def export_session(session_path: str, output: str, fps: float | None = None, siz
         changes["sketch_style"] = style
     state = state.evolve(settings=replace(state.settings, **changes))
     photo, _ = read_photo_info(state.photo.path)
-    return export_state(state, photo, solver, str(output), report=report)
+    return export_state(state, photo, solver, str(output), report=report, overwrite=overwrite)

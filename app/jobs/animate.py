@@ -59,28 +59,29 @@ def check_numbers(intensity: float, frames: int, fps: float, style: str, size: i
 
 
 def check_options(output, intensity: float, frames: int, fps: float, style: str, frame_format: str,
-                  size: int = 512) -> str:
-    """Every cheap check of an animation's options, before any work; returns the output's kind."""
+                  size: int = 512, overwrite: bool = False) -> str:
+    """Every cheap check of an animation's options, before any work; returns the output's kind.
+    ``overwrite``: frames may go into a folder that holds other files (``app.sketch.frame_folder``)."""
     from app.sketch.export import check_output_folder, output_kind
 
     check_numbers(intensity, frames, fps, style, size)
     kind = output_kind(output, frame_format)
-    check_output_folder(output)
+    check_output_folder(output, frame_format, overwrite)
     return kind
 
 
 def animate_face(face: SketchedFace, output: str | Path, expression: str, intensity: float = 1.0,
                  frames: int = 24, fps: float = 12.0, size: int = 512, style: str = "sketch",
-                 frame_format: str = "png", model=None, progress=None) -> dict:
+                 frame_format: str = "png", model=None, progress=None, overwrite: bool = False) -> dict:
     """A sketched face going neutral -> ``expression`` -> neutral, written to ``output``."""
     from app.sketch.export import export
 
     label = check_label(expression, model)
-    kind = check_options(output, intensity, frames, fps, style, frame_format, size)
+    kind = check_options(output, intensity, frames, fps, style, frame_format, size, overwrite)
     face.view(size)                                                       # the size, checked before work
     geometries = expression_timeline(face.neutral, label, intensity, frames, fps, model).sample(frames, fps)
     rendered = face.frames(geometries, style, size, frame_format="svg" if kind == "svg" else "png")
-    result = export(rendered, output, fps, kind=kind, progress=progress)
+    result = export(rendered, output, fps, kind=kind, progress=progress, overwrite=overwrite)
     result["label"] = label
     return result
 
@@ -89,7 +90,7 @@ def animate_photo(photo_path: str | Path, output: str | Path, expression: str, i
                   frames: int = 24, fps: float = 12.0, size: int = 512, style: str = "sketch",
                   frame_format: str = "png", landmarks_path: str | Path | None = None,
                   sketch_path: str | Path | None = None, details: bool = True, model=None,
-                  progress=None, landmarker=None) -> dict:
+                  progress=None, landmarker=None, overwrite: bool = False) -> dict:
     """Photo -> landmarks -> sketch -> expression loop -> ``output`` (.gif, .mp4 or a frame folder).
 
     ``model`` defaults to ``app.animation.default_model()``.  Returns what was written
@@ -99,13 +100,13 @@ def animate_photo(photo_path: str | Path, output: str | Path, expression: str, i
     from app.images import read_photo
 
     check_label(expression, model)
-    check_options(output, intensity, frames, fps, style, frame_format, size)
+    check_options(output, intensity, frames, fps, style, frame_format, size, overwrite)
     image = read_photo(photo_path)
     placement = photo_landmarks(photo_path, image, landmarks_path, landmarker=landmarker)
     head_view(placement.points, (image.shape[1], image.shape[0]), size)
     face = SketchedFace.draw(image, placement.points, sketch_path=sketch_path, details=details)
     result = animate_face(face, output, expression, intensity, frames, fps, size, style, frame_format, model,
-                          progress)
+                          progress, overwrite)
     result["landmarks"] = placement.source
     result["turned"] = placement.turned
     return result

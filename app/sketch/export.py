@@ -3,9 +3,10 @@
 Every writer builds its output under a temporary name next to the target and
 renames it into place only when complete, so an error (a full disk, an encoder
 failure, Ctrl-C) leaves neither a half-written file under the final name nor
-the temporary behind.  Files go through ``app.atomic.atomic_path``; folders
-through ``atomic_folder`` (a previous frame folder of the same name is replaced
-as a whole; a folder holding anything else is never touched).
+the temporary behind.  Files go through ``app.atomic.atomic_path``; frame folders
+through ``app.sketch.frame_folder`` (a previous folder of the same kind of frames is
+replaced as a whole; a folder holding anything else is refused, or with ``overwrite``
+gets the frames beside what it holds, nothing of it deleted).
 
 MP4 (``app.sketch.video``) is H.264 (yuv420p, plays everywhere) through the ffmpeg binary
 that the ``imageio-ffmpeg`` wheel bundles; where that is unavailable, OpenCV's ``mp4v``.
@@ -15,19 +16,15 @@ second, so 12 fps plays at 12.5.
 
 from __future__ import annotations
 
-import contextlib
 import os
-import re
-import shutil
 from pathlib import Path
 from typing import Callable, Iterable
 
 import numpy as np
 
-from app.atomic import atomic_path, check_target, sweep_stale_temps, temp_name, write_text
+from app.atomic import atomic_path, check_target, write_text
+from app.sketch.frame_folder import FRAME_KINDS, check_frame_folder, write_frame_folder
 
-FRAME_NAME = "frame_{:04d}.{}"
-_FRAME_FILE = re.compile(r"frame_\d{4,}\.(png|svg)$")
 KINDS = ("png", "svg", "gif", "mp4")
 
 
@@ -36,7 +33,7 @@ def output_kind(output: str | os.PathLike, frame_format: str = "png") -> str:
     text = str(output)
     path = Path(text)
     suffix = path.suffix.lower()
-    if frame_format not in ("png", "svg"):
+    if frame_format not in FRAME_KINDS:
         raise ValueError(f"unknown frame format {frame_format!r} (png or svg)")
     if suffix in (".gif", ".mp4") and not text.endswith(("/", os.sep)):
         return suffix[1:]                 # even if a folder has that name: refused when written
@@ -45,82 +42,22 @@ def output_kind(output: str | os.PathLike, frame_format: str = "png") -> str:
     raise ValueError(f"cannot write {output}: use a .gif or .mp4 file, or a folder (ending in /) for frames")
 
 
-def _folder_of(output: str | os.PathLike) -> tuple[Path, Path]:
-    """``(target without a trailing slash, the folder it goes in)``."""
-    target = Path(str(output).rstrip("/\\") or ".")
-    return target, (target.parent if str(target.parent) else Path("."))
-
-
-def check_output_folder(output: str | os.PathLike) -> None:
+def check_output_folder(output: str | os.PathLike, frame_format: str = "png", overwrite: bool = False) -> None:
     """Fail before any work when the output cannot be written: its folder missing or read-only,
-    a read-only file in its place, a folder where a file goes (an existing folder ``out.mp4``)."""
+    a read-only file in its place, a folder where a file goes (an existing folder ``out.mp4``),
+    a frame folder holding anything but this kind of frames (unless ``overwrite``)."""
     text = str(output)
-    target, _ = _folder_of(output)
+    target = Path(text.rstrip("/\\") or ".")
     named_as_file = Path(text).suffix.lower() in (".gif", ".mp4", ".png", ".svg", ".jpg", ".jpeg")
     folder_ok = text.endswith(("/", os.sep)) or Path(text).suffix == "" or (target.is_dir() and not named_as_file)
     check_target(target, folder_ok=folder_ok)
     if folder_ok:
-        _check_frame_folder(target)
-
-
-def _check_frame_folder(target: Path) -> None:
-    """A frame folder may replace a previous one, never a folder of other files or a file."""
-    if target.exists() and not target.is_dir():
-        raise OSError(f"cannot write frames to {target}: it exists and is not a folder")
-    if target.is_dir():
-        foreign = [p.name for p in target.iterdir() if not _FRAME_FILE.match(p.name)]
-        if foreign:
-            raise OSError(f"cannot write frames to {target}: the folder holds other files ({foreign[0]}); "
-                          "choose a new or empty folder")
-
-
-@contextlib.contextmanager
-def atomic_folder(target: str | os.PathLike):
-    """Yield an empty temporary folder next to ``target``; it becomes ``target`` on success."""
-    target, parent = _folder_of(target)
-    check_target(target, folder_ok=True)
-    _check_frame_folder(target)
-    sweep_stale_temps(target)
-    tmp = parent / temp_name(target)
-    tmp.mkdir()
-    try:
-        yield tmp
-        if target.exists():
-            old = parent / temp_name(target.with_name(target.name + ".old"))
-            old.mkdir()
-            os.replace(target, old / "previous")
-            os.replace(tmp, target)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, target)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+        check_frame_folder(target, frame_format, overwrite)
 
 
 def _tick(progress: Callable | None, i: int) -> None:
     if progress is not None:
         progress(i)
-
-
-def write_frame_folder(frames: Iterable, folder: str | os.PathLike, progress: Callable | None = None) -> int:
-    """Frames as ``frame_0000.png`` (BGR/BGRA arrays) or ``frame_0000.svg`` (SVG text); returns the count."""
-    import cv2
-
-    count = 0
-    with atomic_folder(folder) as tmp:
-        for i, frame in enumerate(frames):
-            if isinstance(frame, str):
-                (tmp / FRAME_NAME.format(i, "svg")).write_text(frame, encoding="utf-8")
-            else:
-                name = str(tmp / FRAME_NAME.format(i, "png"))
-                if not cv2.imwrite(name, frame):
-                    raise OSError(f"could not encode frame {i} as PNG")
-            count = i + 1
-            _tick(progress, count)
-        if count == 0:
-            raise ValueError("no frames to write")
-    return count
 
 
 def write_gif(frames: Iterable[np.ndarray], path: str | os.PathLike, fps: float,
@@ -206,8 +143,12 @@ def write_svg(path: str | os.PathLike, svg_text: str) -> None:
 
 
 def export(frames: Iterable, output: str | os.PathLike, fps: float, kind: str | None = None,
-           progress: Callable | None = None, codec: str = "auto") -> dict:
-    """Write ``frames`` (images, or SVG texts for an svg folder) to ``output``; returns what was written."""
+           progress: Callable | None = None, codec: str = "auto", overwrite: bool = False) -> dict:
+    """Write ``frames`` (images, or SVG texts for an svg folder) to ``output``; returns what was written.
+
+    A GIF or MP4 replaces the file of that name; frames go into a folder as
+    ``app.sketch.frame_folder`` says (``overwrite``: beside whatever else the folder holds).
+    """
     kind = kind or output_kind(output)
     if kind not in KINDS:
         raise ValueError(f"unknown output kind {kind!r} ({', '.join(KINDS)})")
@@ -221,5 +162,5 @@ def export(frames: Iterable, output: str | os.PathLike, fps: float, kind: str | 
 
         n, used = write_mp4(frames, output, fps, progress, codec)
         return {"kind": kind, "frames": n, "path": str(output), "codec": used}
-    n = write_frame_folder(frames, output, progress)
+    n = write_frame_folder(frames, output, progress, kind=kind, overwrite=overwrite)
     return {"kind": kind, "frames": n, "path": str(output)}
