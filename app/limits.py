@@ -24,3 +24,20 @@ def check_export(frames: int, size: int) -> None:
     if int(frames) * int(size) ** 2 > MAX_EXPORT_PIXELS:
         raise ValueError(f"{frames} frames of {size} x {size} pixels is too much for one export (at most "
                          f"{MAX_EXPORT_PIXELS // 1024 ** 2} million pixels in all: fewer frames or a smaller size)")
+
+
+# -- files Mien reads (models, pairs archives, photos): checked from their headers before any decoding
+MAX_NPZ_MEMBERS = 10_000          # arrays of one .npz (the expression model has 192)
+MAX_NPZ_MEMBER_BYTES = 1 << 30    # one array of a .npz, inflated (the largest shipped one is 0.4 MB)
+MAX_NPZ_INFLATION = 100           # inflated / compressed size of an array over NPZ_INFLATION_FLOOR (float data: 1-3)
+NPZ_INFLATION_FLOOR = 16 << 20    # arrays up to this size may compress as well as they like (zeros)
+MAX_LABEL_CHARS = 64              # an expression label, a tree node or a training source's name in a model
+MAX_MODEL_TEXT_CHARS = 100_000    # a model's JSON metadata
+MAX_MODEL_NAMES = 256             # labels, action units, sources or tree nodes one model lists
+MAX_MODEL_SPAN = 100.0            # a model's coordinate or motion, in eye-corner distances (faces span ~2)
+MAX_JSON_INT_DIGITS = 18          # longer integers in a JSON file are read as (possibly infinite) floats
+MAX_SEARCH_LEVELS = 6             # pyramid levels of a landmarker model (the shipped one has 3)
+MAX_SEARCH_STEPS = 32             # (level, iterations) steps of a landmarker's search schedule
+MAX_SEARCH_ITERATIONS = 100       # iterations of one schedule step (the shipped one: at most 4)
+MAX_COORDINATE = 1e6              # a landmark coordinate in a pairs archive (pixels, or any unit below it)
+MAX_PAIR_INTENSITY = 10.0         # an expression's or an action unit's intensity in a pairs archive (1: the apex)
