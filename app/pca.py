@@ -9,6 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from app.schema import Array
+
+# How far from orthonormal a saved model's axes may be (round-off of the SVD is ~1e-14).
+ORTHONORMAL_TOLERANCE = 1e-6
+
 
 class PCAModel:
     """Principal components of row vectors, keeping a fraction of the variance.
@@ -110,15 +115,43 @@ class PCAModel:
                 f"{prefix}eigenvalues": self.eigenvalues_,
                 f"{prefix}meta": np.array([self.variance, self.total_variance_, self.n_samples_])}
 
+    @staticmethod
+    def fields(prefix: str, dim: int, span: float | None = None) -> dict:
+        """What ``from_arrays`` reads, as an ``app.schema`` schema: a model of ``dim``-vectors
+        whose number of modes is the side ``prefix + "modes"``; with ``span``, its mean lies
+        within +/- ``span`` and its eigenvalues are at most ``span ** 2``."""
+        modes = f"{prefix}modes"
+        bounds = {} if span is None else {"low": -span, "high": span}
+        return {f"{prefix}mean": Array(shape=(dim,), **bounds), f"{prefix}components": Array(shape=(dim, modes)),
+                f"{prefix}eigenvalues": Array(shape=(modes,), above=0.0, high=None if span is None else span ** 2),
+                f"{prefix}meta": Array(shape=(3,))}
+
     @classmethod
     def from_arrays(cls, arrays, prefix: str) -> "PCAModel":
+        """The model saved by ``to_arrays``; a ``ValueError`` naming the array unless it is one
+        that works (shapes agree, eigenvalues positive, axes orthonormal, meta in range)."""
         meta = np.asarray(arrays[f"{prefix}meta"], dtype=float)
-        model = cls(variance=float(meta[0]))
-        model.mean_ = np.asarray(arrays[f"{prefix}mean"], dtype=float)
-        model.components_ = np.asarray(arrays[f"{prefix}components"], dtype=float)
-        model.eigenvalues_ = np.asarray(arrays[f"{prefix}eigenvalues"], dtype=float)
-        model.total_variance_ = float(meta[1])
-        model.n_samples_ = int(meta[2])
-        if model.components_.shape != (model.mean_.size, model.eigenvalues_.size):
+        mean = np.asarray(arrays[f"{prefix}mean"], dtype=float)
+        components = np.asarray(arrays[f"{prefix}components"], dtype=float)
+        eigenvalues = np.asarray(arrays[f"{prefix}eigenvalues"], dtype=float)
+        if meta.shape != (3,) or mean.ndim != 1 or components.shape != (mean.size, eigenvalues.size) \
+                or eigenvalues.ndim != 1:
             raise ValueError(f"inconsistent PCA arrays for {prefix!r}")
+        variance, total, n_samples = meta
+        if not (np.all(np.isfinite(meta)) and 0.0 < variance <= 1.0 and total > 0 and n_samples >= 1
+                and n_samples == int(n_samples)):
+            raise ValueError(f"{prefix}meta must be (variance in (0, 1], total variance > 0, samples >= 1)")
+        if not 1 <= eigenvalues.size <= mean.size:
+            raise ValueError(f"{prefix}components must have 1 to {mean.size} modes, not {eigenvalues.size}")
+        if not np.all(np.isfinite(mean)):
+            raise ValueError(f"{prefix}mean holds NaN or infinite values")
+        if not (np.all(np.isfinite(eigenvalues)) and np.all(eigenvalues > 0)):
+            raise ValueError(f"{prefix}eigenvalues must be positive")
+        gram = components.T @ components if np.all(np.isfinite(components)) else None
+        if gram is None or np.abs(gram - np.eye(len(gram))).max() > ORTHONORMAL_TOLERANCE:
+            raise ValueError(f"{prefix}components must be orthonormal axes")
+        model = cls(variance=float(variance))
+        model.mean_, model.components_, model.eigenvalues_ = mean, components, eigenvalues
+        model.total_variance_ = float(total)
+        model.n_samples_ = int(n_samples)
         return model

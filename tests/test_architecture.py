@@ -21,7 +21,7 @@ MAX_LINES = 400
 LAYERS = (
     ("app", "app.errors", "app.limits", "app.atomic", "app.paths", "app.runtime", "app.display", "app.progress",
      "app.wording"),
-    ("app.geometry", "app.npz", "app.pca", "app.images"),
+    ("app.geometry", "app.schema", "app.json_text", "app.npz", "app.pca", "app.images"),
     ("app.landmarks",),
     ("app.data",),
     ("app.animation", "app.asm", "app.sketch"),

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from app.animation.model_schema import FORMAT, FORMAT_VERSION, check_training_names, read_model
 from app.animation.node_prior import NodePrior, fit_node_prior
 from app.animation.node_solver import SolverSettings
 from app.animation.normalization import align_expressions, check_face, mean_neutral_shape, node_transforms
@@ -24,7 +25,6 @@ from app.geometry import fit_similarity
 from app.landmarks import get_layout
 from app.npz import open_npz, save_npz
 
-FORMAT_VERSION = 1
 MAX_PROPAGATORS = 16     # propagators (one per method and options) a model keeps for ``propagate``
 # An action unit's slider also drags the points it moves by at least this share of its largest
 # point motion: AU 6's cheeks, AU 9's nose and AU 7's lids are not among the paper's 15 controls,
@@ -101,6 +101,8 @@ class ExpressionModel:
         if not (np.all(np.isfinite(neutral)) and np.all(np.isfinite(expression))):
             raise ValueError("training pairs contain NaN or infinite coordinates")
         labels = np.asarray(labels if labels is not None else ["expression"] * len(neutral)).astype(str)
+        sources = {str(k): int(v) for k, v in dict(sources or {"unspecified": len(neutral)}).items()}
+        check_training_names(sorted(set(labels.tolist())), sources, str(description))
         units, numbers = _checked_action_units(action_units, action_unit_numbers, len(neutral))
         expression = align_expressions(neutral, expression, layout)
         mean = mean_neutral_shape(neutral, layout)
@@ -122,7 +124,7 @@ class ExpressionModel:
         self.n_pairs_ = len(neutral)
         self.n_subjects_ = len(set(subjects)) if subjects is not None else len(neutral)
         self.action_units_ = tuple(int(a) for a in numbers)
-        self.training_ = {"sources": dict(sources or {"unspecified": len(neutral)}), "description": str(description)}
+        self.training_ = {"sources": sources, "description": str(description)}
         self._propagators = {}
         return self
 
@@ -271,7 +273,7 @@ class ExpressionModel:
     # -- files ---------------------------------------------------------------
     def save(self, path: str | Path) -> None:
         self._check_fitted()
-        meta = {"format": "mien-expression-model", "format_version": FORMAT_VERSION,
+        meta = {"format": FORMAT, "format_version": FORMAT_VERSION,
                 "layout": self.layout_.name, "variance": self.variance, "labels": list(self.labels_),
                 "n_pairs": self.n_pairs_, "n_subjects": self.n_subjects_,
                 "action_units": list(self.action_units_), "training": self.training_,
@@ -285,22 +287,19 @@ class ExpressionModel:
 
     @classmethod
     def load(cls, path: str | Path) -> "ExpressionModel":
+        """The model ``save`` wrote, every field checked first (``model_schema``): a file that
+        loads is one that works, anything else is one line naming the file and the field."""
         with open_npz(path, "expression model", ("meta", "mean_neutral")) as data:
-            meta = json.loads(str(data["meta"]))
-            if meta.get("format") != "mien-expression-model":
-                raise ValueError("not an expression model")
-            if int(meta.get("format_version", 0)) > FORMAT_VERSION:
-                raise ValueError(f"model format {meta['format_version']} is newer than this Mien reads")
-            model = cls(layout=meta["layout"], variance=float(meta["variance"]),
-                        settings=SolverSettings(**meta["settings"]))
+            meta, arrays = read_model(data)
+            model = cls(layout=meta["layout"], variance=meta["variance"], settings=SolverSettings(**meta["settings"]))
             model.layout_ = get_layout(meta["layout"])
-            model.mean_neutral_ = np.asarray(data["mean_neutral"], dtype=float)
-            model.nodes_ = {name: NodePrior.from_arrays(name, data) for name in meta["nodes"]}
+            model.mean_neutral_ = arrays["mean_neutral"]
+            model.nodes_ = {name: NodePrior.from_arrays(name, arrays) for name in meta["nodes"]}
             model.labels_ = tuple(meta["labels"])
-            model.n_pairs_ = int(meta["n_pairs"])
-            model.n_subjects_ = int(meta["n_subjects"])
-            model.action_units_ = tuple(int(a) for a in meta.get("action_units", ()))
-            model.training_ = meta.get("training", {"sources": {"unspecified": model.n_pairs_}, "description": ""})
+            model.n_pairs_ = meta["n_pairs"]
+            model.n_subjects_ = meta["n_subjects"]
+            model.action_units_ = tuple(meta["action_units"])
+            model.training_ = meta["training"]
         return model
 
     def clear_cache(self) -> None:

@@ -27,8 +27,6 @@ from app.asm.search import DEFAULT_SCHEDULE, AsmSearch
 from app.asm.shape_model import ShapeModel
 from app.asm.start import StartModel
 
-FORMAT = "mien-asm"
-FORMAT_VERSION = 2          # 2: the start model works from YuNet's five points (1: Haar boxes and eyes)
 DEFAULT_MODEL = "face80_sim.npz"
 # A fit below this quality may be of a photo lying on its side or upside down; a turned
 # fit replaces it when it scores at least the second figure (right fits of the shipped model
@@ -198,6 +196,7 @@ class Landmarker:
 
     # -- files -------------------------------------------------------------
     def save(self, path) -> None:
+        from app.asm.model_schema import FORMAT, FORMAT_VERSION
         from app.atomic import atomic_path
 
         arrays = {"format": np.array(FORMAT), "format_version": np.array(FORMAT_VERSION),
@@ -213,39 +212,22 @@ class Landmarker:
 
     @classmethod
     def load(cls, path) -> "Landmarker":
-        p = Path(path)
-        if not p.is_file():
-            raise ValueError(f"{p}: no such landmarker model file")
-        try:
-            with np.load(p, allow_pickle=False) as z:
-                arrays = {k: z[k] for k in z.files}
-        except Exception as exc:  # zip or npy errors of a damaged file
-            raise ValueError(f"{p}: not a landmarker model ({type(exc).__name__})") from None
-        if str(arrays.get("format", "")) != FORMAT:
-            raise ValueError(f"{p}: not a Mien landmarker model")
-        from app.npz import format_version
+        """The model ``save`` wrote, every field checked first (``model_schema``): a file that
+        loads is one that works, anything else is one line naming the file and the field."""
+        from app.asm.model_schema import read_model
+        from app.landmarks import get_layout
+        from app.npz import open_npz
 
-        version = format_version(arrays.get("format_version", 0), p, "a Mien landmarker model")
-        if version > FORMAT_VERSION:
-            raise ValueError(f"{p}: model format version {version} is newer than this Mien")
-        if version < 2:
-            raise ValueError(f"{p}: a model for the Haar-cascade face detector of earlier versions; train it "
-                             "again (mien asm train)")
-        try:
+        with open_npz(path, "landmarker model") as data:
+            arrays, info = read_model(data)
             shape_model = ShapeModel.from_arrays(arrays, "shape_")
             kind = str(arrays["local_kind"])
             local = (PatchExperts if kind == "patch" else ProfileModel).from_arrays(arrays, "local_")
             start = StartModel.from_arrays(arrays, "start_")
-            eye_px, n_levels = np.asarray(arrays["frame"], dtype=float)
-            info = json.loads(str(arrays["info"]))
-            schedule = [tuple(int(v) for v in s) for s in np.asarray(arrays["schedule"])]
-        except KeyError as exc:
-            raise ValueError(f"{p}: landmarker model is missing {exc.args[0]!r}") from None
-        from app.landmarks import get_layout
-
-        frame = ReferenceFrame(shape_model.mean_, get_layout("face80").outer_eye_corners(), float(eye_px),
-                               int(n_levels))
-        return cls(shape_model, frame, local, start, schedule, info=info)
+            eye_px, n_levels = arrays["frame"]
+            frame = ReferenceFrame(shape_model.mean_, get_layout("face80").outer_eye_corners(), float(eye_px),
+                                   int(n_levels))
+            return cls(shape_model, frame, local, start, arrays["schedule"].tolist(), info=info)
 
 
 class LandmarkerUnavailable(ValueError):
