@@ -4,8 +4,9 @@
 
 * only a regular file is read (a folder, a named pipe or a device is refused before any
   byte is read, so nothing can hang);
-* the size is read from the header first and a picture over ``MAX_PIXELS`` is refused
-  before it is decoded (a 20000 x 20000 photo would take gigabytes);
+* the size is read from the header alone (``FORMATS``) and a picture over ``MAX_PIXELS`` is
+  refused before a pixel is decoded (a 20000 x 20000 photo would take gigabytes); a picture
+  whose header gives no size is not decoded at all;
 * the EXIF orientation of a phone photo is applied, so its pixels are upright;
 * 16-bit and float pictures are scaled by their type's range, grey ones become BGR, and a
   transparent background is laid over white (a transparent PNG is not a black one);
@@ -26,6 +27,9 @@ import numpy as np
 
 from app.limits import MAX_PIXELS
 
+# What the header alone sizes (Pillow) and OpenCV then decodes; OpenCV's Radiance HDR and PFM
+# have no header reader here, and photos of faces do not come in them.
+FORMATS = ("PNG", "JPEG", "WebP", "BMP", "TIFF", "GIF", "AVIF", "PPM/PGM", "Sun raster")
 # EXIF orientation tag values -> what brings the pixels upright: an OpenCV rotation, then a flip
 # (1: left-right, 0: top-bottom), as Pillow's ``ImageOps.exif_transpose`` does.
 _ORIENTATION = {2: (None, 1), 3: ("ROTATE_180", None), 4: (None, 0), 5: ("ROTATE_90_CLOCKWISE", 1),
@@ -48,8 +52,11 @@ def require_regular_file(path: Path, what: str = "a photo") -> None:
         raise ValueError(f"{path}: not a regular file (a pipe or a device), not {what}")
 
 
-def _header(data: bytes, where) -> tuple[int | None, int]:
-    """(pixel count or None when Pillow cannot read the header, EXIF orientation)."""
+def _header(data: bytes) -> tuple[int | None, int]:
+    """(pixel count, EXIF orientation) from the header alone -- no pixel is decoded, so a
+    picture declaring 16777216 x 16777216 pixels costs nothing; (None, 1) when Pillow does
+    not know the header (then the picture is not read: its size would be known only after
+    decoding it)."""
     import io
 
     from PIL import Image
@@ -58,15 +65,45 @@ def _header(data: bytes, where) -> tuple[int | None, int]:
     try:
         with Image.open(io.BytesIO(data)) as im:
             width, height = im.size
-            try:
-                orientation = int(im.getexif().get(0x0112, 1))
-            except Exception:  # noqa: BLE001 -- a broken EXIF block is no orientation, not an error
-                orientation = 1
-            return width * height, orientation
-    except Exception:  # noqa: BLE001 -- a format Pillow does not know: OpenCV may still read it
+            if width * height > MAX_PIXELS:
+                return width * height, 1
+            return width * height, _orientation(im, data)
+    except Exception:  # noqa: BLE001 -- a format Pillow does not know, or a damaged header
         return None, 1
     finally:
         Image.MAX_IMAGE_PIXELS = guard
+
+
+def _orientation(im, data: bytes) -> int:
+    """The EXIF orientation of an opened picture, read without decoding it: Pillow's PNG
+    ``getexif`` decodes the whole image to find an eXIf chunk after the pixels, so PNG's
+    chunks are walked here instead."""
+    from PIL import Image
+
+    try:
+        if im.format == "PNG":
+            exif = Image.Exif()
+            block = im.info.get("exif") or _png_chunk(data, b"eXIf")
+            if block:
+                exif.load(block)
+        else:
+            exif = im.getexif()
+        return int(exif.get(0x0112, 1))
+    except Exception:  # noqa: BLE001 -- a broken EXIF block is no orientation, not an error
+        return 1
+
+
+def _png_chunk(data: bytes, kind: bytes) -> bytes | None:
+    """The data of a PNG's first chunk of ``kind`` (chunks skipped by their lengths, not read)."""
+    at = 8
+    while at + 8 <= len(data):
+        length = int.from_bytes(data[at:at + 4], "big")
+        if data[at + 4:at + 8] == kind:
+            return data[at + 8:at + 8 + length]
+        if data[at + 4:at + 8] == b"IEND":
+            break
+        at += 12 + length
+    return None
 
 
 @contextlib.contextmanager
@@ -127,8 +164,11 @@ def decode_photo(data: bytes, where="photo") -> np.ndarray:
 
     if not data:
         raise ValueError(f"{where}: the file is empty")
-    pixels, orientation = _header(data, where)
-    if pixels is not None and pixels > MAX_PIXELS:
+    pixels, orientation = _header(data)
+    if pixels is None:
+        raise ValueError(f"{where}: not a readable image (unknown format or damaged header; Mien reads "
+                         f"{', '.join(FORMATS)})")
+    if pixels > MAX_PIXELS:
         raise ValueError(f"{where}: the picture has {pixels / 1e6:.0f} million pixels; Mien reads at most "
                          f"{MAX_PIXELS / 1e6:.0f} million (shrink it first)")
     with _codec_messages() as said:
@@ -141,7 +181,7 @@ def decode_photo(data: bytes, where="photo") -> np.ndarray:
         detail = [line.strip() for line in said().splitlines() if line.strip() and not line.startswith("[")]
         reason = detail[-1] if detail else "unknown format or truncated file"
         raise ValueError(f"{where}: not a readable image ({reason})")
-    if pixels is None and image.shape[0] * image.shape[1] > MAX_PIXELS:
+    if image.shape[0] * image.shape[1] > MAX_PIXELS:          # a header that said less than it held
         raise ValueError(f"{where}: the picture is too large ({image.shape[1]} x {image.shape[0]})")
     bgr = to_bgr_uint8(image, where)
     rotate, flip = _ORIENTATION.get(orientation, (None, None))
