@@ -16,10 +16,14 @@ from pathlib import Path
 import numpy as np
 
 from app.landmarks import get_layout
+from app.limits import MAX_COORDINATE, MAX_PAIR_INTENSITY
 from app.npz import format_version, open_npz, save_npz
+from app.schema import Array
 
 FORMAT_VERSION = 1
 OPTIONAL = ("intensity", "source", "action_units", "action_unit_numbers")
+MAX_ACTION_UNIT = 999          # FACS numbers its action units below 100; room for any extension
+COORDINATES = {"low": -MAX_COORDINATE, "high": MAX_COORDINATE}
 EXPRESSIONS = ("happy", "anger", "disgust", "fear", "sadness", "surprise")
 # Other names real sets use for the same expressions.
 LABEL_ALIASES = {"smile": "happy", "happiness": "happy", "angry": "anger", "sad": "sadness",
@@ -45,22 +49,20 @@ class PairsArchive:
 
     def __post_init__(self) -> None:
         n = get_layout(self.layout).n_points
-        neutral = np.asarray(self.neutral, dtype=float)
-        expression = np.asarray(self.expression, dtype=float)
-        if neutral.ndim != 3 or neutral.shape[1:] != (n, 2):
-            raise ValueError(f"neutral must be (K, {n}, 2) for layout {self.layout}, got {neutral.shape}")
-        if expression.shape != neutral.shape:
-            raise ValueError(f"expression shape {expression.shape} differs from neutral {neutral.shape}")
+        shape = np.shape(self.neutral)
+        if len(shape) != 3 or shape[1:] != (n, 2):
+            raise ValueError(f"neutral must be (K, {n}, 2) for layout {self.layout}, got {shape}")
+        if np.shape(self.expression) != shape:
+            raise ValueError(f"expression shape {np.shape(self.expression)} differs from neutral {shape}")
+        neutral = Array(shape=shape, **COORDINATES).check(self.neutral, "neutral", {})
+        expression = Array(shape=shape, **COORDINATES).check(self.expression, "expression", {})
         k = len(neutral)
         subject = np.asarray(self.subject).astype(str)
         label = np.array([canonical_label(x) for x in np.asarray(self.label).astype(str)], dtype=str)
         if subject.shape != (k,) or label.shape != (k,):
             raise ValueError("subject and label need one entry per pair")
-        if not (np.all(np.isfinite(neutral)) and np.all(np.isfinite(expression))):
-            raise ValueError("pairs contain NaN or infinite coordinates")
-        intensity = None if self.intensity is None else np.asarray(self.intensity, dtype=float)
-        if intensity is not None and intensity.shape != (k,):
-            raise ValueError("intensity needs one entry per pair")
+        intensity = None if self.intensity is None else \
+            Array(shape=(k,), low=0.0, high=MAX_PAIR_INTENSITY).check(self.intensity, "intensity", {})
         source = None if self.source is None else np.asarray(self.source).astype(str)
         if source is not None and source.shape != (k,):
             raise ValueError("source needs one entry per pair")
@@ -77,13 +79,13 @@ class PairsArchive:
             raise ValueError("action units need their numbers (and the numbers their units)")
         if self.action_units is None:
             return None, None
-        units = np.asarray(self.action_units, dtype=float)
-        numbers = np.asarray(self.action_unit_numbers).astype(int)
-        if numbers.ndim != 1 or units.shape != (k, len(numbers)) or len(set(numbers.tolist())) != len(numbers):
-            raise ValueError(f"action_units must be (pairs, {len(numbers)}) for distinct action unit numbers")
-        if not np.all(np.isfinite(units)):
-            raise ValueError("action units contain NaN or infinite values")
-        return units, numbers
+        numbers = Array(shape=("units",), low=1, high=MAX_ACTION_UNIT).check(
+            self.action_unit_numbers, "action_unit_numbers", sizes := {})
+        if np.any(numbers != np.round(numbers)) or len(set(numbers.tolist())) != len(numbers):
+            raise ValueError("action_unit_numbers must be distinct whole numbers")
+        units = Array(shape=(k, "units"), low=0.0, high=MAX_PAIR_INTENSITY).check(self.action_units, "action_units",
+                                                                                 sizes)
+        return units, numbers.astype(int)
 
     def __len__(self) -> int:
         return len(self.neutral)

@@ -13,12 +13,13 @@ text where numbers belong, NaN, empty file).
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
 import numpy as np
 
 from app.atomic import write_text
+from app.json_text import parse_json
+from app.limits import MAX_JSON_INT_DIGITS
 
 JSON_FORMAT = "mien-shape"
 JSON_VERSION = 1
@@ -70,10 +71,11 @@ def read_pts(path: str | Path, n_points: int | None = None) -> np.ndarray:
         if low.startswith("version"):
             continue
         if low.startswith("n_points"):
-            try:
-                declared = int(ln.split(":", 1)[1])
-            except (IndexError, ValueError):
-                raise ValueError(f"{path}: malformed 'n_points' line: {ln!r}") from None
+            declared = ln.split(":", 1)[1].strip() if ":" in ln else ""
+            if not declared.isdigit() or len(declared) > MAX_JSON_INT_DIGITS:
+                raise ValueError(f"{path}: malformed 'n_points' line (not a whole number of at most "
+                                 f"{MAX_JSON_INT_DIGITS} digits): {ln[:40]!r}")
+            declared = int(declared)
             continue
         if ln == "{":
             in_body = True
@@ -115,12 +117,7 @@ def read_json_shape(path: str | Path, n_points: int | None = None) -> tuple[np.n
     """Read a Mien JSON shape; returns ``(points, layout name or None)``."""
     path = Path(path)
     text = _read_text(path)
-    try:
-        doc = json.loads(text, parse_constant=lambda c: math.nan)
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
-    except RecursionError:
-        raise ValueError(f"{path}: not a shape file (JSON nested too deeply)") from None
+    doc = parse_json(text, path, "a shape file")
     if isinstance(doc, list):
         doc = {"points": doc}
     if not isinstance(doc, dict) or "points" not in doc:
@@ -128,7 +125,9 @@ def read_json_shape(path: str | Path, n_points: int | None = None) -> tuple[np.n
     if doc.get("format", JSON_FORMAT) != JSON_FORMAT:
         raise ValueError(f"{path}: format {doc.get('format')!r} is not {JSON_FORMAT!r}")
     version = doc.get("version", JSON_VERSION)
-    if not isinstance(version, int) or isinstance(version, bool) or version > JSON_VERSION:
+    if not isinstance(version, int) or isinstance(version, bool):
+        raise ValueError(f"{path}: the shape's 'version' must be a whole number")
+    if version > JSON_VERSION:
         raise ValueError(f"{path}: shape format version {version!r} is newer than this Mien reads")
     try:
         points = np.array(doc["points"], dtype=float)

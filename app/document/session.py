@@ -36,6 +36,7 @@ import numpy as np
 
 from app.document.session_reader import SessionReader, read_settings
 from app.document.state import EditorState, KeyframeSpec, Mix, PhotoInfo
+from app.json_text import parse_json
 from app.limits import MAX_KEYFRAMES, MAX_PHOTO_SIDE
 from app.paths import is_inside
 
@@ -199,12 +200,7 @@ def read_session(path: str | os.PathLike, allow_outside_photo: bool = True) -> L
         reader.fail("not a Mien session (not UTF-8 text)")
     except OSError as exc:
         reader.fail(f"cannot be read ({exc.strerror or exc})")
-    try:
-        doc = json.loads(text, parse_constant=lambda c: reader.fail(f"{c} is not a number"))
-    except json.JSONDecodeError as exc:
-        reader.fail(f"not a Mien session (invalid JSON: {exc.msg} at line {exc.lineno})")
-    except RecursionError:
-        reader.fail("not a Mien session (JSON nested too deeply)")
+    doc = parse_json(text, path, "a Mien session")
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         reader.fail("not a Mien session (no \"format\": \"mien-session\")")
     version = doc.get("format_version")

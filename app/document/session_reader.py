@@ -29,6 +29,8 @@ class SessionReader:
                 return None
             self.fail(f"'{key}' is missing")
         value = doc[key]
+        if isinstance(value, float) and not math.isfinite(value):
+            self.fail(f"'{key}' is too large a number")           # 1e400, or 400 digits (app.json_text)
         if kind is float and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
         if not isinstance(value, kind) or (kind in (int, float) and isinstance(value, bool)):
@@ -123,6 +125,8 @@ def read_settings(reader: SessionReader, doc) -> tuple[Settings, list[str]]:
         elif isinstance(default, (int, float)):
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 reader.fail(f"setting '{key}' must be a number")
+            if not math.isfinite(value):
+                reader.fail(f"setting '{key}' is too large a number")
             value = type(default)(value)
         elif not isinstance(value, str):
             reader.fail(f"setting '{key}' must be text")
