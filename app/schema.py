@@ -15,6 +15,7 @@ A side named by a string is bound by its first use and must be the same everywhe
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 
@@ -26,6 +27,7 @@ from app.limits import MAX_LABEL_CHARS
 _NAME = re.compile(rf"[\w:-]{{1,{MAX_LABEL_CHARS}}}")
 
 
+_INTP = np.iinfo(np.intp)
 _KINDS = {"f": "fractions", "i": "whole numbers", "u": "whole numbers", "U": "text", "S": "bytes",
           "b": "true/false values", "c": "complex numbers", "V": "raw records", "M": "dates", "m": "durations"}
 
@@ -64,17 +66,21 @@ class Array:
             if a.dtype.itemsize // 4 > self.max_chars:
                 fail(f"{name} is longer than {self.max_chars} characters")
             return a
-        a = a.astype(np.intp if self.kind == "int" else float, copy=False)
-        if self.kind == "float" and not np.all(np.isfinite(a)):
+        if not a.size:
+            return a.astype(np.intp if self.kind == "int" else float)
+        # One pass each for the lowest and the highest value: NaN and infinities show in them.
+        lowest, highest = a.min().item(), a.max().item()
+        if not (math.isfinite(lowest) and math.isfinite(highest)):
             fail(f"{name} holds NaN or infinite values")
-        if a.size:
-            if self.low is not None and a.min() < self.low:
-                fail(f"{name} must be at least {self.low:g} (found {_number_text(a.min().item())})")
-            if self.high is not None and a.max() > self.high:
-                fail(f"{name} must be at most {self.high:g} (found {_number_text(a.max().item())})")
-            if self.above is not None and a.min() <= self.above:
-                fail(f"{name} must be above {self.above:g} (found {_number_text(a.min().item())})")
-        return a
+        if self.kind == "int" and not _INTP.min <= lowest <= highest <= _INTP.max:
+            fail(f"{name} holds a number too large ({_number_text(highest)})")
+        if self.low is not None and lowest < self.low:
+            fail(f"{name} must be at least {self.low:g} (found {_number_text(lowest)})")
+        if self.high is not None and highest > self.high:
+            fail(f"{name} must be at most {self.high:g} (found {_number_text(highest)})")
+        if self.above is not None and lowest <= self.above:
+            fail(f"{name} must be above {self.above:g} (found {_number_text(lowest)})")
+        return a.astype(np.intp if self.kind == "int" else float, copy=False)
 
     def _check_shape(self, shape: tuple, name: str, sizes: dict) -> None:
         if len(shape) != len(self.shape):
