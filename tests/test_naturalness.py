@@ -268,3 +268,68 @@ def test_a_preset_on_a_face_that_already_smiles_adds_to_the_smile(model):
     assert mean_motion(more, smiling, LAYOUT) > 0.5 * reference
     up = -LAYOUT.eye_frame(mean).apply_vectors((more - smiling)[[60, 66]])[:, 1]
     assert np.all(up > 0), "the corners go up further"
+
+
+def _lines_on(model, count=60, jitter=6.0, seed=3):
+    """Lines the guard searches: from the sample-sized mean face at rest to the raw MAP of its 15
+    controls jittered (a third or more are not natural at their end)."""
+    face = model.mean_neutral() * 118.0 + 200.0
+    propagator = model.propagator("map-mp")
+    x0, _ = propagator._checked_neutral(face)
+    test = propagator._cache.naturalness(x0)
+    rng = np.random.default_rng(seed)
+    controls = ranked_controls(LAYOUT, 15)
+    ends = np.stack([model.propagate(face, {int(i): face[i] + rng.normal(0.0, jitter, 2) for i in controls},
+                                     natural=False) for _ in range(count)])
+    return test, np.repeat(x0[None], count, 0), ends
+
+
+def test_the_closed_form_line_search_is_natural_exact_at_the_boundary_and_as_far_as_the_grid(model):
+    from app.animation.naturalness import natural_along
+
+    test, starts, ends = _lines_on(model)
+    exact = natural_along(starts, ends, test)
+    grid = natural_along(starts, ends, test, exact=False)
+    held = 0
+    for start, end, found, reference in zip(starts, ends, exact, grid):
+        assert found.natural and test.is_natural(found.face)
+        assert found.followed >= reference.followed - 1.0 / 1024          # the grid's resolution
+        if found.followed < 1.0:
+            held += 1
+            hair = test.resolve_contacts((start + (found.followed + 1e-6) * (end - start))[None])[0]
+            assert not test.is_natural(hair[0])                         # a hair further is not natural
+    assert 10 <= held < len(exact)
+
+
+def test_the_closed_form_follows_a_natural_drag_in_full_and_stops_an_unnatural_start(model):
+    from app.animation.naturalness import natural_along
+
+    face = model.mean_neutral() * 200 + 300
+    propagator = model.propagator("map-mp")
+    x0, _ = propagator._checked_neutral(face)
+    test = propagator._cache.naturalness(x0)
+    smile = model.propagate(face, model.preset_targets(face, "happy", 0.3), natural=False)
+    brow = LAYOUT.anatomy["left_brow_middle"]
+    through = model.propagate(face, {brow: face[LAYOUT.anatomy["left_lower_lid"]] + (0, 20)}, natural=False)
+    natural, unnatural = natural_along(np.stack([x0, through]), np.stack([smile, x0]), test)
+    assert natural.followed == 1.0 and natural.natural
+    assert np.allclose(natural.face, test.resolve_contacts(smile[None])[0][0])
+    assert not unnatural.natural and unnatural.followed == 0.0          # unnatural from its start
+
+
+def test_the_guard_with_the_closed_form_follows_as_far_as_with_the_grid(model):
+    face = model.mean_neutral() * 118.0 + 200.0
+    rng = np.random.default_rng(5)
+    controls = ranked_controls(LAYOUT, 15)
+    exact, grid = model.propagator("map-mp"), model.propagator("map-mp", line_search="grid")
+    held = 0
+    for _ in range(30):
+        drags = {int(i): face[i] + rng.normal(0.0, 4.0, 2) for i in controls}
+        a, b = exact.propagate(face, drags), grid.propagate(face, drags)
+        assert a.reasons == b.reasons and a.natural and b.natural
+        assert not any(violations(a.face, neutral=face).values())
+        assert a.followed >= b.followed - 0.05
+        held += a.held_back
+    assert held >= 5
+    with pytest.raises(ValueError, match="unknown line search"):
+        model.propagator("map-mp", line_search="bisection")

@@ -21,9 +21,12 @@ the neutral had them are touched.  The outer lip line, the brows and the jaw get
 The linear MAP meets every control, natural or not.  When its answer is not natural, the
 drag is followed only as far as the face stays natural: the largest fraction t of the way
 from the neutral positions to the targets.  The propagation is an affine map of the
-control displacements, so the face at t is ``f(0) + t (f(1) - f(0))`` and the search needs
-two solves: every candidate fraction is tested at once, on a grid and then on a finer grid
-inside the step where the face stops being natural (``closest_natural``).
+control displacements, so the face at t is ``f(0) + t (f(1) - f(0))``, and along that line
+every test is a quadratic in t (or has the sign of one): the largest natural t is solved in
+closed form, constraint by constraint (``line_solve.LineSolver``; ``closest_natural``).  The
+earlier search -- every candidate fraction on a grid of 32, then on a finer grid inside the
+step where the face stops being natural -- stays as the reference (``exact=False``) and
+where the closed form's certificate for the jaw lapses.
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from app.animation.line_solve import LineSolver
 from app.landmarks import get_layout
 from app.landmarks.plausibility import CHECKS, allowed_overlaps, failed_in_frame, frame_coordinates
 
@@ -123,6 +127,7 @@ class NaturalnessTest:
         points = np.unique(self.contact_pairs)
         self.contact_columns = np.ravel(np.column_stack([2 * points, 2 * points + 1]))
         self.contact_matrix_t = np.ascontiguousarray(bounds.matrix_t[self.contact_columns])
+        self.line = LineSolver(self)
 
     def resolve_contacts(self, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
         """Opposing inner-lip and lid points pressed through each other further than in the
@@ -205,9 +210,49 @@ def judge_drag(end: np.ndarray, test: NaturalnessTest) -> tuple[np.ndarray, tupl
     return full[0], tuple(r for r, f in zip(CHECKS, geometry) if f) + (() if inside else (MOTION_RANGE,))
 
 
+def _grid_search(test: NaturalnessTest, start: np.ndarray, end: np.ndarray, lo: float = 0.0) -> NaturalFace:
+    """The reference search: every fraction of a grid of ``GRID`` in [lo, 1] at once, then a finer
+    grid inside the step where the face stops being natural (t to (1 - lo) / 1024).  The faces
+    before ``lo`` are known to be natural."""
+    step = end - start
+    z_start = test.bounds.coefficients(test.neutral, start[None])[0]
+    z_step = test.bounds.coefficients(test.neutral, end[None])[0] - z_start
+    coarse = lo + (1.0 - lo) * np.linspace(0.0, 1.0, GRID + 1)
+    face, k = _largest_natural(test, start, step, z_start, z_step, coarse)
+    if face is None:
+        return NaturalFace(test.resolve_contacts((start + lo * step)[None])[0][0], lo, natural=lo > 0.0)
+    if k == GRID:
+        return NaturalFace(face, 1.0)
+    fine = coarse[k] + (coarse[k + 1] - coarse[k]) * np.linspace(0.0, 1.0, GRID + 1)[1:-1]
+    better, j = _largest_natural(test, start, step, z_start, z_step, fine)
+    return NaturalFace(face, float(coarse[k])) if better is None else NaturalFace(better, float(fine[j]))
+
+
+def _judged_grid_search(test: NaturalnessTest, start: np.ndarray, end: np.ndarray) -> NaturalFace:
+    """The reference answer for one line: a natural end as it is, else the grid search."""
+    full, reasons = judge_drag(end, test)
+    return NaturalFace(full, 1.0) if not reasons else _grid_search(test, start, end)
+
+
+def natural_along(starts: np.ndarray, ends: np.ndarray, test: NaturalnessTest, exact: bool = True) -> list[NaturalFace]:
+    """For each line ``f(t) = start + t (end - start)`` of ``starts``, ``ends`` (L, N, 2), the
+    natural face furthest along it, t in [0, 1], without judging why ``end`` was refused
+    (``reasons`` stay empty; ``closest_natural`` says why).
+
+    ``exact``: solved in closed form, every line at once (``LineSolver``); False: the reference
+    grid search, line by line.
+    """
+    if not (exact and test.line.exact):
+        return [_judged_grid_search(test, s, e) for s, e in zip(starts, ends)]
+    t, natural, lapse, faces = test.line.solve(starts, ends)
+    return [_grid_search(test, starts[k], ends[k], float(lapse[k])) if np.isfinite(lapse[k])   # the jaw: exact test
+            else NaturalFace(faces[k], float(t[k]), natural=bool(natural[k])) for k in range(len(t))]
+
+
 def closest_natural(start: np.ndarray, end: np.ndarray, test: NaturalnessTest,
-                    reasons: tuple[str, ...] | None = None) -> NaturalFace:
-    """The natural face furthest along ``f(t) = start + t (end - start)``, t in [0, 1].
+                    reasons: tuple[str, ...] | None = None, exact: bool = True) -> NaturalFace:
+    """The natural face furthest along ``f(t) = start + t (end - start)``, t in [0, 1], and why
+    ``end`` was refused.
 
     The propagation is affine in the control displacements, so with ``start`` and ``end``
     the faces of the controls at two positions, f(t) is the face of the controls moved the
@@ -218,15 +263,6 @@ def closest_natural(start: np.ndarray, end: np.ndarray, test: NaturalnessTest,
         full, reasons = judge_drag(end, test)
         if not reasons:
             return NaturalFace(full, 1.0)
-    step = end - start
-    z_start = test.bounds.coefficients(test.neutral, start[None])[0]
-    z_step = test.bounds.coefficients(test.neutral, end[None])[0] - z_start
-    coarse = np.linspace(0.0, 1.0, GRID + 1)[:-1]
-    face, k = _largest_natural(test, start, step, z_start, z_step, coarse)
-    if face is None:
-        return NaturalFace(test.resolve_contacts(start[None])[0][0], 0.0, reasons, natural=False)
-    fine = coarse[k] + np.linspace(0.0, 1.0 / GRID, GRID + 1)[1:-1]
-    better, j = _largest_natural(test, start, step, z_start, z_step, fine)
-    if better is None:
-        return NaturalFace(face, float(coarse[k]), reasons)
-    return NaturalFace(better, float(fine[j]), reasons)
+    exact = exact and test.line.exact
+    found = natural_along(start[None], end[None], test)[0] if exact else _grid_search(test, start, end)
+    return NaturalFace(found.face, found.followed, reasons, found.natural)

@@ -12,7 +12,8 @@ result.
 The propagation is the paper's MAP (Eq. 15) over the face tree (Sect. 4.2), compiled once
 per face and control pattern into an affine map of the control displacements
 (``propagation.CompiledPropagation``), so a mouse move costs one matrix-vector product;
-guarded methods then run the naturalness test (``naturalness.closest_natural``).
+guarded methods then run the naturalness test (``naturalness.natural_along``: the line search in
+closed form, ``line_solve``).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from app.animation.methods import get_method
-from app.animation.naturalness import closest_natural, judge_drag
+from app.animation.naturalness import NaturalFace, judge_drag, natural_along
 from app.animation.node_solver import SolverSettings
 from app.animation.normalization import check_controls, check_face
 from app.animation.propagation import DEFAULT_MAX_SWEEPS, DEFAULT_TOLERANCE, propagate_explicit, sweep_schedule
@@ -31,8 +32,13 @@ from app.animation.tps import tps_warp
 
 MODES = ("full", "two-subtree")
 SOLVERS = ("exact", "paper-gd")
+LINE_SEARCHES = ("exact", "grid")   # the guard's line search: closed form, or the reference grid
 SETTING_NAMES = ("sigma_control", "sigma_estimate", "sigma_x0", "keep_identity", "read_out")
 PART_PASSES = 2     # rounds of moving held-back parts on one at a time (``_part_by_part``)
+# The parts together stop this share of their way inside the boundary before they are moved on
+# one at a time: on the boundary, the part that stopped them pushes the rest back at once (the
+# grid search's resolution, where its answers stopped, kept that room).
+JOINT_MARGIN = 1.0 / 1024
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,11 +84,14 @@ class Propagator:
     solver : ``"exact"`` (default) or ``"paper-gd"`` (the paper's alternating gradient descent)
     settings : SolverSettings, default the model's
     tolerance, max_sweeps : stopping rule of the propagation
+    line_search : ``"exact"`` (default: the closed form, ``line_solve``) or ``"grid"`` (the
+        reference search on grids of fractions, kept to compare with)
     """
 
     def __init__(self, model, method: str = "map-mp", mode: str = "full", natural: bool | None = None,
                  solver: str = "exact", settings: SolverSettings | None = None,
-                 tolerance: float = DEFAULT_TOLERANCE, max_sweeps: int = DEFAULT_MAX_SWEEPS):
+                 tolerance: float = DEFAULT_TOLERANCE, max_sweeps: int = DEFAULT_MAX_SWEEPS,
+                 line_search: str = "exact"):
         model._check_fitted()
         self.model = model
         self.method = get_method(method)
@@ -90,8 +99,11 @@ class Propagator:
             raise ValueError(f"unknown mode {mode!r} (known: {', '.join(MODES)})")
         if solver not in SOLVERS:
             raise ValueError(f"unknown solver {solver!r} (known: {', '.join(SOLVERS)})")
+        if line_search not in LINE_SEARCHES:
+            raise ValueError(f"unknown line search {line_search!r} (known: {', '.join(LINE_SEARCHES)})")
         self.mode = mode
         self.solver = solver
+        self.exact_lines = line_search == "exact"
         self.natural = (self.method.guarded if natural is None else bool(natural)) and self.method.node_kind is not None
         self.settings = settings or model.settings
         self.tolerance = float(tolerance)
@@ -109,7 +121,7 @@ class Propagator:
         """A propagator from the keyword options of ``ExpressionModel.propagate`` (the solver
         settings ``sigma_control`` ... ``read_out`` among them, overriding the model's)."""
         fields = {k: options.pop(k) for k in list(options) if k in SETTING_NAMES}
-        allowed = ("mode", "natural", "solver", "tolerance", "max_sweeps")
+        allowed = ("mode", "natural", "solver", "tolerance", "max_sweeps", "line_search")
         unknown = [k for k in options if k not in allowed]
         if unknown:
             raise ValueError(f"unknown option {sorted(unknown)[0]!r} for propagate")
@@ -203,44 +215,61 @@ class Propagator:
         if not reasons:
             return Propagation(resolved, 1.0, True, (), sweeps)
         at_rest, _ = solve(None)
-        wanted = ((targets - x0[idx]) ** 2).sum(1)
+        rest = x0[idx]
+        wanted = ((targets - rest) ** 2).sum(1)
         best, share = None, np.zeros(len(idx))
         groups = self._leaf_of[idx]
-        if len(np.unique(groups)) > 1:
+        parts = np.unique(groups)
+        # Every part alone and the whole drag start at rest: one batch of lines.
+        ends = [solve(np.where((groups == g)[:, None], targets, rest))[0] for g in parts] if len(parts) > 1 else []
+        lines = natural_along(np.repeat(at_rest[None], len(ends) + 1, 0), np.stack(ends + [face]), test,
+                              self.exact_lines)
+        whole = NaturalFace(lines[-1].face, lines[-1].followed, reasons, lines[-1].natural)
+        if len(parts) > 1:
             fractions = np.ones(len(idx))
-            for g in np.unique(groups):
-                alone, _ = solve(np.where((groups == g)[:, None], targets, x0[idx]))
-                fractions[groups == g] = closest_natural(at_rest, alone, test).followed
-            joint, _ = solve(x0[idx] + fractions[:, None] * (targets - x0[idx]))
-            together = closest_natural(at_rest, joint, test)
+            for g, alone in zip(parts, lines):
+                fractions[groups == g] = alone.followed
+            joint, _ = solve(rest + fractions[:, None] * (targets - rest))
+            together = natural_along(at_rest[None], joint[None], test, self.exact_lines)[0]
+            if together.natural and self.exact_lines and JOINT_MARGIN < together.followed < 1.0:
+                t = together.followed - JOINT_MARGIN
+                inside = test.resolve_contacts((at_rest + t * (joint - at_rest))[None])[0][0]
+                together = NaturalFace(inside, t)
             if together.natural:
-                best, share = self._part_by_part(together, together.followed * fractions, groups, x0[idx],
+                best, share = self._part_by_part(together, together.followed * fractions, groups, rest,
                                                  targets, solve, test)
         if best is None or share.min() < 1.0:         # every part as far as the whole stays natural
-            whole = closest_natural(at_rest, face, test, reasons)
             if best is None or whole.followed * wanted.sum() > share @ wanted:
                 best, share = whole, np.full(len(idx), whole.followed)
         followed = float(share @ wanted / wanted.sum()) if wanted.sum() > 0 else 1.0
         return Propagation(best.face, min(followed, 1.0 - 1e-9), best.natural, reasons, sweeps)
 
-    @staticmethod
-    def _part_by_part(found, share, groups, rest, targets, solve, test):
+    def _part_by_part(self, found, share, groups, rest, targets, solve, test):
         """Move each part held back further on, one at a time with the others kept, as far as
         the face stays natural (``PART_PASSES`` rounds over the parts); ``found`` is the natural
-        face of the controls at ``share`` of their way.  Returns the face and the shares."""
+        face of the controls at ``share`` of their way.  Returns the face and the shares.
+
+        The parts' lines from the same shares are solved as one batch; a part that moves changes
+        where the next ones start, so the parts after it are solved again from there -- the
+        answer is the one part after part would give."""
         share = share.copy()
         for _ in range(PART_PASSES):
             moved = False
-            for g in np.unique(groups):
-                part = groups == g
-                if share[part].min() >= 1.0:
-                    continue
+            pending = [g for g in np.unique(groups) if share[groups == g].min() < 1.0]
+            while pending:
                 start, _ = solve(rest + share[:, None] * (targets - rest))
-                end, _ = solve(rest + np.where(part, 1.0, share)[:, None] * (targets - rest))
-                step = closest_natural(start, end, test)
-                if step.natural and step.followed > 0:
-                    share[part] += step.followed * (1.0 - share[part])
-                    found, moved = step, True
+                ends = [solve(rest + np.where(groups == g, 1.0, share)[:, None] * (targets - rest))[0]
+                        for g in pending]
+                steps = natural_along(np.repeat(start[None], len(ends), 0), np.stack(ends), test, self.exact_lines)
+                done = pending
+                pending = []
+                for k, (g, step) in enumerate(zip(done, steps)):
+                    if step.natural and step.followed > 0:
+                        part = groups == g
+                        share[part] += step.followed * (1.0 - share[part])
+                        found, moved = step, True
+                        pending = done[k + 1:]
+                        break
             if not moved:
                 break
         return found, share

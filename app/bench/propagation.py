@@ -6,11 +6,16 @@ solves for new targets -- 120 of them, a 2-second drag at 60 events a second.  F
 over first calls ("cold") and moves ("move"), for 1, 5 and 15 controls in both
 propagation modes.
 
-The guard (``guard``): what the naturalness test costs on top of the raw MAP.  The model's
-mean face at 250 px between the outer eye corners, the 15 controls each jittered by
-N(0, 4 px) on every call, the pattern compiled once; the same calls with ``natural=False``
-and with the guard, interleaved, so both see the same load.  ``held_back`` is the share of
-those calls the guard held back (they run its line search).
+The guard (``guard``): what the naturalness test costs on top of the raw MAP.  Two neutrals: the
+model's mean face at 250 px between the outer eye corners, and the bundled sample photo's
+landmarks (118 px, so the same jitter is twice as large for it: a third of its drags are held
+back); the 15 controls each jittered by N(0, 4 px) on every call, the pattern compiled once;
+the same calls with ``natural=False`` and with the guard, interleaved, so both see the same
+load.  The calls the guard held back (``held_back``: they run its line searches) and the free
+ones are also timed apart.  ``versus_grid``: the held-back drags solved again with the
+reference grid search (``line_search="grid"``, the search before the closed form) -- how far
+each followed, whether the plausibility test (``violations(face, neutral=...)``) accepts both
+answers, and their largest point difference in eye-corner distances.
 
 The FACS sliders (``action_unit_slider``): each action unit's slider pulled from 0 to 1 on a
 new face, as the editor's mixer solves it; its first step compiles the unit's pattern.
@@ -38,15 +43,23 @@ def _percentiles(times: list[float]) -> dict:
     return {"median_ms": float(np.median(ms)), "p99_ms": float(np.percentile(ms, 99)), "calls": int(len(ms))}
 
 
-def _guard(model, calls: int) -> dict:
-    from app.animation.evaluation import ranked_controls
+def _timed(times: list[float]) -> dict:
+    ms = np.asarray(times) * 1e3
+    if not len(ms):
+        return {"calls": 0}
+    return {"median_ms": float(np.median(ms)), "p90_ms": float(np.percentile(ms, 90)),
+            "p99_ms": float(np.percentile(ms, 99)), "max_ms": float(ms.max()), "calls": int(len(ms))}
 
-    face = model.mean_neutral() * 250.0 + 320.0
+
+def _guard_on(model, face: np.ndarray, calls: int) -> dict:
+    from app.animation.evaluation import ranked_controls
+    from app.landmarks.plausibility import violations
+
     controls = ranked_controls("face80", 15)
     raw, guarded = model.propagator("map-mp", natural=False), model.propagator("map-mp")
     rng = np.random.default_rng(0)
-    times = {"raw": [], "guarded": []}
-    held = 0
+    times = {"raw": [], "guarded": [], "held_back": [], "free": []}
+    held = []
     for k in range(calls + 1):
         drags = {int(i): face[i] + rng.normal(0.0, 4.0, 2) for i in controls}
         for name, propagator in (("raw", raw), ("guarded", guarded)):
@@ -54,14 +67,37 @@ def _guard(model, calls: int) -> dict:
             result = propagator.propagate(face, drags)
             if k:                           # the first call compiles the pattern
                 times[name].append(time.perf_counter() - start)
-        held += bool(k and result.held_back)
-    out = {}
-    for name, t in times.items():
-        ms = np.asarray(t) * 1e3
-        out[name] = {"median_ms": float(np.median(ms)), "p90_ms": float(np.percentile(ms, 90)),
-                     "p99_ms": float(np.percentile(ms, 99)), "calls": int(len(ms))}
-    out["held_back"] = held / calls
+        if k:
+            times["held_back" if result.held_back else "free"].append(times["guarded"][-1])
+            if result.held_back:
+                held.append((drags, result))
+    out = {name: _timed(t) for name, t in times.items()}
+    out["held_back"]["share"] = len(held) / calls
+    grid = model.propagator("map-mp", line_search="grid")
+    iod = model.layout_.eye_corner_distance(face)
+    followed, apart, plausible = [], [], {"closed_form": 0, "grid": 0}
+    for drags, result in held:
+        reference = grid.propagate(face, drags)
+        followed.append(result.followed - reference.followed)
+        apart.append(float(np.abs(result.face - reference.face).max()) / iod)
+        plausible["closed_form"] += not any(violations(result.face, neutral=face).values())
+        plausible["grid"] += not any(violations(reference.face, neutral=face).values())
+    if held:
+        f = np.asarray(followed)
+        out["versus_grid"] = {"drags": len(held), "followed_minus_grid_median": float(np.median(f)),
+                              "followed_minus_grid_min": float(f.min()), "followed_minus_grid_max": float(f.max()),
+                              "further_or_equal_share": float(np.mean(f >= -1e-3)),
+                              "max_point_difference_iod": float(max(apart)),
+                              "plausible_closed_form": plausible["closed_form"], "plausible_grid": plausible["grid"]}
     return out
+
+
+def _guard(model, calls: int) -> dict:
+    from app.jobs.landmarks import sample_landmarks
+
+    photo, _ = sample_landmarks()
+    return {"mean_face_250px": _guard_on(model, model.mean_neutral() * 250.0 + 320.0, calls),
+            "sample_photo": _guard_on(model, np.asarray(photo, dtype=float), calls)}
 
 
 def run(quick: bool = False) -> dict:

@@ -222,6 +222,12 @@ def failed_in_frame(f: np.ndarray, allowed: np.ndarray, layout="face80") -> np.n
     return out
 
 
+def plan_of(layout="face80") -> _Plan:
+    """The index arrays of one layout's tests and their columns' checks: the naturalness guard
+    solves the same tests along a line of faces in closed form (``app.animation.line_solve``)."""
+    return _plan(get_layout(layout).name)
+
+
 def checks_of(layout="face80") -> np.ndarray:
     """The check (an index into ``CHECKS``) each column of ``overlaps`` belongs to."""
     return _plan(get_layout(layout).name).checks

@@ -1,0 +1,314 @@
+"""How far along a straight line of faces the face stays natural, solved in closed form.
+
+The guard (``naturalness.closest_natural``) asks, for the faces ``f(t) = start + t (end - start)``,
+the largest t in [0, 1] up to which every face is natural.  Along such a line everything the
+naturalness test reads is a polynomial of degree two in t, or has the sign of one:
+
+* the eye frame maps a point z to ``(z - p) / d - 1/2`` in complex numbers (p, q the outer eye
+  corners, ``d = q - p``), so a frame y-difference of two points is ``cross(d, u - l) / |d|^2``
+  and "u lies below l by more than a" is ``cross(d(t), u(t) - l(t)) - a |d(t)|^2 > 0``, with
+  ``d``, ``u``, ``l`` linear in t: lips, chin above the lip, the pressed contacts;
+* closed lids and inner lips pressed through each other are put where they touch
+  (``NaturalnessTest.resolve_contacts``): a pair is pressed where its quadratic is positive,
+  so between the roots of those quadratics the resolved face is linear in t again (it jumps
+  where a pair starts touching) -- the line is solved piece by piece;
+* the prior's normalised coefficients are a linear map of the face: linear in t on a piece;
+* the brow test compares the outlines at the x of every vertex: vertex v and segment (a, b) of
+  the other outline fail when v's x lies on the segment, ``dot(d, v - a) dot(d, b - v) >= 0``,
+  and the vertical gap exceeds the allowance, ``(s cross(b - a, v - a) - A dot(d, b - a))
+  dot(d, b - a) > 0`` (s = +1 for a brow vertex, -1 for an eye vertex) -- exactly the test of
+  ``plausibility._brow_overlaps``.  Its cheap bound (the brow's lowest point against the eye's
+  highest, one quadratic per pair of points) is solved first; the vertices only where it lapses;
+* the jaw cannot cross itself or turn back while, seen from a point inside the face, every
+  step turns the same way and consecutive segments point forward (cross and dot products:
+  quadratics).  That is a certificate, not the test: where it lapses (never on the faces we
+  measured) the caller runs the exact test on a grid from there (``lapse``).
+
+A condition built from quadratics keeps its truth value between their roots, so testing it at
+every root and between consecutive roots finds exactly where it first holds.  Every condition
+of a piece is solved in one pass of array operations: no candidate grid, no bisection.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from app.landmarks.plausibility import JAW_VIEWPOINT, TURN_BACK_COSINE, plan_of
+
+BACKOFF = 1e-9          # the answer stops this far (in t) before the first unnatural face: rounding
+VIEWPOINT = complex(JAW_VIEWPOINT[0] + 0.5, JAW_VIEWPOINT[1])    # the jaw's viewpoint: corner r + this * d
+
+
+def _product(a0, a1, b0, b1):
+    """The coefficients in t of ``conj(a0 + t a1) (b0 + t b1)`` for complex numbers (points as
+    x + iy): the real parts are a dot product's, the imaginary parts a cross product's."""
+    ca0, ca1 = np.conj(a0), np.conj(a1)
+    return ca0 * b0, ca0 * b1 + ca1 * b0, ca1 * b1
+
+
+def _roots(c0, c1, c2):
+    """Both roots of ``c0 + c1 t + c2 t^2`` (``inf`` where there is none).  The stable form
+    (q = -(c1 + sign(c1) sqrt(disc)) / 2, roots q / c2 and c0 / q) also gives the root of a
+    linear one (c2 = 0) without cancellation."""
+    disc = c1 * c1 - 4.0 * c0 * c2
+    q = -0.5 * (c1 + np.copysign(np.sqrt(np.maximum(disc, 0.0)), c1))
+    real = disc >= 0.0
+    return (np.divide(q, c2, out=np.full(c0.shape, np.inf), where=real & (c2 != 0.0)),
+            np.divide(c0, q, out=np.full(c0.shape, np.inf), where=real & (q != 0.0)))
+
+
+def first_positive(c0, c1, c2, lo, hi):
+    """Where in [lo, hi] each quadratic first becomes positive: (t, ``inf`` where it never does;
+    whether it is positive at t itself, i.e. already at lo).
+
+    Around lo the quadratic is ``a + b u + c u^2`` (u = t - lo).  With a <= 0 it becomes
+    positive at u = -2a / (b + sqrt(b^2 - 4ac)) when that is real and the divisor positive: the
+    larger root for c > 0, the smaller for c < 0 (then only when it rises, b > 0), -a / b for a
+    line -- one formula, free of cancellation.
+    """
+    a = c0 + lo * (c1 + lo * c2)
+    b = c1 + 2.0 * lo * c2
+    disc = b * b - 4.0 * a * c2
+    divisor = b + np.sqrt(np.maximum(disc, 0.0))
+    u = np.divide(-2.0 * a, divisor, out=np.full(a.shape, np.inf), where=(disc >= 0.0) & (divisor > 0.0))
+    at_lo = a > 0.0
+    t = np.where(at_lo, lo, lo + u)
+    return np.where(t < hi, t, np.inf), at_lo
+
+
+def first_violation(quads: np.ndarray, lo: np.ndarray, hi: np.ndarray, violated) -> tuple[np.ndarray, np.ndarray]:
+    """Where in [lo, hi] (per condition) a condition on k quadratics first holds.
+
+    Parameters
+    ----------
+    quads : (3, k, n) the coefficients of k quadratics for each of n conditions
+    lo, hi : (n,) the interval of each
+    violated : function of their values (k, n, S) -> (n, S) bools
+
+    Returns
+    -------
+    t : (n,) the infimum of the t where the condition holds (``inf`` where it never does)
+    closed : (n,) whether it holds at t itself (else only just after t)
+    """
+    k, n = quads.shape[1:]
+    roots = np.stack(_roots(*quads))                                        # (2, k, n)
+    roots = np.where((roots > lo) & (roots < hi), roots, hi)
+    points = np.concatenate([lo[:, None], np.sort(roots.transpose(2, 0, 1).reshape(n, 2 * k), 1), hi[:, None]], 1)
+    samples = np.empty((n, 2 * points.shape[1] - 1))
+    samples[:, 0::2] = points                                              # the roots and ends ...
+    samples[:, 1::2] = 0.5 * (points[:, :-1] + points[:, 1:])              # ... and between them
+    c = quads[..., None]
+    bad = violated(c[0] + samples * (c[1] + samples * c[2]))
+    first = bad.argmax(1)
+    rows = np.arange(n)
+    hit = bad[rows, first]
+    t = np.where(hit, samples[rows, first - first % 2], np.inf)           # between roots: from the root before
+    return t, hit & (first % 2 == 0)
+
+
+def _brow_violated(values: np.ndarray) -> np.ndarray:
+    gap, run, before, after = values
+    return (gap * run > 0.0) & (before * after >= 0.0)
+
+
+class LineSolver:
+    """The closed-form line search for one ``NaturalnessTest`` (one neutral), built with it.
+
+    Faces are complex here (x + iy, shape (L, N)).  ``exact`` is False for a layout whose
+    contact pairs share points (their midpoints would depend on the order they are moved in);
+    the caller then searches on a grid.
+    """
+
+    def __init__(self, test):
+        lay = test.layout
+        plan = plan_of(lay)
+        allowed = test.allowed
+        n = lay.n_points
+        self.right, self.left = (int(i) for i in lay.outer_eye_corners())
+        self.contacts = test.contact_pairs
+        self.exact = len(np.unique(self.contacts)) == self.contacts.size
+        self.contact_allowed = test.contact_allowed
+        sides = len(plan.outline_segments)
+        # "Point i below point j by more than a": the pairs the test judges that are not contacts
+        # (pressed contacts touch; the others lie within the neutral's overlap, below the test's
+        # allowance), the lip above the chin, and the brow's bound: its points against the eye's.
+        contact_set = {tuple(p) for p in self.contacts.tolist()}
+        rows = [(int(u), int(l), allowed[sides + k]) for k, (u, l) in enumerate(plan.pairs.tolist())
+                if (u, l) not in contact_set]
+        if plan.chin_lip is not None:
+            chin, lip = plan.chin_lip
+            rows.append((lip, chin, allowed[-1]))
+        self.n_failing = len(rows)
+        bound, exact = {}, []
+        for s in range(sides):
+            brow_points, eye_points = (np.unique(plan.outline_points[s, k]) for k in (0, 1))
+            brow_segments, eye_segments = (np.unique(plan.outline_segments[s, k], axis=0) for k in (0, 1))
+            for b in brow_points:
+                for e in eye_points:
+                    bound[(b, e)] = len(rows) - self.n_failing
+                    rows.append((int(b), int(e), allowed[s]))
+            # A vertex against a segment of the other outline can only fail where the bound of the
+            # vertex against one of the segment's ends does: those are its two bound rows.
+            exact += [(b, a, c, 1.0, allowed[s], bound[(b, a)], bound[(b, c)])
+                      for b in brow_points for a, c in eye_segments]
+            exact += [(e, a, c, -1.0, allowed[s], bound[(a, e)], bound[(c, e)])
+                      for e in eye_points for a, c in brow_segments]
+        self.below_points = np.array([(i, j) for i, j, _ in rows], np.intp).T       # (2, R)
+        self.below_allowed = np.array([a for _, _, a in rows], float)
+        exact = np.array(exact, float).reshape(-1, 7)
+        self.vertex_points = exact[:, :3].astype(np.intp)                # vertex, segment start, end
+        self.vertex_sign, self.vertex_allowed = exact[:, 3], exact[:, 4]
+        self.vertex_bounds = exact[:, 5:].astype(np.intp)
+        self._jaw_tables(plan, allowed)
+        self.prior_matrix = test.bounds.matrix_t
+        self.prior_offset = test.neutral.reshape(-1) @ test.bounds.matrix_t + test.bounds.offset
+        self.contact_points = np.unique(self.contacts)             # their rows of the prior: test's
+        self.contact_prior = test.contact_matrix_t
+        self.low, self.high = test.bounds.low, test.bounds.high
+
+    def _jaw_tables(self, plan, allowed) -> None:
+        self.contour = plan.contour
+        if self.contour is not None:
+            self.turn_back_cosine = TURN_BACK_COSINE - allowed[np.nonzero(plan.checks == 3)[0][1]]
+
+    # -- lines ------------------------------------------------------------------------------------
+    def _below(self, points, allowed, sd):
+        """(c0, c1, c2), each (L, R): ``cross(d, X_i - X_j) - a |d|^2`` along the lines ``sd``
+        (2L, N: the starts, then the steps) for the point pairs ``points`` (2, R), d the
+        eye-corner vector: positive where i lies below j by more than a."""
+        m = len(sd) // 2
+        w = sd[:, points[0]] - sd[:, points[1]]
+        corner = sd[:, self.left] - sd[:, self.right]
+        c = _product(corner[:m, None], corner[m:, None], w[:m], w[m:])
+        e = _product(corner[:m], corner[m:], corner[:m], corner[m:])
+        return tuple(c[k].imag - allowed * e[k].real[:, None] for k in range(3))
+
+    def _resolved(self, lines, pressed):
+        """Lines (starts or steps, complex) with their pressed pairs at their midpoints."""
+        if not pressed.any():
+            return lines
+        u, l = self.contacts[:, 0], self.contacts[:, 1]
+        middle = 0.5 * (lines[:, u] + lines[:, l])
+        lines = lines.copy()
+        lines[:, u] = np.where(pressed, middle, lines[:, u])
+        lines[:, l] = np.where(pressed, middle, lines[:, l])
+        return lines
+
+    def solve(self, starts: np.ndarray, ends: np.ndarray):
+        """Lines (L, N, 2) -> (t, natural, lapse, faces).
+
+        The faces are natural up to t (L,) (1: the whole line, or a natural end -- followed in
+        full, as ``closest_natural`` always did); natural is False where ``start`` itself is not; where ``lapse`` is finite the jaw's certificate lapsed there, before
+        anything else failed: the faces are natural up to it, and beyond only the exact test
+        knows.  ``faces`` (L, N, 2) are the faces at t, contacts resolved.
+        """
+        starts = np.ascontiguousarray(starts, dtype=float).view(complex)[..., 0]
+        steps = np.ascontiguousarray(ends, dtype=float).view(complex)[..., 0] - starts
+        m = len(starts)
+        raw = np.concatenate([starts, steps])
+        contacts = self._below(self.contacts.T, self.contact_allowed, raw)
+        # The pieces: between 0, the roots of the contacts' quadratics and 1, every piece of every
+        # line solved at once (a line's first failure is its earliest piece's).
+        cuts = np.concatenate([np.where((r > 0.0) & (r < 1.0), r, 1.0) for r in _roots(*contacts)], 1)
+        if (cuts < 1.0).any():
+            cuts = np.sort(cuts, 1)
+            edges = np.concatenate([np.zeros((m, 1)), cuts, np.ones((m, 1))], 1)
+            line, k = np.nonzero(edges[:, 1:] > edges[:, :-1])
+            lo, hi = edges[line, k], edges[line, k + 1]
+        else:
+            line, lo, hi = np.arange(m), np.zeros(m), np.ones(m)
+        middle = 0.5 * (lo + hi)[:, None]
+        pressed = contacts[0][line] + middle * (contacts[1][line] + middle * contacts[2][line]) > 0.0
+        both = np.concatenate([line, line + m])
+        sd = raw[both]
+        z = sd[..., None].view(float).reshape(len(both), -1) @ self.prior_matrix
+        z[:len(line)] -= self.prior_offset
+        if pressed.any():
+            sd = self._resolved(sd, np.concatenate([pressed, pressed]))
+            moved = (sd - raw[both])[:, self.contact_points]
+            z += moved[..., None].view(float).reshape(len(both), -1) @ self.contact_prior
+        jaw, jaw_holds = self._jaw(raw)
+        when, at_lo, lapsed, end = self._piece(sd, z, lo, hi, tuple(c[line] for c in jaw))
+        t, lapse = np.full(m, np.inf), np.where(jaw_holds, np.inf, 0.0)
+        np.minimum.at(t, line, when)
+        np.minimum.at(lapse, line, lapsed)
+        natural = ~np.isin(np.arange(m), line[(when <= 0.0) & at_lo])
+        end_natural = np.isin(np.arange(m), line[end]) & natural
+        lapse = np.where((lapse <= t) & ~end_natural, lapse, np.inf)
+        t = np.where(np.isfinite(t) & ~end_natural, np.maximum(t - BACKOFF, 0.0), 1.0)
+        t = np.where(np.isfinite(lapse), lapse, t)
+        at = t[:, None]
+        pressed = contacts[0] + at * (contacts[1] + at * contacts[2]) > 0.0
+        sd = self._resolved(raw, np.concatenate([pressed, pressed]))
+        faces = (sd[:m] + at * sd[m:])[..., None].view(float)
+        return t, natural, lapse, faces
+
+    def _piece(self, sd, z, lo, hi, jaw):
+        """The first failure in [lo, hi] of the lines ``sd`` (2L, N; contacts resolved) with their
+        prior coefficients ``z`` (2L, M): (t, ``inf`` where none; whether the face at t itself
+        fails; where the jaw's certificate lapses before, ``inf`` where it does not; whether the
+        piece ends the line with a natural face)."""
+        n = len(sd) // 2
+        zs, zd = z[:n], z[n:]
+        below = self._below(self.below_points, self.below_allowed, sd)
+        zero = np.zeros_like(zs)
+        c = [np.concatenate(parts, 1) for parts in ((zs - self.high, self.low - zs, below[0], jaw[0]),
+                                                    (zd, -zd, below[1], jaw[1]), (zero, zero, below[2], jaw[2]))]
+        when, at_lo = first_positive(*c, lo[:, None], hi[:, None])
+        failing = 2 * zs.shape[1] + self.n_failing
+        bounds = failing + self.below_points.shape[1] - self.n_failing
+        first = when[:, :failing].argmin(1)
+        rows = np.arange(n)
+        best, best_closed = when[rows, first], at_lo[rows, first]
+        bound = when[:, failing:bounds]
+        needed = (np.isfinite(bound) & (bound <= best[:, None]))[:, self.vertex_bounds].any(-1)
+        if needed.any():
+            brow, brow_closed = self._brow(sd[:n], sd[n:], lo, hi, needed)
+            better = brow < best
+            best, best_closed = np.where(better, brow, best), np.where(better, brow_closed, best_closed)
+        lapse = when[:, bounds:].min(1, initial=np.inf)
+        # The end itself: a natural end is followed in full, whatever the way there (as the
+        # guard always did); the jaw's certificate failing there counts as not natural.
+        positive = c[0] + c[1] + c[2] > 0.0
+        end = (hi >= 1.0) & ~positive[:, :failing].any(1) & ~positive[:, bounds:].any(1)
+        bound_end = positive[:, failing:bounds][:, self.vertex_bounds].any(-1) & end[:, None]
+        if bound_end.any():
+            ones = np.ones(n)
+            end &= np.isinf(self._brow(sd[:n], sd[n:], ones, ones, bound_end)[0])
+        return best, best_closed, np.where(lapse <= best, lapse, np.inf), end
+
+    def _brow(self, s, d, lo, hi, needed):
+        """The exact brow test of the vertex rows ``needed`` (L, V): (t, closed) per line."""
+        line, row = np.nonzero(needed)
+        v, a, c = (self.vertex_points[row, k] for k in range(3))
+        corner = s[line, self.left] - s[line, self.right], d[line, self.left] - d[line, self.right]
+        segment = s[line, c] - s[line, a], d[line, c] - d[line, a]
+        vertex = s[line, v] - s[line, a], d[line, v] - d[line, a]
+        rest = s[line, c] - s[line, v], d[line, c] - d[line, v]
+        run = np.stack(_product(*corner, *segment)).real                 # the segment's x extent
+        gap = self.vertex_sign[row] * np.stack(_product(*segment, *vertex)).imag - self.vertex_allowed[row] * run
+        before, after = (np.stack(_product(*corner, *x)).real for x in (vertex, rest))
+        when, closed = first_violation(np.stack([gap, run, before, after], 1), lo[line], hi[line], _brow_violated)
+        t = np.full(len(s), np.inf)
+        np.minimum.at(t, line, when)
+        at = np.zeros(len(s), bool)
+        np.logical_or.at(at, line, closed & (when <= t[line]))
+        return t, at
+
+    def _jaw(self, raw):
+        """The jaw's certificate along the raw lines (2L, N), as quadratics positive where it
+        lapses, and whether it holds where the lines start: every step turning the same way
+        around the viewpoint, less than a turn in all, every segment pointing forward of the one
+        before.  The jaw holds no contact, so no piece changes it."""
+        m = len(raw) // 2
+        if self.contour is None:
+            return (np.zeros((m, 0)),) * 3, np.ones(m, bool)
+        jaw = raw[:, self.contour]
+        view = jaw - (raw[:, self.right] + VIEWPOINT * (raw[:, self.left] - raw[:, self.right]))[:, None]
+        segment = np.diff(jaw, axis=1)
+        turn = _product(view[:m, :-1], view[m:, :-1], view[:m, 1:], view[m:, 1:])
+        forward = _product(segment[:m, :-1], segment[m:, :-1], segment[:m, 1:], segment[m:, 1:])
+        sign = np.sign(turn[0].imag[:, :1])
+        holds = ((sign * turn[0].imag > 0).all(1) & (np.abs(np.angle(turn[0]).sum(1)) < 2 * np.pi)
+                 & (self.turn_back_cosine < 0.0))
+        return tuple(np.concatenate([-sign * a.imag, -b.real], 1) for a, b in zip(turn, forward)), holds
