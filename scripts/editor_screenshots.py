@@ -13,7 +13,11 @@ Each picture is one scripted session in its own process, driven by xdotool
 * ``editor_timeline.png``   -- four keyframes on the timeline, one selected, an
   export under way;
 * ``editor_mix.png``        -- happy and surprise mixed by their sliders, over the photo warped
-  to the face.
+  to the face;
+* ``editor_timeline_easing.png`` -- the timeline panel: a keyframe being dragged in time, an
+  ease in-out and a hold segment drawn as their curves, each card's easing.
+
+``--only NAME`` takes one of them (e.g. ``--only timeline_easing``).
 """
 
 from __future__ import annotations
@@ -146,12 +150,45 @@ def mix(app, report):
     yield from screenshot(app, Path(os.environ["MIEN_SCENARIO_DIR"]) / "editor_mix.png")
 
 
-SCENARIOS = {f.__name__: f for f in (expression, held_back, landmarks, timeline, mix)}
+def timeline_easing(app, report):
+    """Three keyframes, the second's segment on hold, the second dragged in time with the mouse
+    (caught while held); the picture is the timeline panel and the canvas's lower edge."""
+    ed, dpg = app.editor, app.dpg
+    yield from wait_idle(app)
+    ed.add_keyframe()
+    for label in ("surprise", "happy"):
+        ed.apply_preset(label, 1.0)
+        ed.add_keyframe()
+    ed.timeline_edit.set_ease(1, "hold")
+    ed.timeline_edit.set_ease(0, "ease-out")
+    ed.select_keyframe(1)
+    yield from wait_frames(3)
+    panel = app.timeline
+    x0, y0 = dpg.get_item_rect_min(panel.track)
+    scale = panel._scale(ed.state.keyframes)
+    start = (int(x0 + scale.x(1.0)), int(y0 + 21))
+    end = (int(x0 + scale.x(1.35)), start[1])
+    yield from run_xdo([("mousemove", *start), ("sleep", 0.2), ("mousedown", 1), ("sleep", 0.2)]
+                       + [("mousemove", int(start[0] + u * (end[0] - start[0])), start[1]) for u in (0.25, 0.5, 0.75, 1)]
+                       + [("sleep", 0.4)], pause=0.05)
+    yield from wait_frames(6)
+    full = Path(os.environ["MIEN_SCENARIO_DIR"]) / "full_timeline_easing.png"
+    yield from screenshot(app, full)
+    yield from run_xdo([("mouseup", 1)])
+    import cv2
+
+    top = int(dpg.get_item_rect_min(panel.track)[1]) - 60
+    image = cv2.imread(str(full))
+    cv2.imwrite(str(Path(os.environ["MIEN_SCENARIO_DIR"]) / "editor_timeline_easing.png"), image[top:])
+
+
+SCENARIOS = {f.__name__: f for f in (expression, held_back, landmarks, timeline, mix, timeline_easing)}
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=str(ROOT / "docs" / "img"))
+    parser.add_argument("--only", choices=sorted(SCENARIOS), help="take this picture only")
     parser.add_argument("--scenario", nargs=2, metavar=("NAME", "REPORT"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.scenario:
@@ -165,7 +202,7 @@ def main() -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="mien-shots-") as tmp, Xvfb() as display:
-        for name in SCENARIOS:
+        for name in [args.only] if args.only else SCENARIOS:
             # each session leaves unsaved work behind: a state folder of its own, or the next would
             # open with the recovery dialog
             server_env = dict(os.environ, DISPLAY=display, MIEN_STATE_DIR=str(Path(tmp) / f"state-{name}"),

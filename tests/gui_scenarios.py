@@ -138,7 +138,7 @@ def session(app, report):
     app.act(app.save_as, str(path))
     report["saved"] = path.is_file()
     # change something and save it with Ctrl+S (the session now has a name)
-    app.act(ed.set_duration, 1, 0.7)
+    app.act(ed.timeline_edit.type_duration, 1, 0.7)
     report["dirty_before_ctrl_s"] = ed.dirty
     yield from run_xdo([("key", "ctrl+s")], pause=0.3)
     yield from wait_frames(2)

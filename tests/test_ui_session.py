@@ -71,7 +71,7 @@ def test_round_trip_keeps_everything(made, solver, tmp_path):
         _same_controls(a.controls, b.controls)
     assert np.allclose(back.face, made.face, atol=1e-3)
     doc = json.loads(path.read_text())
-    assert doc["format"] == "mien-session" and doc["format_version"] == session.FORMAT_VERSION == 2
+    assert doc["format"] == "mien-session" and doc["format_version"] == session.FORMAT_VERSION == 3
     assert doc["photo"]["path"] == "face.png", "the photo beside the session is stored relative"
     assert len(doc["photo"]["sha256"]) == 64
 

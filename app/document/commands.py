@@ -249,11 +249,14 @@ def _next_name(state: EditorState) -> str:
     return f"{base} {n}"
 
 
-def current_keyframe(state: EditorState, name: str | None = None, duration: float = 1.0) -> KeyframeSpec:
+def current_keyframe(state: EditorState, name: str | None = None, duration: float = 1.0,
+                     ease: str | None = None) -> KeyframeSpec:
+    """The face on screen as a keyframe; its easing is ``ease`` or the session's default for new ones."""
     _need_face(state)
     return KeyframeSpec(name=name or _next_name(state), duration=_duration(duration), method=state.method,
                         mix=state.mix, controls=state.controls,
-                        face=state.face if state.face is not None else state.neutral)
+                        face=state.face if state.face is not None else state.neutral,
+                        ease=ease or state.settings.ease)
 
 
 def add_keyframe(state: EditorState, name: str | None = None, duration: float = 1.0) -> EditorState:
@@ -269,10 +272,10 @@ def add_keyframe(state: EditorState, name: str | None = None, duration: float = 
 
 
 def update_keyframe(state: EditorState, k: int) -> EditorState:
-    """Replace keyframe ``k``'s face with the one on screen (its name and duration stay)."""
+    """Replace keyframe ``k``'s face with the one on screen (its name, duration and easing stay)."""
     k = _keyframe_index(state, k)
     old = state.keyframes[k]
-    key = current_keyframe(state, old.name, old.duration)
+    key = current_keyframe(state, old.name, old.duration, old.ease)
     return replace(state, keyframes=state.keyframes[:k] + (key,) + state.keyframes[k + 1:], selected=k)
 
 
@@ -296,6 +299,40 @@ def set_keyframe_duration(state: EditorState, k: int, seconds: float) -> EditorS
     k = _keyframe_index(state, k)
     key = replace(state.keyframes[k], duration=_duration(seconds))
     return replace(state, keyframes=state.keyframes[:k] + (key,) + state.keyframes[k + 1:])
+
+
+def set_keyframe_ease(state: EditorState, k: int, ease: str) -> EditorState:
+    """The easing of the segment leaving keyframe ``k`` (``app.sketch.keyframes.EASINGS``)."""
+    from app.sketch.keyframes import easing
+
+    k = _keyframe_index(state, k)
+    easing(ease)
+    key = replace(state.keyframes[k], ease=str(ease))
+    return replace(state, keyframes=state.keyframes[:k] + (key,) + state.keyframes[k + 1:])
+
+
+def set_keyframe_time(state: EditorState, k: int, seconds: float) -> EditorState:
+    """Keyframe ``k`` moved in time to ``seconds`` from the start, the others staying where they are:
+    the segment before it lasts longer (or shorter) and its own the opposite, so the next keyframe
+    keeps its time; the last keyframe keeps its hold.  Clamped so every segment lasts
+    ``MIN_DURATION`` to ``MAX_DURATION``; the first keyframe always starts the timeline."""
+    k = _keyframe_index(state, k)
+    if k == 0:
+        raise ValueError("the first keyframe starts the timeline: drag another one")
+    t = float(seconds)
+    if not np.isfinite(t):
+        raise ValueError(f"a keyframe's time must be a number of seconds, got {seconds}")
+    keys = list(state.keyframes)
+    times = [0.0] + list(np.cumsum([key.duration for key in keys[:-1]]))       # when each keyframe starts
+    low, high = times[k - 1] + MIN_DURATION, times[k - 1] + MAX_DURATION
+    if k + 1 < len(keys):
+        low, high = max(low, times[k + 1] - MAX_DURATION), min(high, times[k + 1] - MIN_DURATION)
+    t = float(np.clip(t, low, high))
+    # to a tenth of a millisecond: a sum's rounding must not take a duration below its minimum
+    keys[k - 1] = replace(keys[k - 1], duration=round(t - times[k - 1], 4))
+    if k + 1 < len(keys):
+        keys[k] = replace(keys[k], duration=round(times[k + 1] - t, 4))
+    return replace(state, keyframes=tuple(keys))
 
 
 def rename_keyframe(state: EditorState, k: int, name: str) -> EditorState:

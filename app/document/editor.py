@@ -28,6 +28,7 @@ from app.document.history import History
 from app.document.preview import SketchPreview
 from app.document.state import EDITOR_METHODS, EditorState
 from app.document.tasks import Job
+from app.document.timeline_edit import TimelineEdit
 
 
 @dataclass(frozen=True)
@@ -98,6 +99,7 @@ class Editor(SessionFiles, Gestures):
         self.playback: Playback | None = None
         self._token = 0                                   # which photo a background result belongs to
         self._merge = None                                # key of the last mergeable undo step
+        self.timeline_edit = TimelineEdit(self)           # keyframes dragged in time, easing per segment
 
     @property
     def state(self) -> EditorState:
@@ -360,9 +362,6 @@ class Editor(SessionFiles, Gestures):
 
     def select_keyframe(self, k: int) -> None:
         self.do(commands.select_keyframe, k, step=False)
-
-    def set_duration(self, k: int, seconds: float) -> None:
-        self.do(commands.set_keyframe_duration, k, seconds, merge=("duration", k))
 
     # -- playback ----------------------------------------------------------------
     def toggle_play(self, now: float | None = None) -> None:

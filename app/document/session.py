@@ -1,8 +1,8 @@
 """Sessions: an editor state as a ``.mien.json`` file, and back.
 
-The format (version 2; documented in docs/editor.md)::
+The format (version 3; documented in docs/editor.md)::
 
-    {"format": "mien-session", "format_version": 2, "saved_by": "mien 0.1.0",
+    {"format": "mien-session", "format_version": 3, "saved_by": "mien 0.1.0",
      "photo": {"path": "hopper.png", "absolute_path": "/…/hopper.png", "sha256": "…",
                "width": 400, "height": 440},
      "layout": "face80",
@@ -11,13 +11,16 @@ The format (version 2; documented in docs/editor.md)::
      "mix": [{"label": "happy", "weight": 0.6}, {"label": "surprise", "weight": 0.4}] or null,
      "controls": [{"index": 60, "position": [x, y], "track": [[x, y], …]}, …],
      "face": [[x, y], …],
-     "keyframes": [{"name": "happy 0.6 + surprise 0.4", "duration": 1.0, "method": "map-mp", "mix": …,
-                    "controls": […], "face": [[x, y], …]}, …],
+     "keyframes": [{"name": "happy 0.6 + surprise 0.4", "duration": 1.0, "ease": "ease-in-out",
+                    "method": "map-mp", "mix": …, "controls": […], "face": [[x, y], …]}, …],
      "selected": 0 or null,
      "settings": {"show_curves": true, …, "export_format": "gif", "export_fps": 12.0, …}}
 
 Version 1 had one ``"preset": {"label", "intensity"}`` where version 2 has ``"mix"``; it is
-still read (as a mix of one).  Coordinates are the photo's pixels.  ``photo.path`` is relative to the session's
+still read (as a mix of one).  Version 3 gives each keyframe the ``"ease"`` of the segment
+leaving it; a keyframe without one (versions 1 and 2) gets ``settings.ease``, the easing the
+whole timeline was played with then, so an old session animates as it did.  Coordinates are
+the photo's pixels.  ``photo.path`` is relative to the session's
 folder when the photo lies beside or below it (the pair can be moved together),
 ``absolute_path`` is the fallback.  A session whose photo is missing or changed
 still loads (with a warning): the landmarks and the expressions are the user's work.
@@ -41,7 +44,7 @@ from app.limits import MAX_KEYFRAMES, MAX_PHOTO_SIDE
 from app.paths import is_inside
 
 FORMAT = "mien-session"
-FORMAT_VERSION = 2
+FORMAT_VERSION = 3          # 3: each keyframe its "ease" (2: "mix" for "preset")
 SUFFIX = ".mien.json"
 MAX_BYTES = 64 * 1024 * 1024
 
@@ -113,8 +116,9 @@ def state_to_dict(state: EditorState, session_path: str | os.PathLike | None = N
                       "neutral": _points(state.neutral)},
         "mode": state.mode, "method": state.method, "mix": _mix(state.mix),
         "controls": _controls(state.controls), "face": _points(state.face),
-        "keyframes": [{"name": k.name, "duration": k.duration, "method": k.method, "mix": _mix(k.mix),
-                       "controls": _controls(k.controls), "face": _points(k.face)} for k in state.keyframes],
+        "keyframes": [{"name": k.name, "duration": k.duration, "ease": k.ease, "method": k.method,
+                       "mix": _mix(k.mix), "controls": _controls(k.controls), "face": _points(k.face)}
+                      for k in state.keyframes],
         "selected": state.selected,
         "settings": asdict(state.settings),
     }
@@ -229,6 +233,7 @@ def read_session(path: str | os.PathLike, allow_outside_photo: bool = True) -> L
         reader.fail(f"the timeline has {len(raw_keys)} keyframes; Mien reads at most {MAX_KEYFRAMES}")
     from app.document.commands import MAX_DURATION, MIN_DURATION
 
+    settings, more = read_settings(reader, doc.get("settings"))
     for i, k in enumerate(raw_keys):
         what = f"keyframes[{i}]"
         if not isinstance(k, dict):
@@ -238,6 +243,7 @@ def read_session(path: str | os.PathLike, allow_outside_photo: bool = True) -> L
             reader.fail(f"{what}: duration must be {MIN_DURATION:g} to {MAX_DURATION:g} s")
         keyframes.append(KeyframeSpec(
             name=str(k.get("name") or f"key {i + 1}"), duration=duration,
+            ease=reader.ease(k.get("ease", settings.ease), f"{what}.ease"),
             method=reader.method(k.get("method", "map-mp"), f"{what}.method"),
             mix=reader.mix(k, f"{what}."),
             controls=reader.controls(k.get("controls", []), f"{what}.controls"),
@@ -245,7 +251,6 @@ def read_session(path: str | os.PathLike, allow_outside_photo: bool = True) -> L
     selected = doc.get("selected")
     if selected is not None and (not isinstance(selected, int) or not 0 <= selected < len(keyframes)):
         selected = None
-    settings, more = read_settings(reader, doc.get("settings"))
     state = EditorState(photo=photo, auto_landmarks=auto, landmark_source=source, neutral=neutral, mode=mode,
                         method=method, mix=mix, controls=controls, keyframes=tuple(keyframes),
                         selected=selected, settings=settings)

@@ -99,6 +99,14 @@ class SessionReader:
             out[index] = Control.make(index, position, track)
         return tuple(out[k] for k in sorted(out))
 
+    def ease(self, value, what: str) -> str:
+        """A keyframe's easing (``app.sketch.keyframes.EASINGS``)."""
+        from app.sketch.keyframes import EASINGS
+
+        if not isinstance(value, str) or value not in EASINGS:
+            self.fail(f"{what}: unknown easing {value!r} (known: {', '.join(EASINGS)})")
+        return value
+
     def method(self, value, what: str) -> str:
         from app.document.state import EDITOR_METHODS
 

@@ -137,7 +137,9 @@ class KeyframeSpec:
     """A face of the timeline: how it was made (mix, controls, method) and the face itself.
 
     ``duration`` is the time in seconds from this keyframe to the next one (for the
-    last keyframe: how long it is held at the end).
+    last keyframe: how long it is held at the end); ``ease`` is the easing of that segment,
+    the one leaving this keyframe (``app.sketch.keyframes.EASINGS``: ``hold`` keeps this face
+    until the next keyframe; the last keyframe's is kept for when another follows).
     """
 
     name: str
@@ -146,6 +148,12 @@ class KeyframeSpec:
     mix: Mix | None
     controls: tuple[Control, ...]
     face: np.ndarray
+    ease: str = "ease-in-out"
+
+    def __post_init__(self):
+        from app.sketch.keyframes import easing
+
+        easing(self.ease)
 
 
 @dataclass(frozen=True)

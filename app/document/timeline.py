@@ -1,7 +1,8 @@
 """The session's keyframes as an animation: times, faces per frame, the exported file.
 
 Keyframe ``k`` starts at the sum of the durations before it; the last one is held
-for its own duration, so the animation lasts the sum of all durations.  With
+for its own duration, so the animation lasts the sum of all durations.  Each segment is
+eased by the easing of the keyframe it leaves (``KeyframeSpec.ease``).  With
 ``interpolation == "controls"`` (the default) the drags are interpolated and every
 frame is re-solved by the model, as while dragging (the in-betweens are natural
 faces too); with ``"faces"`` the landmarks move linearly from face to face.
@@ -44,11 +45,12 @@ def build_timeline(state: EditorState, solver):
     times = keyframe_times(state.keyframes)
     keys = []
     if state.settings.interpolation == "faces":
-        keys = [Keyframe(t, geometry=np.asarray(k.face)) for t, k in zip(times, state.keyframes)]
+        keys = [Keyframe(t, geometry=np.asarray(k.face), ease=k.ease) for t, k in zip(times, state.keyframes)]
     else:
         for t, k in zip(times, state.keyframes):
             drags = keyframe_drags(k, state.neutral, solver)
-            keys.append(Keyframe(t, controls=drags) if drags else Keyframe(t, geometry=np.asarray(state.neutral)))
+            keys.append(Keyframe(t, controls=drags, ease=k.ease) if drags
+                        else Keyframe(t, geometry=np.asarray(state.neutral), ease=k.ease))
     method = state.method
     return Timeline(keys, neutral=np.asarray(state.neutral),
                     solver=lambda neutral, controls: solver.propagate(neutral, controls, method).face,

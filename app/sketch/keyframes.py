@@ -4,7 +4,8 @@ A ``Keyframe`` holds either a whole face ``geometry`` (N, 2) or ``controls``
 (landmark index -> dragged position), which a ``solver`` turns into a face --
 e.g. ``lambda neutral, controls: model.propagate(neutral, controls)`` with the
 expression model.  A ``Timeline`` interpolates between consecutive keyframes
-with an easing curve:
+with an easing curve (``EASINGS``; each keyframe names the easing of the segment that leaves
+it, ``hold`` keeps its face until the next keyframe):
 
 * geometry keyframes: the landmarks move linearly (in eased time) from one face
   to the next;
@@ -47,8 +48,15 @@ def _smooth(u):
     return u * u * (3 - 2 * u)
 
 
+def _hold(u):
+    # the segment's first face until the next keyframe, which then appears at once
+    return np.where(u < 1, 0.0, 1.0)
+
+
+# Every easing curve of Mien: the editor's playback, its export, ``mien animate`` and the
+# timeline's drawing all read them here.
 EASINGS: dict[str, Callable] = {"linear": _linear, "ease-in": _ease_in, "ease-out": _ease_out,
-                                "ease-in-out": _ease_in_out, "smoothstep": _smooth}
+                                "ease-in-out": _ease_in_out, "smoothstep": _smooth, "hold": _hold}
 
 
 def easing(name: str) -> Callable:
@@ -153,6 +161,8 @@ class Timeline:
         a, b = keys[k], keys[k + 1]
         u = (t - a.time) / (b.time - a.time)
         e = float(easing(a.ease or self.ease)(np.float64(u)))
+        if e <= 0.0 or e >= 1.0:               # held, or arrived: the keyframe's own face, not re-solved
+            return self._solved[k if e <= 0.0 else k + 1].copy()
         if a.controls is None and b.controls is None:
             return (1 - e) * self._solved[k] + e * self._solved[k + 1]
         names = sorted(set(a.controls or {}) | set(b.controls or {}))

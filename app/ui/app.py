@@ -76,7 +76,9 @@ class EditorApp(Redraw, CanvasInput, WindowActions):
     def _build(self) -> None:
         from app.ui.canvas import Canvas
         from app.ui.dialogs import Dialogs
-        from app.ui.panels import OutputPanel, TimelinePanel, ToolPanel
+        from app.ui.fields import NumberFields
+        from app.ui.panels import OutputPanel, ToolPanel
+        from app.ui.timeline_panel import TimelinePanel
 
         dpg = self.dpg
         dpg.create_context()
@@ -91,6 +93,7 @@ class EditorApp(Redraw, CanvasInput, WindowActions):
         dpg.set_exit_callback(lambda: self.act(self.quit))
         # no window background: the viewport's clear colour is the same, and software OpenGL
         # pays for every full-screen fill
+        self.fields = NumberFields(dpg)         # every number field: applied when left, not per keystroke
         with dpg.window(tag="main", no_scrollbar=True, no_background=True):
             self._menu()
             with dpg.group(horizontal=True, tag="top"):

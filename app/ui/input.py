@@ -40,6 +40,8 @@ class CanvasInput:
 
     def on_mouse_down(self, button) -> None:
         dpg = self.dpg
+        if not self._modal_open() and button == dpg.mvMouseButton_Left and self.timeline.press():
+            return                              # a keyframe's diamond picked up on the timeline
         if self._modal_open() or not dpg.is_item_hovered(self.canvas.drawlist):
             return
         local = self._mouse_local()
@@ -64,6 +66,9 @@ class CanvasInput:
         return bool(d.min() <= DEAD_ZONE)
 
     def on_mouse_move(self) -> None:
+        if self.timeline.grabbing:
+            self.timeline.drag()
+            return
         local = self._mouse_local()
         ed = self.editor
         if ed.gesture is not None:
@@ -87,6 +92,8 @@ class CanvasInput:
 
     def on_mouse_up(self, button) -> None:
         self._pan_from = None
+        if self.timeline.grabbing:
+            self.timeline.release()
         if self.editor.gesture is not None:
             self.act(self.editor.pointer_up)
 
@@ -98,7 +105,7 @@ class CanvasInput:
 
     def _typing(self) -> bool:
         dpg = self.dpg
-        return any(dpg.is_item_active(i) for i in (self.output.path, self.output.fps, self.output.size))
+        return dpg.is_item_active(self.output.path) or self.fields.typing()
 
     def _modifier(self, key) -> str | None:
         dpg = self.dpg

@@ -1,4 +1,5 @@
-"""The panels around the canvas (Dear PyGui): tools on the left, output on the right, timeline below.
+"""The panels around the canvas (Dear PyGui): tools on the left, output on the right (the timeline
+below is ``app.ui.timeline_panel``).
 
 Each panel builds its widgets once and ``sync``-s them from the editor's state;
 callbacks only forward plain values to ``EditorApp.act`` (which calls the editor
@@ -93,6 +94,7 @@ class ToolPanel:
         with dpg.item_handler_registry() as handlers:
             dpg.add_item_deactivated_after_edit_handler(callback=lambda: app.act(app.editor.end_slider))
         dpg.bind_item_handler_registry(slider, handlers)
+        app.fields.watch(slider)            # Ctrl+click types a weight: its keys are not shortcuts
         self.weights[label] = slider
 
     def sync(self, editor) -> None:
@@ -150,11 +152,10 @@ class OutputPanel:
                                         callback=lambda s, a: app.act(app.editor.set_setting,
                                                                       export_format=_key(FORMAT_LABELS, a)))
             with dpg.group(horizontal=True):
-                self.fps = dpg.add_input_float(label="fps", default_value=12.0, width=70, step=0, format="%.1f",
-                                               on_enter=True,
-                                               callback=lambda s, a: app.act(app.editor.set_setting, export_fps=a))
-                self.size = dpg.add_input_int(label="px", default_value=512, width=70, step=0, on_enter=True,
-                                              callback=lambda s, a: app.act(app.editor.set_setting, export_size=a))
+                self.fps = app.fields.add(12.0, lambda v: app.act(app.editor.set_setting, export_fps=v),
+                                          number_format="%.1f", label="fps", width=70, tag="export_fps")
+                self.size = app.fields.add(512, lambda v: app.act(app.editor.set_setting, export_size=v),
+                                           number_format="%d", integer=True, label="px", width=70, tag="export_size")
                 self.interp = dpg.add_combo(list(INTERPOLATION_LABELS.values()), width=-1,
                                             default_value=INTERPOLATION_LABELS["controls"],
                                             callback=lambda s, a: app.act(app.editor.set_setting,
@@ -180,8 +181,8 @@ class OutputPanel:
         dpg, s = self.dpg, editor.state.settings
         dpg.set_value(self.style, s.sketch_style)
         dpg.set_value(self.format, FORMAT_LABELS[s.export_format])
-        dpg.set_value(self.fps, s.export_fps)
-        dpg.set_value(self.size, s.export_size)
+        self.app.fields.show(self.fps, s.export_fps)
+        self.app.fields.show(self.size, s.export_size)
         dpg.set_value(self.interp, INTERPOLATION_LABELS[s.interpolation])
         if editor.state.photo is not None and not dpg.is_item_active(self.path):
             dpg.set_value(self.path, editor.export_destination())
@@ -224,92 +225,3 @@ class OutputPanel:
         dpg.configure_item(self.image, texture_tag=self.texture)
         if old is not self._blank and old != self.texture:
             dpg.delete_item(old)
-
-
-class TimelinePanel:
-    """Keyframes: add, reorder, durations, play; a track with the keyframes and the playhead."""
-
-    TRACK_HEIGHT = 34
-
-    def __init__(self, dpg, app, parent, height: int):
-        self.dpg, self.app = dpg, app
-        self._shown_keys = None
-        self._shown_selected = -2
-        with dpg.child_window(height=height, parent=parent, tag="timeline") as self.window:
-            with dpg.group(horizontal=True):
-                _title(dpg, "TIMELINE", app.fonts)
-                dpg.add_spacer(width=8)
-                b = dpg.add_button(label="Add keyframe", callback=lambda: app.act(app.editor.add_keyframe))
-                dpg.bind_item_theme(b, app.themes["accent"])
-                dpg.add_button(label="Update", callback=lambda: app.act(app.editor.update_keyframe))
-                dpg.add_button(label="Edit", callback=lambda: app.act(app.editor.load_keyframe))
-                dpg.add_button(label="Remove", callback=lambda: app.act(app.editor.remove_keyframe))
-                dpg.add_button(label="<", width=26, callback=lambda: app.act(app.editor.move_keyframe, -1))
-                dpg.add_button(label=">", width=26, callback=lambda: app.act(app.editor.move_keyframe, 1))
-                dpg.add_spacer(width=8)
-                self.play = dpg.add_button(label="Play", width=70, callback=lambda: app.act(app.editor.toggle_play))
-                self.info = dpg.add_text("", color=theme.TEXT_DIM)
-            self.track = dpg.add_drawlist(400, self.TRACK_HEIGHT)
-            self.cards = dpg.add_group(horizontal=True)
-
-    def resize(self, width: int) -> None:
-        self.dpg.configure_item(self.track, width=max(100, int(width)))
-
-    def sync(self, editor, playhead: float | None) -> None:
-        from app.document.timeline import duration, frame_count
-
-        dpg, s = self.dpg, editor.state
-        keys = s.keyframes
-        total = duration(keys)
-        dpg.set_value(self.info, f"{counted(len(keys), 'keyframe')} · {total:.2f} s · {counted(frame_count(s), 'frame')} "
-                                 f"at {s.settings.export_fps:g} fps" if keys else
-                      "Add the face on screen as a keyframe, then change it and add another")
-        dpg.configure_item(self.play, label="Stop" if playhead is not None else "Play")
-        if keys is not self._shown_keys or s.selected != self._shown_selected:
-            self._rebuild_cards(keys, s.selected)
-            self._shown_keys, self._shown_selected = keys, s.selected
-        self._draw_track(keys, s.selected, playhead)
-
-    def _rebuild_cards(self, keys, selected) -> None:
-        dpg, app = self.dpg, self.app
-        dpg.delete_item(self.cards, children_only=True)
-        for k, key in enumerate(keys):
-            with dpg.child_window(width=160, height=58, parent=self.cards, border=True, no_scrollbar=True):
-                dpg.add_selectable(label=f"{k + 1}. {key.name}", default_value=(k == selected), width=142,
-                                   callback=lambda s, a, u: app.act(app.editor.select_keyframe, u), user_data=k)
-                dpg.add_drag_float(default_value=key.duration, min_value=0.05, max_value=60.0, speed=0.02,
-                                   format="%.2f s", width=142,
-                                   callback=lambda s, a, u: app.act(app.editor.set_duration, u, a), user_data=k)
-
-    def _draw_track(self, keys, selected, playhead) -> None:
-        from app.document.timeline import duration, keyframe_times
-
-        dpg = self.dpg
-        width = dpg.get_item_configuration(self.track)["width"]
-        memo = (keys, selected, playhead, width)
-        if memo == getattr(self, "_track_memo", None):
-            return
-        self._track_memo = memo
-        dpg.delete_item(self.track, children_only=True)
-        h = self.TRACK_HEIGHT
-        dpg.draw_rectangle((0, 0), (width, h), fill=theme.PANEL_2, color=theme.BORDER, parent=self.track)
-        total = duration(keys)
-        if not keys:
-            return
-        scale = (width - 20) / max(total, 1e-9)
-        for t in range(int(total) + 1):
-            x = 10 + t * scale
-            dpg.draw_line((x, h - 8), (x, h), color=theme.TEXT_DIM, parent=self.track)
-            dpg.draw_text((x + 2, h - 15), f"{t}s", size=11, color=theme.TEXT_DIM, parent=self.track)
-        for k, (t, key) in enumerate(zip(keyframe_times(keys), keys)):
-            x0, x1 = 10 + t * scale, 10 + (t + key.duration) * scale
-            dpg.draw_rectangle((x0, 6), (x1 - 2, 16), fill=(64, 132, 246, 90 if k != selected else 170),
-                               color=(0, 0, 0, 0), parent=self.track)
-            r = 6
-            colour = theme.PLAYHEAD if k == selected else theme.KEYFRAME
-            dpg.draw_quad((x0, 11 - r), (x0 + r, 11), (x0, 11 + r), (x0 - r, 11), fill=colour, color=colour,
-                          parent=self.track)
-            dpg.draw_text((x0 + 9, 1), key.name, size=12, color=theme.TEXT, parent=self.track)
-        if playhead is not None:
-            x = 10 + playhead * scale
-            dpg.draw_line((x, 0), (x, h), color=theme.PLAYHEAD, thickness=2, parent=self.track)
