@@ -47,8 +47,10 @@ def resolve_controls(layout, spec: str) -> np.ndarray:
     lay = get_layout(layout)
     if spec == "all":
         return np.arange(lay.n_points)
-    if spec.isdigit():
-        return ranked_controls(lay, int(spec))
+    if spec.isascii() and spec.isdigit():                  # not "²", which int() refuses
+        from app.limits import MAX_CONTROLS, whole_number
+
+        return ranked_controls(lay, whole_number("--controls", spec, 1, MAX_CONTROLS))
     return lay.control_set(spec)
 
 

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+from app import limits
 from app.cli.batch import add_batch_options
+from app.cli.options import bounded_float, bounded_int, seed
 
 
 def register(sub) -> None:
@@ -34,10 +36,12 @@ def register(sub) -> None:
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--simulated", action="store_true", help="train on rendered simulated faces")
     src.add_argument("--images", default=None, help="folder of photos with a .pts or .json shape beside each")
-    p.add_argument("--count", type=int, default=3000, help="with --simulated: faces to render (default 3000)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0); same seed, same model")
-    p.add_argument("--jobs", type=int, default=2, help="with --simulated: render processes (default 2)")
-    p.add_argument("--share-3d", type=float, default=None,
+    p.add_argument("--count", type=bounded_int("--count", limits.MIN_TRAINING_FACES, limits.MAX_TRAINING_FACES),
+                   default=3000, help="with --simulated: faces to render (default 3000)")
+    p.add_argument("--seed", type=seed(), default=0, help="random seed (default 0); same seed, same model")
+    p.add_argument("--jobs", type=bounded_int("--jobs", 1, limits.MAX_JOBS), default=2,
+                   help="with --simulated: render processes (default 2)")
+    p.add_argument("--share-3d", type=bounded_float("--share-3d", 0.0, 1.0), default=None,
                    help="with --simulated: share of the faces drawn by the 3-D renderer (ICT heads; needs "
                         "the full kit in ../shared/third_party), the rest by the 2-D painter (default 0.75, "
                         "the shipped model's; 0 needs no kit)")
@@ -56,9 +60,10 @@ def register(sub) -> None:
                                    "it never saw (faces of one photo, NAME_1/NAME_2, stay together).")
     p.add_argument("--images", required=True, help="folder of photos with a .pts or .json shape beside each")
     p.add_argument("--model", default=None, help="model .npz to test (default: the shipped model)")
-    p.add_argument("--folds", type=int, default=0,
+    p.add_argument("--folds", type=bounded_int("--folds", 0, limits.MAX_FOLDS), default=0,
                    help="cross-validate a model trained on the folder with K folds grouped by photo")
-    p.add_argument("--limit", type=int, default=None, help="only the first N faces (by file name)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the fold split (default 0)")
+    p.add_argument("--limit", type=bounded_int("--limit", 1, limits.MAX_PHOTOS), default=None,
+                   help="only the first N faces (by file name)")
+    p.add_argument("--seed", type=seed(), default=0, help="seed of the fold split (default 0)")
     p.add_argument("--json", dest="json_out", default=None, help="also write the figures as JSON")
     p.set_defaults(handler="app.cli.asm_cmd:evaluate")

@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+from app import limits
 from app.cli.batch import add_batch_options
+from app.cli.options import bounded_float, bounded_int
+
+_SIZE = bounded_int("--size", limits.MIN_FRAME_SIDE, limits.MAX_FRAME_SIDE)
 
 
 def _photo_inputs(p, optional: bool = False) -> None:
@@ -22,7 +26,7 @@ def register(sub) -> None:
                                    "details traced from the picture. SVG keeps the strokes as vectors.")
     _photo_inputs(p)
     p.add_argument("-o", "--output", default="sketch.svg", help="sketch.svg (default) or sketch.png")
-    p.add_argument("--size", type=int, default=None,
+    p.add_argument("--size", type=_SIZE, default=None,
                    help="longest side of the output in pixels (default: the photo's own size)")
     p.add_argument("--background", default="white", choices=["white", "transparent"],
                    help="paper colour (default white)")
@@ -44,10 +48,13 @@ def register(sub) -> None:
                         "used unless --fps, --size or --style are given")
     p.add_argument("--allow-outside-photo", action="store_true",
                    help="with --session: use the session's photo even when it lies outside the session's folder")
-    p.add_argument("--intensity", type=float, default=1.0, help="0 (neutral) .. 1 (full) .. 2 (default 1.0)")
-    p.add_argument("--frames", type=int, default=24, help="number of frames (default 24)")
-    p.add_argument("--fps", type=float, default=12.0, help="frames per second (default 12)")
-    p.add_argument("--size", type=int, default=512, help="width and height of the frames (default 512)")
+    p.add_argument("--intensity", type=bounded_float("--intensity", 0.0, limits.MAX_INTENSITY), default=1.0,
+                   help="0 (neutral) .. 1 (full) .. 2 (default 1.0)")
+    p.add_argument("--frames", type=bounded_int("--frames", 1, limits.MAX_FRAMES), default=24,
+                   help="number of frames (default 24)")
+    p.add_argument("--fps", type=bounded_float("--fps", limits.MIN_FPS, limits.MAX_FPS), default=12.0,
+                   help="frames per second (default 12)")
+    p.add_argument("--size", type=_SIZE, default=512, help="width and height of the frames (default 512)")
     p.add_argument("--style", default="sketch", choices=["sketch", "photo", "both"],
                    help="sketch (default), the warped photo, or both (the sketch's lines over the photo)")
     p.add_argument("--frame-format", default="png", choices=["png", "svg"],

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from app.cli.options import window_size
+
 
 def register(sub) -> None:
     p = sub.add_parser("edit", help="Open the expression editor (needs a display).",
@@ -9,7 +11,7 @@ def register(sub) -> None:
                                    "expressions live, build a timeline of keyframes and export it. "
                                    "PATH is a photo or a saved session (.mien.json).")
     p.add_argument("path", nargs="?", default=None, help="a photo or a session (.mien.json) to open")
-    p.add_argument("--size", default="1280x800", help="window size WIDTHxHEIGHT (default 1280x800)")
+    p.add_argument("--size", type=window_size, default="1280x800", help="window size WIDTHxHEIGHT (default 1280x800)")
     p.add_argument("--expression-model", default=None, metavar="MODEL",
                    help="an expression model from `mien model build --pairs YOURS.npz -o MODEL` "
                         "(default: the shipped one)")

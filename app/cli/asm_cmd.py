@@ -54,13 +54,7 @@ def train(args) -> int:
     if args.simulated:
         from app.asm.simulated import DEFAULT_SHARE_3D, train_simulated
 
-        if not 10 <= args.count <= 200000:
-            raise MienError("--count must be between 10 and 200000")
-        if not 1 <= args.jobs <= 64:
-            raise MienError("--jobs must be between 1 and 64")
         share_3d = DEFAULT_SHARE_3D if args.share_3d is None else args.share_3d
-        if not 0.0 <= share_3d <= 1.0:
-            raise MienError("--share-3d must be between 0 and 1")
         print(f"rendering and training on {args.count} simulated faces ({share_3d:.0%} 3-D; seed {args.seed}, "
               f"{args.jobs} jobs)")
         lm = train_simulated(args.count, args.seed, args.jobs, progress=_progress, share_3d=share_3d,
@@ -85,8 +79,6 @@ def evaluate(args) -> int:
 
     items, layout = read_annotated(args.images, None)
     if args.limit is not None:
-        if args.limit < 1:
-            raise MienError("--limit must be at least 1")
         items = items[: args.limit]
     if args.folds:
         if args.model:

@@ -10,7 +10,10 @@ from app.errors import MienError
 def add_batch_options(p) -> None:
     """--jobs and --overwrite, for a command given a folder of photos (``--overwrite`` also lets
     frames go into a folder that holds other files, beside them)."""
-    p.add_argument("--jobs", type=int, default=1, metavar="N",
+    from app.cli.options import bounded_int
+    from app.limits import MAX_JOBS
+
+    p.add_argument("--jobs", type=bounded_int("--jobs", 1, MAX_JOBS), default=1, metavar="N",
                    help="with a folder of photos: worker processes (default 1)")
     p.add_argument("--overwrite", action="store_true",
                    help="with a folder of photos: redo outputs that exist (default: skip them); frames into a "

@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import argparse
 
+from app import limits
+from app.cli.options import bounded_int, number_list, seed
+
 
 def _group(sub, name: str, help_text: str):
     """A command with subcommands of its own (``mien data …``)."""
@@ -29,23 +32,28 @@ def register_data(sub) -> None:
     p.set_defaults(handler="app.cli.data_cmd:convert")
 
     p = data.add_parser("simulate", help="Write a simulated face80 expression database (.npz).")
-    p.add_argument("--people", type=int, default=80, help="simulated people of each source (default 80)")
+    p.add_argument("--people", type=bounded_int("--people", 1, limits.MAX_SIMULATED_PEOPLE), default=80,
+                   help="simulated people of each source (default 80)")
     p.add_argument("--source", choices=["anthropometric", "ict", "both"], default="both",
                    help="anthropometric: faces built from anthropometric proportions; ict: heads of the ICT "
                         "Face Model Light; both (default, measured best): --people of each")
-    p.add_argument("--seed", type=int, default=0, help="random seed; same seed, same archive")
+    p.add_argument("--seed", type=seed(), default=0, help="random seed; same seed, same archive")
     p.add_argument("--intensities", default="0.35,0.7,1.0",
-                   help="comma-separated expression intensities per person (default 0.35,0.7,1.0)")
+                   type=number_list("--intensities", 0.0, limits.MAX_SIMULATED_INTENSITY, limits.MAX_INTENSITIES,
+                                    above=True),
+                   help="comma-separated expression intensities per person (default 0.35,0.7,1.0; each in "
+                        f"(0, {limits.MAX_SIMULATED_INTENSITY:g}], at most {limits.MAX_INTENSITIES})")
     p.add_argument("-o", "--output", required=True, help="pairs archive to write (.npz)")
     p.set_defaults(handler="app.cli.data_cmd:simulate")
 
     p = data.add_parser("calibrate", help="Compare simulated smile/anger motion, and neutrals photographed "
                                           "twice, with real AR.")
     p.add_argument("--ar", required=True, help="the AR 22-point folder (e.g. ../shared/data/ar22)")
-    p.add_argument("--people", type=int, default=400, help="simulated people to average (default 400)")
+    p.add_argument("--people", type=bounded_int("--people", 1, limits.MAX_SIMULATED_PEOPLE), default=400,
+                   help="simulated people to average (default 400)")
     p.add_argument("--source", choices=["anthropometric", "ict", "both"], default="both",
                    help="which simulator to compare (default both: one table each)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=seed(), default=0, help="random seed (default 0)")
     p.add_argument("--json", dest="json_out", default=None, help="write the rows as JSON")
     p.set_defaults(handler="app.cli.data_cmd:calibrate")
 
@@ -59,7 +67,8 @@ def register_data(sub) -> None:
     p = data.add_parser("show", help="Draw a pairs archive (or one shape file) as a picture.")
     p.add_argument("path", help=".npz pairs archive, .pts or .json shape")
     p.add_argument("-o", "--output", required=True, help="PNG to write")
-    p.add_argument("--max", type=int, default=24, help="at most this many pairs (default 24)")
+    p.add_argument("--max", type=bounded_int("--max", 1, limits.MAX_SHOWN_PAIRS), default=24,
+                   help="at most this many pairs (default 24)")
     p.set_defaults(handler="app.cli.data_cmd:show")
 
 

@@ -8,16 +8,6 @@ from pathlib import Path
 from app.errors import MienError
 
 
-def _parse_floats(text: str, what: str) -> tuple[float, ...]:
-    try:
-        values = tuple(float(x) for x in text.split(",") if x.strip())
-    except ValueError:
-        raise MienError(f"{what} must be comma-separated numbers, got {text!r}") from None
-    if not values:
-        raise MienError(f"{what} is empty")
-    return values
-
-
 def _check_output(path: str, suffix: str) -> Path:
     out = Path(path)
     if out.suffix.lower() != suffix:
@@ -39,13 +29,14 @@ def convert(args) -> int:
 
 
 def simulate(args) -> int:
-    from app.data.simulate.generator import simulate_database
+    from app.data.pairs import EXPRESSIONS
+    from app.data.simulate.generator import SOURCES, simulate_database
+    from app.limits import check_simulated_pairs
 
     out = _check_output(args.output, ".npz")
-    if args.people < 1 or args.people > 100000:
-        raise MienError("--people must be between 1 and 100000")
-    pairs = simulate_database(args.people, args.seed, _parse_floats(args.intensities, "--intensities"),
-                              source=args.source)
+    check_simulated_pairs(args.people, len(SOURCES) if args.source == "both" else 1, len(EXPRESSIONS),
+                          len(args.intensities))
+    pairs = simulate_database(args.people, args.seed, args.intensities, source=args.source)
     pairs.save(out)
     sources = ", ".join(f"{name} {count}" for name, count in pairs.sources().items())
     print(f"wrote {out}: {len(pairs)} face80 pairs ({sources}), {args.people} people per source x 6 expressions x "
@@ -60,8 +51,6 @@ def calibrate(args) -> int:
     from app.data.repeat_noise import format_repeat_rows, repeat_rows
     from app.data.simulate.generator import SOURCES, simulate_database, simulate_repeats
 
-    if args.people < 1 or args.people > 100000:
-        raise MienError("--people must be between 1 and 100000")
     real = read_ar22(args.ar)
     real_first, real_second, repeated = read_ar22_repeats(args.ar)
     report, repeats = {}, {}

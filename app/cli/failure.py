@@ -46,6 +46,25 @@ def input_error_line(exc: BaseException) -> str:
     return safe_text(lines[0] if lines else type(exc).__name__)
 
 
+def warnings_as_lines() -> None:
+    """What reaches the terminal of a warning: NumPy's ``RuntimeWarning`` (an overflow or a division
+    by zero in a step whose result is checked for finiteness anyway) nothing, for this process
+    and the worker processes it starts afresh (``PYTHONWARNINGS``; the user's own setting wins);
+    any other warning one line, never a line of Mien's source."""
+    import os
+    import sys
+    import warnings
+
+    warnings.filterwarnings("ignore", category=RuntimeWarning)
+    os.environ.setdefault("PYTHONWARNINGS", "ignore::RuntimeWarning")
+
+    def one_line(message, category, filename, lineno, file=None, line=None):
+        text = str(message).strip().splitlines()
+        print(f"mien: warning: {safe_text(text[0] if text else category.__name__)}", file=sys.stderr)
+
+    warnings.showwarning = one_line
+
+
 def report_bug(exc: BaseException, argv) -> str:
     """Write the traceback to the state folder's log and say where, in one line."""
     from app.document.recovery import state_dir

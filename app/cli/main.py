@@ -24,7 +24,9 @@ EXIT_BUG = 1
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    from app.cli.options import MienParser
+
+    parser = MienParser(
         prog="mien",
         description="Design natural facial expressions of novel faces by dragging a few points.",
     )
@@ -60,7 +62,16 @@ def main(argv: list[str] | None = None) -> int:
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _terminate)
     parser = build_parser()
-    args = parser.parse_args(argv)
+    from app.cli.failure import input_error_line, is_input_error, report_bug, warnings_as_lines
+    from app.cli.options import UsageError
+
+    warnings_as_lines()
+
+    try:
+        args = parser.parse_args(argv)
+    except UsageError as exc:                  # an option out of its limits, a missing argument
+        print(f"mien: error: {input_error_line(exc)}", file=sys.stderr)
+        return EXIT_USAGE
     handler = getattr(args, "handler", None)
     if handler is None:
         if getattr(args, "subparser", None) is not None:
@@ -68,8 +79,6 @@ def main(argv: list[str] | None = None) -> int:
         else:
             parser.print_help()
         return 0
-    from app.cli.failure import input_error_line, is_input_error, report_bug
-
     try:
         result = _resolve(handler)(args)
     except BrokenPipeError:

@@ -32,8 +32,6 @@ def build(args) -> int:
     out = Path(args.output) if args.output else default_model_path()
     if out.suffix.lower() != ".npz":
         raise MienError(f"output {out} must end in .npz")
-    if not 0 < args.variance <= 1:
-        raise MienError("--variance must be in (0, 1]")
     if args.pairs:
         pairs = PairsArchive.load(args.pairs)
         if args.layout:
@@ -75,6 +73,8 @@ def _methods(spec: str | None):
     if not spec:
         return METHODS
     methods = tuple(m.strip() for m in spec.split(",") if m.strip())
+    if not methods:
+        raise MienError(f"--methods names no method (known: {', '.join(METHODS)})")
     unknown = [m for m in methods if m not in METHODS]
     if unknown:
         raise MienError(f"unknown method {unknown[0]!r} (known: {', '.join(METHODS)})")
@@ -121,8 +121,6 @@ def _actions(folder: str, limit: int | None) -> dict:
     from app.asm import Landmarker, NoFaceFound
     from app.data.readers import photo_paths
 
-    if limit is not None and limit < 1:
-        raise MienError("--limit must be a positive number of photos")
     photos = photo_paths(folder)[:limit]
     landmarker = Landmarker.default()
     neutrals, missed = [], 0
@@ -156,8 +154,6 @@ def _pairs_experiments(args) -> dict:
     test = ev.convert_pairs(test, layout)
     controls = ev.resolve_controls(layout, args.controls)
     folds = args.folds if args.folds == "subject" else _int(args.folds, "--folds")
-    if args.wild < 0:
-        raise MienError("--wild must be a positive number of drags")
     report: dict = {}
 
     def run(ctrl):

@@ -19,8 +19,6 @@ def sketch(args) -> int:
     suffix = Path(args.output).suffix.lower()
     if suffix not in (".svg", ".png"):
         raise ValueError(f"cannot write {args.output}: the sketch is written as .svg or .png")
-    if args.size is not None and not 16 <= args.size <= 8192:
-        raise ValueError(f"--size must be between 16 and 8192 pixels, got {args.size}")
     check_output_folder(args.output)
     image = read_photo(args.photo)
     placement = photo_landmarks(args.photo, image, args.landmarks)

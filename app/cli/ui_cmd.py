@@ -6,18 +6,8 @@ import sys
 from pathlib import Path
 
 
-def _window_size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(v) for v in str(text).lower().split("x"))
-    except ValueError:
-        raise ValueError(f"--size must look like 1280x800, got {text!r}") from None
-    if not (900 <= w <= 10000 and 600 <= h <= 10000):
-        raise ValueError(f"--size must be at least 900x600, got {text}")
-    return w, h
-
-
 def edit(args) -> int:
-    width, height = _window_size(args.size)
+    width, height = args.size                               # checked by its type (app.cli.options)
     if args.path is not None and not Path(args.path).exists():
         raise ValueError(f"{args.path}: no such photo or session")
     from app.animation import load_model

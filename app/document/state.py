@@ -203,8 +203,9 @@ class Settings:
         if self.interpolation not in INTERPOLATIONS:
             raise ValueError(f"unknown interpolation {self.interpolation!r} "
                              f"(known: {', '.join(INTERPOLATIONS)})")
-        if not (np.isfinite(self.export_fps) and 0 < self.export_fps <= 120):
-            raise ValueError(f"export fps must be in (0, 120], got {self.export_fps}")
+        from app.limits import MAX_FPS, MIN_FPS, number_in
+
+        number_in("export fps", self.export_fps, MIN_FPS, MAX_FPS)     # a GIF frame lasts at most 655 s
         if not 16 <= int(self.export_size) <= 8192:
             raise ValueError(f"export size must be 16..8192 pixels, got {self.export_size}")
         from app.sketch.keyframes import easing

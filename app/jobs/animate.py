@@ -13,7 +13,7 @@ import numpy as np
 
 from app.jobs.landmarks import photo_landmarks
 from app.jobs.sketched import SketchedFace, head_view
-from app.limits import MAX_FRAMES, check_export
+from app.limits import MAX_FPS, MAX_FRAMES, MAX_INTENSITY, MIN_FPS, check_export, number_in, whole_number
 
 
 
@@ -47,13 +47,10 @@ def check_numbers(intensity: float, frames: int, fps: float, style: str, size: i
     """The animation's numbers and style, checked before any work (one line each)."""
     from app.sketch.frames import STYLES
 
-    if not (0.0 <= float(intensity) <= 2.0):
-        raise ValueError(f"--intensity must be between 0 and 2, got {intensity}")
-    if not 1 <= int(frames) <= MAX_FRAMES:
-        raise ValueError(f"--frames must be between 1 and {MAX_FRAMES}, got {frames}")
+    number_in("--intensity", intensity, 0.0, MAX_INTENSITY)
+    whole_number("--frames", frames, 1, MAX_FRAMES)
     check_export(frames, size)
-    if not (0.0 < float(fps) <= 120.0):
-        raise ValueError(f"--fps must be in (0, 120], got {fps}")
+    number_in("--fps", fps, MIN_FPS, MAX_FPS)
     if style not in STYLES:
         raise ValueError(f"unknown style {style!r} (known: {', '.join(STYLES)})")
 

@@ -61,7 +61,8 @@ def _head_ellipse(geometry: np.ndarray) -> tuple[float, float, float, float]:
     lo, hi = g.min(0), g.max(0)
     fw, fh = hi - lo
     top, bottom = lo[1] - 0.85 * fh, hi[1] + 0.22 * fh
-    return 0.5 * (lo[0] + hi[0]), 0.5 * (top + bottom), 0.7 * fw, 0.5 * (bottom - top)
+    # At least a pixel across: landmarks on one line (a wrong file) must not divide by zero.
+    return 0.5 * (lo[0] + hi[0]), 0.5 * (top + bottom), max(0.7 * fw, 1.0), max(0.5 * (bottom - top), 1.0)
 
 
 def head_region_box(geometry: np.ndarray, margin: float = 0.1) -> tuple[float, float, float, float]:

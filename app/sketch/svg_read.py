@@ -5,6 +5,11 @@ attributes.  Any other SVG loads too: every ``path`` (M, L, H, V, C, S, Q, T, A,
 absolute or relative; curves flattened), ``polyline``, ``polygon`` and ``line`` becomes
 a stroke of its ``stroke-width`` and ``stroke`` colour (or, when it has a fill and no
 stroke, a filled stroke), with ``transform`` attributes applied.
+
+A file is bounded before it is parsed: its size (``MAX_SVG_BYTES``), then, while parsing, its
+elements (``MAX_SVG_ELEMENTS``) and the points of its paths, curves flattened
+(``MAX_SVG_POINTS``); every coordinate must come out finite.  A file over a limit is refused in
+one line, not read for a minute into a gigabyte.
 """
 
 from __future__ import annotations
@@ -16,7 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
+from app.limits import MAX_PHOTO_SIDE, MAX_SVG_POINTS
 from app.sketch.stroke import INK, Sketch, Stroke
+from app.sketch.svg_limits import PointBudget, TooLarge, parse_bounded, read_bounded
 from app.sketch.view import View
 
 CURVE_SAMPLES = 8        # flattening of one Bezier or arc segment
@@ -44,8 +51,11 @@ def _parse_colour(text: str | None):
         vals = []
         for part in m.group(1).split(","):
             part = part.strip()
-            v = float(part[:-1]) * 2.55 if part.endswith("%") else float(part)
-            vals.append(min(max(v / 255.0, 0.0), 1.0))
+            number = _NUM.fullmatch(part[:-1] if part.endswith("%") else part)
+            if number is None:
+                return None                                  # as a browser: a paint it cannot read is none
+            v = float(number.group()) * (2.55 if part.endswith("%") else 1.0)
+            vals.append(min(max(v / 255.0, 0.0), 1.0) if math.isfinite(v) else 1.0)
         return tuple(vals[:3]) if len(vals) >= 3 else None
     return _NAMED.get(t)
 
@@ -131,8 +141,9 @@ def _arc(p0, rx, ry, phi, large, sweep, p1, n: int = CURVE_SAMPLES) -> np.ndarra
     return e @ np.array([[c, s], [-s, c]]) + centre
 
 
-def parse_path(d: str) -> list[tuple[np.ndarray, bool]]:
-    """Subpaths of SVG path data as ``(points (K, 2), closed)``, curves flattened."""
+def parse_path(d: str, max_points: int = MAX_SVG_POINTS) -> list[tuple[np.ndarray, bool]]:
+    """Subpaths of SVG path data as ``(points (K, 2), closed)``, curves flattened; a ``ValueError``
+    once they pass ``max_points`` points."""
     tokens = re.findall(r"[MmLlHhVvCcSsQqTtAaZz]|" + _NUM.pattern, d or "")
     subpaths, current, closed = [], [], False
     pos = np.zeros(2)
@@ -147,10 +158,13 @@ def parse_path(d: str) -> list[tuple[np.ndarray, bool]]:
         i += 1
         return float(tokens[i - 1])
 
+    count = 0
+
     def flush():
-        nonlocal current, closed
+        nonlocal current, closed, count
         if len(current) >= 1:
             subpaths.append((np.array(current, dtype=float), closed))
+        count += len(current)
         current, closed = [], False
 
     while i < len(tokens):
@@ -209,6 +223,9 @@ def parse_path(d: str) -> list[tuple[np.ndarray, bool]]:
         if not current:
             current = [pos.copy()]
         last_cmd = c
+        if count + len(current) > max_points:
+            raise TooLarge(f"more than {MAX_SVG_POINTS} points (curves flattened); Mien reads sketches "
+                           "of at most that many")
     flush()
     return subpaths
 
@@ -234,12 +251,13 @@ def _apply(m: np.ndarray, pts: np.ndarray) -> np.ndarray:
 def read_svg(path: str | Path) -> Sketch:
     """Load a sketch from an SVG file (see the module docstring)."""
     path = Path(path)
+    data = read_bounded(path)
     try:
-        root = ET.parse(path).getroot()
-    except FileNotFoundError:
-        raise ValueError(f"{path}: no such file") from None
+        root = parse_bounded(data)
     except ET.ParseError as exc:
         raise ValueError(f"{path}: not a valid SVG/XML file ({exc})") from None
+    except ValueError as exc:
+        raise ValueError(f"{path}: {exc}") from None
     if root.tag.split("}")[-1] != "svg":
         raise ValueError(f"{path}: the root element is not <svg>")
     try:
@@ -251,16 +269,27 @@ def read_svg(path: str | Path) -> Sketch:
 def svg_to_sketch(text: str) -> Sketch:
     """Load a sketch from SVG text."""
     try:
-        root = ET.fromstring(text)
+        root = parse_bounded(text)
     except ET.ParseError as exc:
         raise ValueError(f"not a valid SVG/XML document ({exc})") from None
     return _read_root(root)
 
 
+def _side(value: float, what: str) -> float:
+    if not (math.isfinite(value) and abs(value) <= MAX_PHOTO_SIDE):
+        raise ValueError(f"its {what} {value:g} is not a picture's size (at most {MAX_PHOTO_SIDE} pixels)")
+    return value
+
+
 def _read_root(root) -> Sketch:
-    view_box = [float(v) for v in _NUM.findall(root.get("viewBox") or "")]
-    width = _length(root.get("width"), view_box[2] if len(view_box) == 4 else 0.0)
-    height = _length(root.get("height"), view_box[3] if len(view_box) == 4 else 0.0)
+    with np.errstate(over="ignore", invalid="ignore"):      # a number out of range is refused below
+        return _read_numbers(root)
+
+
+def _read_numbers(root) -> Sketch:
+    view_box = [_side(float(v), "viewBox") for v in _NUM.findall(root.get("viewBox") or "")]
+    width = _side(_length(root.get("width"), view_box[2] if len(view_box) == 4 else 0.0), "width")
+    height = _side(_length(root.get("height"), view_box[3] if len(view_box) == 4 else 0.0), "height")
     base = np.eye(3)
     if len(view_box) == 4 and view_box[2] > 0 and view_box[3] > 0:
         if width <= 0 or height <= 0:
@@ -268,9 +297,10 @@ def _read_root(root) -> Sketch:
         base = np.array([[width / view_box[2], 0, -view_box[0] * width / view_box[2]],
                          [0, height / view_box[3], -view_box[1] * height / view_box[3]], [0, 0, 1]])
     strokes: list[Stroke] = []
-    _walk(root, base, {}, strokes)
-    mien_view = [float(v) for v in (root.get("data-mien-view") or "").split()]
-    photo_size = [int(float(v)) for v in (root.get("data-mien-photo-size") or "").split()]
+    _walk(root, base, {}, strokes, PointBudget())
+    mien_view = [_side(float(v), "data-mien-view") for v in _NUM.findall(root.get("data-mien-view") or "")]
+    photo_size = [int(_side(float(v), "data-mien-photo-size")) for v in
+                  _NUM.findall(root.get("data-mien-photo-size") or "")]
     layout = root.get("data-mien-layout") or None
     if len(mien_view) == 3 and len(photo_size) == 2 and mien_view[0] > 0:
         view = View(mien_view[0], (mien_view[1], mien_view[2]), (int(round(width)), int(round(height))))
@@ -290,7 +320,7 @@ def _read_root(root) -> Sketch:
     return Sketch(strokes, size, layout=layout)
 
 
-def _walk(elem, matrix: np.ndarray, style: dict, out: list) -> None:
+def _walk(elem, matrix: np.ndarray, style: dict, out: list, budget: PointBudget) -> None:
     tag = elem.tag.split("}")[-1]
     if tag in ("defs", "clipPath", "mask", "symbol", "metadata", "title", "desc", "style", "image", "text"):
         return
@@ -298,10 +328,11 @@ def _walk(elem, matrix: np.ndarray, style: dict, out: list) -> None:
     st = _style(elem, style)
     if elem.get("data-mien-points") is not None:
         out.append(_mien_stroke(elem, m))
+        budget.take(len(out[-1].points))
         return
     shapes: list[tuple[np.ndarray, bool]] = []
     if tag == "path":
-        shapes = parse_path(elem.get("d", ""))
+        shapes = parse_path(elem.get("d", ""), budget.left)
     elif tag in ("polyline", "polygon"):
         shapes = [(_points_attr(elem.get("points", "")), tag == "polygon")]
     elif tag == "line":
@@ -311,8 +342,11 @@ def _walk(elem, matrix: np.ndarray, style: dict, out: list) -> None:
     stroke_colour = _parse_colour(st.get("stroke"))
     fill_colour = _parse_colour(st.get("fill", "black" if tag in ("path", "polygon") else "none"))
     width = _length(st.get("stroke-width"), 1.0) * scale
+    budget.take(sum(len(pts) for pts, _ in shapes))
     for pts, closed in shapes:
         pts = _apply(m, pts)
+        if not (np.isfinite(pts).all() and np.isfinite(width)):
+            raise ValueError(f"a <{tag}> has coordinates or a width out of range once transformed")
         if closed and len(pts) > 2 and np.allclose(pts[0], pts[-1]):
             pts = pts[:-1]
         if stroke_colour is not None:
@@ -320,13 +354,17 @@ def _walk(elem, matrix: np.ndarray, style: dict, out: list) -> None:
         elif fill_colour is not None and len(pts) >= 3:
             out.append(Stroke(pts, 0.0, fill_colour, closed=True, filled=True, name=tag))
     for child in elem:
-        _walk(child, m, st, out)
+        _walk(child, m, st, out, budget)
 
 
 def _mien_stroke(elem, m: np.ndarray) -> Stroke:
     """A stroke written by ``sketch_to_svg``: centre line and widths from the data attributes."""
     pts = _apply(m, _points_attr(elem.get("data-mien-points")))
+    if not np.isfinite(pts).all():
+        raise ValueError(f"stroke {elem.get('data-mien-name')!r}: coordinates out of range once transformed")
     widths = np.array([float(x) for x in _NUM.findall(elem.get("data-mien-widths") or "")])
+    if not np.isfinite(widths).all():
+        raise ValueError(f"stroke {elem.get('data-mien-name')!r}: widths out of range")
     if len(widths) != len(pts):
         raise ValueError(f"stroke {elem.get('data-mien-name')!r}: {len(pts)} points but {len(widths)} widths")
     scale = math.sqrt(abs(np.linalg.det(m[:2, :2])))

@@ -24,6 +24,7 @@ from app.data.simulate.camera import Camera, project, sample_camera
 from app.data.simulate.identity import Identity, sample_identity
 from app.data.simulate.photo import annotate, habit_camera
 from app.data.simulate.prototypes import PROTOTYPE_AUS, Style, sample_style
+from app.limits import MAX_SIMULATED_INTENSITY
 
 DEFAULT_INTENSITIES = (0.35, 0.7, 1.0)
 SOURCES = ("anthropometric", "ict")
@@ -140,8 +141,8 @@ def simulate_database(people: int = 80, seed: int = 0, intensities=DEFAULT_INTEN
     if people < 1:
         raise ValueError("--people must be at least 1")
     intensities = tuple(float(i) for i in intensities)
-    if not intensities or any(not 0.0 < i <= 1.5 for i in intensities):
-        raise ValueError("intensities must lie in (0, 1.5]")
+    if not intensities or any(not 0.0 < i <= MAX_SIMULATED_INTENSITY for i in intensities):
+        raise ValueError(f"intensities must lie in (0, {MAX_SIMULATED_INTENSITY:g}]")
     unknown = [lab for lab in labels if lab not in EXPRESSIONS]
     if unknown:
         raise ValueError(f"unknown expression {unknown[0]!r} (known: {', '.join(EXPRESSIONS)})")
