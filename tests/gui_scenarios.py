@@ -162,7 +162,7 @@ def session(app, report):
     report["reloaded_dirty"] = ed.dirty
     app.act(ed.set_setting, export_fps=8.0, export_size=160)
     gif = _dir() / "timeline.gif"
-    app.act(ed.set_setting, export_path=str(gif))       # as typing it into the path field does
+    app.act(ed.set_export_path, str(gif))               # as typing it into the path field does
     yield from wait_frames(2)
     x, y = item_centre(dpg, app.output.export)
     frames_before, t0 = app.frames, time.perf_counter()

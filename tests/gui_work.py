@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from app.testing.scripted import (
-    click_commands, drag_commands, file_dialog_points, item_centre, run_xdo, scenario_main, screenshot,
+    click_commands, drag_commands, item_centre, run_xdo, scenario_main, screenshot,
     wait_frames, wait_idle, wait_until,
 )
 from tests.gui_scenarios import StoredLandmarksOnly, _png
@@ -45,15 +45,12 @@ def _type_into(dpg, field, text: str):
     yield from run_xdo(SELECT_ALL + [("type", text), ("sleep", 0.2)], pause=0.15)
 
 
-def _type_into_file_dialog(dpg, path: str):
+def _type_into_chooser(dpg, chooser, path: str):
     """Replace the chooser's file name with ``path`` (typed) and press OK."""
-    p = file_dialog_points(dpg)
-    yield from wait_frames(10)                       # the chooser laid out and listing its folder
-    yield from run_xdo(click_commands(*p["name"]), pause=0.15)
-    yield from wait_frames(10)                       # its field has the keyboard (it cannot be asked)
-    yield from run_xdo(SELECT_ALL + [("type", path), ("sleep", 0.3)], pause=0.15)
-    yield from wait_frames(5)
-    yield from run_xdo(click_commands(*p["ok"]), pause=0.2)
+    yield from wait_frames(5)                        # the chooser laid out and listing its folder
+    yield from _type_into(dpg, chooser.name, path)
+    yield from wait_frames(3)
+    yield from _click(dpg, f"{chooser.tag}_ok")
 
 
 def files(app, report):
@@ -63,11 +60,11 @@ def files(app, report):
     yield from wait_idle(app)
     app.act(ed.set_mix_weight, "happy", 0.7)
     yield from run_xdo([("key", "ctrl+shift+s")], pause=0.3)
-    yield from wait_until(lambda: dpg.is_item_shown(app.dialogs._save), 10, "the Save dialog")
-    report["save_default_folder"] = dpg.get_item_configuration(app.dialogs._save)["default_path"]
+    yield from wait_until(app.dialogs.save_chooser.visible, 10, "the Save dialog")
+    report["save_default_folder"] = str(app.dialogs.save_chooser.folder)
     target = _dir() / "elsewhere" / "work.mien.json"
     target.parent.mkdir()
-    yield from _type_into_file_dialog(dpg, str(target))
+    yield from _type_into_chooser(dpg, app.dialogs.save_chooser, str(target))
     yield from wait_until(target.is_file, 10, "the session saved at the typed path")
     report["keyframes_after_typing"] = len(ed.state.keyframes)
     report["saved_at"] = ed.session_path
@@ -97,13 +94,22 @@ def files(app, report):
     report["gif_mode"] = _mode(gif)
     report["export_path_setting"] = ed.state.settings.export_path
     report["progress_done"] = dpg.get_item_configuration(app.output.progress)["overlay"]
-    # a long message does not push the timing off the status bar
+    # a message too long to stand beside the timing gets the whole bar, cut only past it; a
+    # shorter one has the timing beside it again, on the bar
+    two_faces = ("Landmarks: quality 0.81 of 1 (good); 2 faces in the photo: click another in Landmarks "
+                 "mode to use it, or File > Open photo for another photo")
+    ed.say(two_faces)
+    yield from wait_frames(3)
+    report["two_faces_shown"] = dpg.get_value(app.status_text)
     ed.say("a very long message " * 30, "warning")
     yield from wait_frames(3)
-    x0, _ = dpg.get_item_rect_min(app.perf_text)
-    report["perf_text_x"] = x0
-    report["viewport_width"] = dpg.get_viewport_client_width()
     report["status_shown"] = dpg.get_value(app.status_text)
+    report["perf_beside_long"] = dpg.is_item_shown(app.perf_text)
+    ed.say("Short")
+    yield from wait_frames(3)
+    x0, _ = dpg.get_item_rect_min(app.perf_text)
+    report["perf_text_x"] = x0 if dpg.is_item_shown(app.perf_text) else None
+    report["viewport_width"] = dpg.get_viewport_client_width()
     # Quit with unsaved changes (the export path is part of the session): asked; Cancel stays
     report["dirty_before_quit"] = ed.dirty
     yield from run_xdo([("key", "ctrl+q")], pause=0.3)
@@ -143,7 +149,7 @@ def new_session(app, report):
     # nothing unsaved now: Open shows the chooser at once
     yield from run_xdo([("key", "ctrl+o")], pause=0.3)
     yield from wait_frames(3)
-    report["open_dialog_at_once"] = bool(dpg.is_item_shown(app.dialogs._open)) and not app.dialogs.unsaved_visible()
+    report["open_dialog_at_once"] = app.dialogs.open_chooser.visible() and not app.dialogs.unsaved_visible()
 
 
 def _write_bad_photo() -> str:

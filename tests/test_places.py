@@ -47,14 +47,17 @@ def test_a_photo_in_a_read_only_folder_gets_a_user_folder(tmp_path, monkeypatch)
         folder.chmod(0o755)
 
 
-def test_typed_paths_and_the_choosers_answer(tmp_path):
-    from app.ui.dialogs import chosen_path
+def test_typed_paths_and_the_choosers_listing(tmp_path):
+    from app.ui.file_chooser import listing
 
     assert places.typed_path("/abs/x.json", tmp_path) == places.Path("/abs/x.json")
     assert places.typed_path("~/x.json", tmp_path) == places.Path.home() / "x.json"
     assert places.typed_path("sub/x.json", tmp_path) == tmp_path / "sub" / "x.json"
-    # what Dear PyGui 2.3.1's chooser answered when "/tmp/w/abs.mien.json" was typed in .../sub
-    answer = {"file_path_name": "/tmp/w/sub//tmp/w/abs.mien.json", "file_name": "/tmp/w/abs.mien.json",
-              "current_path": "/tmp/w/sub"}
-    assert chosen_path(answer) == "/tmp/w/abs.mien.json"
-    assert chosen_path({"file_path_name": "/a/b.png", "file_name": "b.png", "current_path": "/a"}) == "/a/b.png"
+    for name in ("b.PNG", "a.jpg", "notes.txt", ".hidden.png"):
+        (tmp_path / name).write_text("")
+    for name in ("Zed", "alpha", ".git", ".venv"):
+        (tmp_path / name).mkdir()
+    assert listing(tmp_path, (".png", ".jpg")) == (["alpha", "Zed"], ["a.jpg", "b.PNG"], 0), \
+        "folders then files of the kinds asked for, no dot entries"
+    assert listing(tmp_path)[1] == ["a.jpg", "b.PNG", "notes.txt"]
+    assert listing(tmp_path / "missing") == ([], [], 0)

@@ -111,9 +111,19 @@ def move_landmark(state: EditorState, index: int, position) -> EditorState:
     return replace(state, neutral=frozen_points(points))
 
 
+CORRECTED = " (corrected)"
+
+
+def _with_source(state: EditorState) -> EditorState:
+    """The landmarks' source says "(corrected)" once a point differs from where it was placed."""
+    base = state.landmark_source.removesuffix(CORRECTED)
+    moved = state.auto_landmarks is not None and not np.array_equal(state.neutral, state.auto_landmarks)
+    return replace(state, landmark_source=base + CORRECTED if moved else base)
+
+
 def _neutral_changed(state: EditorState, solver) -> EditorState:
     """Re-solve the expression, the mix's drags and every keyframe for a corrected neutral."""
-    state = with_mix(state, state.mix, solver)
+    state = with_mix(_with_source(state), state.mix, solver)
     keys = tuple(_solved_keyframe(k, state.neutral, solver) for k in state.keyframes)
     return solve(replace(state, keyframes=keys), solver)
 

@@ -26,7 +26,8 @@ from app.document.files import SessionFiles
 from app.document.gestures import Gesture, Gestures
 from app.document.history import History
 from app.document.preview import SketchPreview
-from app.document.state import EDITOR_METHODS, EditorState
+from app.document.playback import Playback
+from app.document.state import EDITOR_METHODS, EditorState, same_work
 from app.document.tasks import Job
 from app.document.timeline_edit import TimelineEdit
 
@@ -35,22 +36,6 @@ from app.document.timeline_edit import TimelineEdit
 class Status:
     text: str
     level: str = "info"        # info, warning, error
-
-
-@dataclass(frozen=True, eq=False)
-class Playback:
-    """The timeline playing: its faces at ``fps``, started at ``start`` (``time.perf_counter``)."""
-
-    faces: list
-    fps: float
-    start: float
-
-    def time_at(self, now: float) -> float:
-        """Seconds into the (looping) timeline at ``now``."""
-        return (now - self.start) % (len(self.faces) / self.fps)
-
-    def face_at(self, now: float) -> np.ndarray:
-        return self.faces[min(len(self.faces) - 1, int(self.time_at(now) * self.fps))]
 
 
 def _draw_sketch(photo, neutral):
@@ -93,6 +78,7 @@ class Editor(SessionFiles, Gestures):
         self.faces: tuple = ()                            # the faces the landmarker found in the photo
         self.export_job: Job | None = None
         self.last_export: dict | None = None
+        self.export_typed: str | None = None               # the export's file as typed, until it is used
         self.export_error: str | None = None                # why the last export failed, if it did
         self.preview = SketchPreview()
         self.move_ms: deque[float] = deque(maxlen=240)    # command time per mouse move while dragging
@@ -107,7 +93,8 @@ class Editor(SessionFiles, Gestures):
 
     @property
     def dirty(self) -> bool:
-        return self.state is not self._saved and self.state.ready
+        """Unsaved work: set by edits and only by edits (not by the view: ``state.same_work``)."""
+        return self.state.ready and not same_work(self.state, self._saved)
 
     def _set(self, history: History) -> None:
         if history is self.history:

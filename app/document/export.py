@@ -7,7 +7,9 @@ The editor runs ``export_state`` in the background; ``mien animate --session`` r
 from __future__ import annotations
 
 import os
+import time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 
@@ -21,6 +23,31 @@ def output_for_format(path: str, fmt: str) -> str:
     if base.lower().endswith((".gif", ".mp4")):
         base = base[:-4]
     return base + os.sep if fmt in ("png", "svg") else f"{base}.{fmt}"
+
+
+def what_export_replaces(output: str, fmt: str) -> str | None:
+    """The question to ask before an export to ``output`` (a ``fmt`` export) -- what is there and
+    what becomes of it -- or None when nothing would be replaced."""
+    from app.sketch.frame_folder import FolderContents
+
+    target = Path(str(output).rstrip("/\\") or ".")
+    if fmt in ("gif", "mp4"):
+        if not target.is_file():
+            return None
+        size = target.stat().st_size
+        when = time.strftime("%Y-%m-%d %H:%M", time.localtime(target.stat().st_mtime))
+        amount = f"{size} bytes" if size < 1024 else f"{size / 1024:.0f} KB" if size < 1024 ** 2 else \
+            f"{size / 1024 ** 2:.1f} MB"
+        return f"{target.name} already exists ({amount}, written {when}). Replace it?"
+    contents = FolderContents.of(target)
+    if contents.empty:
+        return None
+    kind = fmt.upper()
+    if contents.only(fmt):
+        return (f"The folder {target.name}/ holds {contents.describe()} of an earlier export. "
+                f"Replace them with the new {kind} frames?")
+    return (f"The folder {target.name}/ holds {contents.describe()}. The new {kind} frames go beside them: "
+            f"only earlier {kind} frames are replaced, nothing else is touched. Write them there?")
 
 
 def export_state(state: EditorState, photo, solver, output: str, sketched=None, report=None,

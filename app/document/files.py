@@ -35,6 +35,7 @@ class SessionFiles:
         for name in ("landmarks", "other face", "sketch", "warm-up"):
             self.jobs.pop(name, None)
         self.faces = ()
+        self.export_typed = None
         self.photo = photo
         self.session_path = session_path
         self.gesture = None
@@ -156,6 +157,31 @@ class SessionFiles:
         self.say(f"Saved {Path(target).name}")
         return True
 
+    def save_landmarks(self) -> bool:
+        """The corrected neutral landmarks as ``PHOTO_STEM.face80.json`` beside the photo, the
+        side file every command reads before running the landmarker (``app.jobs.landmarks``); in
+        a user folder when the photo's cannot be written (then give it with ``--landmarks``)."""
+        from app.data.shapes_io import write_json_shape
+        from app.document.places import output_folder
+        from app.jobs.landmarks import side_file
+
+        state = self.state
+        if not state.ready or state.photo is None:
+            self.say("Open a photo first: there are no landmarks to save", "warning")
+            return False
+        beside = side_file(state.photo.path)
+        target = beside if beside.parent == output_folder(state.photo.path) else \
+            output_folder(state.photo.path) / beside.name
+        try:
+            write_json_shape(target, np.asarray(state.neutral), "face80", source=state.landmark_source)
+        except (ValueError, OSError) as exc:
+            self.fail(f"Cannot save the landmarks: {exc}", "Cannot save the landmarks")
+            return False
+        how = "every command reads them" if target == beside else \
+            f"the photo's folder is not writable: give them with --landmarks {target}"
+        self.say(f"Saved the landmarks in {target} ({how})")
+        return True
+
     def suggested_session_name(self) -> str:
         """Where Save as… starts: the session's file, else beside the photo -- or in a user
         folder when the photo is the bundled sample (``app.document.places``)."""
@@ -166,16 +192,45 @@ class SessionFiles:
         return str(suggested_session_path(self.state.photo.path if self.state.photo else None))
 
     def export_destination(self) -> str:
-        """The export's file: the session's last one, else a name beside the photo (or in a
-        user folder for the bundled sample) with the format's extension."""
+        """The export's file: what the user typed or chose, else a free name beside the last
+        export (``name-2``: a new name, never the last one silently reused), else a name beside
+        the photo (or in a user folder for the bundled sample), with the format's extension."""
         from app.document.export import output_for_format
-        from app.document.places import suggested_export_path
+        from app.document.places import next_free_name, suggested_export_path
 
         s = self.state.settings
-        if s.export_path:
-            return output_for_format(s.export_path, s.export_format)
-        photo = self.state.photo.path if self.state.photo else None
-        return output_for_format(str(suggested_export_path(photo)), s.export_format)
+        if self.export_typed:
+            return output_for_format(self.export_typed, s.export_format)
+        base = s.export_path or str(suggested_export_path(self.state.photo.path if self.state.photo else None))
+        return next_free_name(output_for_format(base, s.export_format))
+
+    def set_export_path(self, text: str) -> None:
+        """The export's file, typed or chosen; not an edit (the session remembers where the last
+        export went, once it has started)."""
+        import os
+
+        text = str(text).strip()
+        self.export_typed = os.path.expanduser(text) if text else None
+        self.revision += 1
+
+    def export_question(self, output: str | None = None) -> str | None:
+        """What an export to ``output`` (default: ``export_destination()``) would replace, as the
+        question to ask first (None: nothing would be)."""
+        from app.document.export import what_export_replaces
+
+        try:
+            return what_export_replaces(self._export_output(output), self.state.settings.export_format)
+        except OSError:
+            return None                 # unreadable: ``start_export`` says why in its checks
+
+    def _export_output(self, output: str | None) -> str:
+        import os
+
+        from app.document.export import output_for_format
+
+        text = str(output).strip() if output is not None else ""
+        return output_for_format(os.path.expanduser(text), self.state.settings.export_format) if text \
+            else self.export_destination()
 
     def new(self) -> None:
         """An empty editor (the work before, if unsaved, is kept in the recovery folder)."""
@@ -245,14 +300,16 @@ class SessionFiles:
             self.autosaver.discard()
         self.autosaver.release()
 
-    def start_export(self, output: str | None = None) -> bool:
+    def start_export(self, output: str | None = None, replace: bool = False) -> bool:
         """Export the timeline to ``output`` (default: ``export_destination()``) in the
         background.  Everything that can be checked before rendering is -- the timeline, the
         photo, the folder, a read-only file or a folder in the way, the frame count -- so a
-        bad destination costs no rendering; the path is remembered in the session."""
-        import os
+        bad destination costs no rendering; the path is remembered in the session.
 
-        from app.document.export import export_state, output_for_format
+        An existing file or frame folder is replaced only when ``replace`` (the window asks
+        first, ``export_question``); frames never delete what is not theirs
+        (``app.sketch.frame_folder``)."""
+        from app.document.export import export_state
         from app.document.timeline import frame_count
         from app.limits import check_export
         from app.sketch.export import check_output_folder
@@ -267,21 +324,25 @@ class SessionFiles:
                 raise ValueError("the timeline is empty: add a keyframe first (Add keyframe)")
             if self.photo is None:
                 raise ValueError("the photo is missing: relink it (File > Open photo…) before exporting")
-            text = str(output).strip() if output is not None else ""
-            output = output_for_format(os.path.expanduser(text), state.settings.export_format) if text \
-                else self.export_destination()
-            if output != state.settings.export_path:       # remembered even when refused: it was typed
-                self.do(commands.change_settings, export_path=output, step=False)
-                state = self.state
-            check_output_folder(output)
+            output = self._export_output(output)
+            fmt = state.settings.export_format
+            question = None if replace else self.export_question(output)
+            if question:
+                raise ValueError(f"{output.rstrip('/')} exists: it is replaced only once you confirm it")
+            check_output_folder(output, fmt if fmt in ("png", "svg") else "png", overwrite=replace)
             check_export(frame_count(state), state.settings.export_size)
         except (ValueError, OSError) as exc:
             self.export_error = str(exc)
             self.fail(f"Cannot export: {exc}", "Cannot export")
             return False
+        if output != state.settings.export_path:            # the session remembers where it went
+            self.do(commands.change_settings, export_path=output, step=False)
+            state = self.state
+        self.export_typed = None
         photo = self.photo
         sketched = self.preview.assets              # the preview's sketch, when it is this face's
-        job = Job("export", lambda job: export_state(state, photo, self.solver, output, sketched, job.report))
+        job = Job("export", lambda job: export_state(state, photo, self.solver, output, sketched, job.report,
+                                                     overwrite=replace))
         job.output = output
         self.export_job = job.start() if self.background else job
         if not self.background:

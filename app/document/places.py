@@ -82,3 +82,23 @@ def typed_path(text: str, folder: str | os.PathLike) -> Path:
     text = str(text).strip()
     path = Path(os.path.expanduser(text))
     return path if path.is_absolute() else Path(folder) / path
+
+
+def next_free_name(path: str | os.PathLike) -> str:
+    """``path`` if nothing is there, else the first free ``name-2``, ``name-3`` … beside it
+    (``anim.gif`` -> ``anim-2.gif``, ``frames/`` -> ``frames-2/``, ``anim-2.gif`` -> ``anim-3.gif``):
+    an export proposes a new name instead of silently reusing the last one."""
+    text = str(path)
+    folder_like = text.endswith(("/", os.sep))
+    target = Path(text.rstrip("/\\") or ".")
+    if not os.path.lexists(target):
+        return text
+    suffix = "" if folder_like else target.suffix
+    stem = target.name[:len(target.name) - len(suffix)] if suffix else target.name
+    match = re.fullmatch(r"(.*)-(\d{1,6})", stem)
+    base, n = (match.group(1), int(match.group(2))) if match else (stem, 1)
+    for k in range(n + 1, n + 10_000):
+        candidate = target.with_name(f"{base}-{k}{suffix}")
+        if not os.path.lexists(candidate):
+            return str(candidate) + (os.sep if folder_like else "")
+    return text

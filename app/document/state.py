@@ -8,7 +8,7 @@ NumPy arrays, so a state can be shared between snapshots without copying.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
@@ -281,3 +281,34 @@ class EditorState:
 
     def evolve(self, **changes) -> "EditorState":
         return replace(self, **changes)
+
+
+# What a session remembers of the view: restored when it opens, but changing it is no edit --
+# switching modes, selecting a keyframe, showing the ghost or exporting somewhere does not
+# make the work unsaved.
+VIEW_FIELDS = ("mode", "selected")
+VIEW_SETTINGS = ("show_curves", "show_points", "show_ghost", "show_tracks", "mirror", "canvas_view", "export_path")
+
+
+def same_work(a: EditorState | None, b: EditorState | None) -> bool:
+    """Whether ``a`` and ``b`` hold the same work: equal in everything but the view (the test of
+    the unsaved mark: set by edits and only by edits)."""
+    if a is b:
+        return True
+    if a is None or b is None:
+        return False
+    for f in fields(EditorState):
+        if f.name in VIEW_FIELDS:
+            continue
+        x, y = getattr(a, f.name), getattr(b, f.name)
+        if x is y:
+            continue
+        if f.name == "settings":
+            if replace(x, **{k: getattr(y, k) for k in VIEW_SETTINGS}) != y:
+                return False
+        elif isinstance(x, np.ndarray) or isinstance(y, np.ndarray):
+            if x is None or y is None or not np.array_equal(x, y):
+                return False
+        elif x != y:
+            return False
+    return True

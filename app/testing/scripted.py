@@ -69,14 +69,6 @@ def click_commands(x, y, button: int = 1, hold: float = 0.2):
             ("mouseup", button), ("sleep", hold)]
 
 
-def file_dialog_points(dpg, width: int = 760, height: int = 480) -> dict:
-    """Viewport pixels of a modal file chooser's "File Name" field and OK button (Dear PyGui
-    centres it in the viewport; measured on 2.3.1 from a screenshot)."""
-    x0 = (dpg.get_viewport_client_width() - width) // 2
-    y0 = (dpg.get_viewport_client_height() - height) // 2
-    return {"name": (x0 + 340, y0 + height - 41), "ok": (x0 + 19, y0 + height - 18)}
-
-
 def item_centre(dpg, tag) -> tuple[int, int]:
     (x, y), (w, h) = dpg.get_item_rect_min(tag), dpg.get_item_rect_size(tag)
     return int(x + w / 2), int(y + h / 2)

@@ -268,7 +268,7 @@ class EditorApp(Redraw, CanvasInput, WindowActions):
         A modal opened in the frames right after another one closed is closed again by Dear
         PyGui (2.3.1: its popup is still being dismissed), so the next one waits a few frames.
         """
-        if self.dialogs.modal_visible():
+        if self.dialogs.modal_visible() or self.dialogs.chooser_visible():     # a chooser is modal too
             self._modal_seen = self.frames
             return
         if self.frames - self._modal_seen < MODAL_GAP_FRAMES:

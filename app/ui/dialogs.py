@@ -12,28 +12,19 @@ from pathlib import Path
 from app.document.actions import help_lines
 from app.ui import theme
 
-PHOTO_FILTER = "Photos and sessions{.png,.jpg,.jpeg,.bmp,.tif,.tiff,.webp,.json}"
-
-
-def chosen_path(data: dict) -> str | None:
-    """The path a file chooser's answer names.  Its ``file_path_name`` is the folder joined
-    with whatever was typed, so a typed absolute or ``~`` path would land inside the folder;
-    the typed name is taken as the user meant it."""
-    from app.document.places import typed_path
-
-    name, folder = data.get("file_name") or "", data.get("current_path") or ""
-    if name.strip() and folder:
-        return str(typed_path(name, folder))
-    return data.get("file_path_name") or None
+PHOTO_KINDS = (("Photos and sessions", (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".json")),
+               ("All files", ()))
+SESSION_KINDS = (("Sessions (.mien.json)", (".json",)), ("All files", ()))
+EXPORT_KINDS = (("GIF and MP4", (".gif", ".mp4")), ("All files", ()))
 
 
 class Dialogs:
     def __init__(self, dpg, app):
         self.dpg, self.app = dpg, app
         self._pending: list = []
-        self._open = self._file_dialog("Open a photo or a session", app.open_path, [PHOTO_FILTER, ".*"])
-        self._save = self._file_dialog("Save the session", app.save_as, [".json"])
-        self._export = self._file_dialog("Export to", self._export_chosen, [".gif", ".mp4", ".*"])
+        self.open_chooser = self._chooser("Open a photo or a session", app.open_path, PHOTO_KINDS, "open")
+        self.save_chooser = self._chooser("Save the session", app.save_as, SESSION_KINDS, "save")
+        self.export_chooser = self._chooser("Export to", self._export_chosen, EXPORT_KINDS, "export")
         with dpg.window(label="Message", modal=True, show=False, no_resize=True, width=520, autosize=True,
                         tag="alert") as self.alert:
             self.alert_text = dpg.add_text("", wrap=490)
@@ -53,6 +44,7 @@ class Dialogs:
                 dpg.add_button(label="Put aside", width=110, callback=lambda: self._recovery_answer("decline"))
         self._recoverable = None
         self._build_unsaved(app)
+        self._build_replace(app)
         with dpg.window(label="Keyboard and mouse", modal=True, show=False, no_resize=True, width=460,
                         autosize=True, tag="shortcuts") as self.shortcuts:
             with dpg.table(header_row=False):
@@ -64,64 +56,61 @@ class Dialogs:
                         dpg.add_text(what)
             dpg.add_button(label="Close", width=90, callback=lambda: dpg.configure_item(self.shortcuts, show=False))
 
-    def _file_dialog(self, label, on_path, filters):
-        dpg = self.dpg
+    def _chooser(self, label, on_path, kinds, name):
+        from app.ui.file_chooser import FileChooser
 
-        def chosen(sender, data):
-            if isinstance(data, dict):
-                path = chosen_path(data)
-                if path:
-                    self.app.act(on_path, path)
+        return FileChooser(self.dpg, self.app, label, lambda path: self.app.act(on_path, path), kinds,
+                           f"chooser_{name}")
 
-        with dpg.file_dialog(label=label, show=False, modal=True, width=760, height=480, callback=chosen,
-                             directory_selector=False) as tag:
-            for ext in filters:
-                dpg.add_file_extension(ext)
-        return tag
-
-    def _show(self, tag, folder: Path | None = None, filename: str = "") -> None:
+    def _show(self, chooser, folder: Path | None = None, filename: str = "", fallback=None) -> None:
         from app.document.places import user_folder
 
-        folder = folder if folder is not None and folder.is_dir() else user_folder()
-        self.dpg.configure_item(tag, default_path=str(folder), default_filename=filename)
-        self.dpg.show_item(tag)
+        folder = folder if folder is not None and folder.is_dir() else (fallback or user_folder)()
+        chooser.show(folder, filename)
 
     def modal_visible(self) -> bool:
         """A message or question is on screen (the canvas and keys wait for it)."""
-        return self.alert_visible() or self.recovery_visible() or self.unsaved_visible()
+        return self.alert_visible() or self.recovery_visible() or self.unsaved_visible() or self.replace_visible()
 
     def chooser_visible(self) -> bool:
         """A file chooser is open: the keys typed are its file name's, not shortcuts."""
-        return any(self.dpg.is_item_shown(tag) for tag in (self._open, self._save, self._export))
+        return any(c.visible() for c in (self.open_chooser, self.save_chooser, self.export_chooser))
 
-    def _suggest(self, tag, path: str | None) -> None:
+    def close_choosers(self) -> None:
+        """Escape: the open chooser goes, nothing chosen."""
+        for chooser in (self.open_chooser, self.save_chooser, self.export_chooser):
+            chooser.close()
+
+    def _suggest(self, chooser, path: str | None) -> None:
         p = Path(path) if path else None
-        self._show(tag, p.parent if p else None, p.name if p else "")
+        self._show(chooser, p.parent if p else None, p.name if p else "")
 
     def ask_open(self) -> None:
-        from app.document.places import output_folder
-
-        photo = self.app.editor.state.photo
-        self._show(self._open, Path(photo.path).parent if photo else output_folder(None))
+        """The chooser starts in the session's folder, else the photo's, else the home folder
+        (never the folder the process happened to start in)."""
+        ed = self.app.editor
+        where = ed.session_path or (ed.state.photo.path if ed.state.photo else None)
+        self._show(self.open_chooser, Path(where).parent if where else None, fallback=Path.home)
 
     def ask_save(self) -> None:
-        self._suggest(self._save, self.app.editor.suggested_session_name())
+        self._suggest(self.save_chooser, self.app.editor.suggested_session_name())
 
     def ask_export_path(self) -> None:
-        self._suggest(self._export, self.app.editor.export_destination())
+        self._suggest(self.export_chooser, self.app.editor.export_destination())
 
     def _export_chosen(self, path: str) -> None:
-        self.app.editor.set_setting(export_path=path)
+        self.app.editor.set_export_path(path)
 
     # -- unsaved work ----------------------------------------------------------
-    def ask_unsaved(self, before: str, then) -> None:
-        """Save / Discard / Cancel before ``then()`` (quitting, opening, a new session)."""
+    def ask_unsaved(self, before: str, then, discarded) -> None:
+        """Save / Discard / Cancel before ``then()`` (quitting, opening, a new session);
+        Discard runs ``discarded()`` instead."""
         ed = self.app.editor
         name = Path(ed.session_path).name if ed.session_path else (
             Path(ed.state.photo.path).name if ed.state.photo else "this session")
         self.dpg.set_value(self.unsaved_text, f"The work on {name} has unsaved changes.\n"
                                               f"Save them before {before}?")
-        self._then = then
+        self._then = {"save": then, "discard": discarded}
         self._centre(self.unsaved, 460)
         self.dpg.configure_item(self.unsaved, show=True)
 
@@ -129,9 +118,9 @@ class Dialogs:
         return bool(self.dpg.is_item_shown(self.unsaved))
 
     def _unsaved_answer(self, answer: str) -> None:
-        then, self._then = self._then, None
+        then, self._then = (self._then or {}).get(answer), None
         self.dpg.configure_item(self.unsaved, show=False)
-        if then is not None and answer != "cancel":
+        if then is not None:
             self.app.act(self.app.answer_unsaved, answer, then)
 
     def _build_unsaved(self, app) -> None:
@@ -149,6 +138,38 @@ class Dialogs:
                                callback=lambda: self._unsaved_answer("discard"))
                 dpg.add_button(label="Cancel", width=110, tag="unsaved_cancel",
                                callback=lambda: self._unsaved_answer("cancel"))
+
+    # -- an export over existing files -------------------------------------------
+    def ask_replace(self, question: str, then) -> None:
+        """Replace / Cancel before an export over what is there; Cancel is the default (the
+        highlighted button, and what Enter or Escape answer)."""
+        self.dpg.set_value(self.replace_text, question)
+        self._replace_then = then
+        self._centre(self.replace, 500)
+        self.dpg.configure_item(self.replace, show=True)
+
+    def replace_visible(self) -> bool:
+        return bool(self.dpg.is_item_shown(self.replace))
+
+    def answer_replace(self, answer: str) -> None:
+        then, self._replace_then = self._replace_then, None
+        self.dpg.configure_item(self.replace, show=False)
+        if then is not None and answer == "replace":
+            self.app.act(self.app.answer_replace, then)
+
+    def _build_replace(self, app) -> None:
+        dpg = self.dpg
+        self._replace_then = None
+        with dpg.window(label="Replace?", modal=True, show=False, no_resize=True, width=500, autosize=True,
+                        no_close=True, tag="replace") as self.replace:
+            self.replace_text = dpg.add_text("", wrap=470)
+            dpg.add_spacer(height=6)
+            with dpg.group(horizontal=True):
+                dpg.add_button(label="Replace", width=110, tag="replace_yes",
+                               callback=lambda: self.answer_replace("replace"))
+                b = dpg.add_button(label="Cancel", width=110, tag="replace_cancel",
+                                   callback=lambda: self.answer_replace("cancel"))
+                dpg.bind_item_theme(b, app.themes["accent"])
 
     # -- messages --------------------------------------------------------------
     def alert_visible(self) -> bool:

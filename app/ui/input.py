@@ -134,6 +134,12 @@ class CanvasInput:
         if mod is not None:
             self._mods.add(mod)
             return
+        if key in (self.dpg.mvKey_Return, self.dpg.mvKey_Escape) and self.dialogs.replace_visible():
+            self.dialogs.answer_replace("cancel")         # the safe answer is the default one
+            return
+        if key == self.dpg.mvKey_Escape and self.dialogs.chooser_visible():
+            self.dialogs.close_choosers()
+            return
         if self._modal_open() or self._before_after(key, True):
             return
         name = self._key_names().get(key)

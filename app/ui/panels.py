@@ -166,8 +166,7 @@ class OutputPanel:
                                  "are blended point by point.")
             with dpg.group(horizontal=True):
                 self.path = dpg.add_input_text(default_value="", width=width - 70, hint="output file",
-                                               callback=lambda s, a: app.act(app.editor.set_setting,
-                                                                             export_path=a.strip()))
+                                               callback=lambda s, a: app.act(app.editor.set_export_path, a))
                 dpg.add_button(label="…", width=30, callback=lambda: app.act(app.dialogs.ask_export_path))
             with dpg.group(horizontal=True):
                 self.export = dpg.add_button(label="Export", width=80, callback=lambda: app.act(app.export))

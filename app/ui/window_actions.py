@@ -11,10 +11,14 @@ from __future__ import annotations
 class WindowActions:
     """Menus' and keys' actions that need the window, for ``EditorApp``."""
 
-    def _unless_unsaved(self, before: str, then) -> None:
-        """``then()`` now, or after Save / Discard when there are unsaved changes (Cancel: never)."""
+    def _unless_unsaved(self, before: str, then, discarded=None) -> None:
+        """``then()`` now, or after Save / Discard when there are unsaved changes (Cancel: never).
+
+        Discard runs ``discarded`` (default ``then``): the work is given up only by what
+        replaces it -- opening or a new session keep a copy in the recovery folder themselves --
+        so a file chooser cancelled after Discard leaves the work on screen, still unsaved."""
         if self.editor.dirty:
-            self.dialogs.ask_unsaved(before, then)
+            self.dialogs.ask_unsaved(before, then, discarded or then)
         else:
             then()
 
@@ -22,13 +26,7 @@ class WindowActions:
         """The question's answer; what comes next (a file chooser, quitting) runs once the
         question has left the screen."""
         if answer == "discard":
-            note = self.editor.discard_changes()
-
-            def go():
-                then()
-                if note:
-                    self.editor.say(f"{self.editor.status.text}{note}")
-            self._after_modal.append(go)
+            self._after_modal.append(then)
         elif answer == "save":
             if self.editor.save():
                 self._after_modal.append(then)
@@ -51,7 +49,13 @@ class WindowActions:
 
     def quit(self) -> None:
         """File > Quit, Ctrl+Q and the window's close button: asks first about unsaved work."""
-        self._unless_unsaved("quitting", self.dpg.stop_dearpygui)
+        self._unless_unsaved("quitting", self.dpg.stop_dearpygui, self._quit_discarding)
+
+    def _quit_discarding(self) -> None:
+        """Quit after Discard: the work no longer counts as unsaved (a copy stays in the recovery
+        folder's ``replaced/``), so no autosave is offered back next time."""
+        self.editor.discard_changes()
+        self.dpg.stop_dearpygui()
 
     def open_path(self, path: str) -> None:
         """Open ``path`` now (a chosen file; unsaved work before it is kept in the recovery folder)."""
@@ -96,7 +100,18 @@ class WindowActions:
         self._canvas_rev = -1
 
     def export(self) -> None:
-        self.editor.start_export(self.dpg.get_value(self.output.path))
+        """Export to the path field's file; anything already there is replaced only after the
+        user said so (Cancel is the default)."""
+        path = self.dpg.get_value(self.output.path)
+        question = self.editor.export_question(path)
+        if question:
+            self.dialogs.ask_replace(question, lambda: self.editor.start_export(path, replace=True))
+        else:
+            self.editor.start_export(path)
+
+    def answer_replace(self, then) -> None:
+        """Replace was chosen: the export starts once the question has left the screen."""
+        self._after_modal.append(then)
 
     def answer_recovery(self, item, answer: str) -> None:
         from app.document import recovery
