@@ -91,7 +91,8 @@ def choose_face(detections: list[Detection], at=None, where: str = "the image") 
     """The face the caller asks for: the largest, or the one at the point ``at``; ``NoFaceFound``
     if there is none."""
     if not detections:
-        raise NoFaceFound(f"no face found in {where} (place the landmarks by hand)")
+        raise NoFaceFound(f"no face found in {where}: mark its points by hand in `mien edit` (Landmarks mode, "
+                          "then File > Save landmarks beside the photo), or give them with --landmarks FILE")
     if at is None:
         return max(detections, key=lambda d: d.size)
     chosen = face_at(detections, at)

@@ -38,6 +38,8 @@ ACTIONS = (
     Action("save", "Save session", "File", "Ctrl+S", help="save the session", target="window",
            separator_before=True),
     Action("ask_save", "Save session as…", "File", "Ctrl+Shift+S", help="save as", target="window"),
+    Action("save_landmarks", "Save landmarks beside the photo", "File",
+           help="PHOTO.face80.json: mien landmark/sketch/animate read these points"),
     Action("export", "Export timeline", "File", target="window", separator_before=True),
     Action("quit", "Quit", "File", "Ctrl+Q", help="quit (asks first about unsaved changes)", target="window",
            separator_before=True),

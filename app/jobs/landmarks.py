@@ -162,7 +162,7 @@ def photo_landmarks(photo_path, image: np.ndarray, landmarks_path=None, landmark
     h, w = image.shape[:2]
     return Placement(np.asarray(mean_face(w, h), dtype=float), MEAN_FACE,
                      f"{reason[:1].upper()}{reason[1:]}{skipped}: placed the mean face, drag its points onto "
-                     "the face (Landmarks mode)", False)
+                     "the face (Landmarks mode), then File > Save landmarks beside the photo", False)
 
 
 def face_to_pick(faces, landmarks, position):
