@@ -41,8 +41,10 @@ def test_files_behave(display, tmp_path_factory):
     assert refusal["title"] == "Cannot export" and "does not exist" in refusal["text"] and not refusal["job"]
     assert refusal["progress"] == 0.0 and refusal["overlay"] == "failed"
     assert r["progress_done"] == "done" and r["export_path_setting"] == str(folder / "out" / "anim.gif")
-    assert r["perf_text_x"] < r["viewport_width"] - 100, "the timing stays on the status bar"
-    assert r["status_shown"].endswith("…") and len(r["status_shown"]) < 300
+    assert not r["two_faces_shown"].endswith("…"), "a two-line message of two faces fits the bar"
+    assert r["status_shown"].endswith("…") and len(r["status_shown"]) < 300 and not r["perf_beside_long"]
+    assert r["perf_text_x"] is not None and r["perf_text_x"] < r["viewport_width"] - 100, \
+        "the timing is back on the bar beside a short message"
     assert r["dirty_before_quit"] and "Save them before quitting?" in r["question"]
     assert r["running_after_cancel"], "Cancel keeps the editor open"
     assert r["returncode"] == 0 and "still_running" not in r, "Save on the close button's question quits"

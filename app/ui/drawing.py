@@ -153,8 +153,13 @@ class Redraw:
         colour = {"info": theme.TEXT, "warning": theme.WARNING, "error": theme.ERROR}[ed.status.level]
         small = self.fonts.get("small", 0)
         perf_width = (dpg.get_text_size(dpg.get_value(self.perf_text), font=small) or (0,))[0]
-        room = dpg.get_viewport_client_width() - perf_width - 40
-        dpg.set_value(self.status_text, self._clipped(ed.status.text, room))
+        full = dpg.get_viewport_client_width() - 40
+        # a message too long to stand beside the timing gets the whole bar (the timing steps
+        # aside until it is shorter); only what does not fit even then is cut (the whole message
+        # is in the tooltip and the dialogs)
+        beside = (dpg.get_text_size(ed.status.text) or (0,))[0] <= full - perf_width
+        dpg.configure_item(self.perf_text, show=beside)
+        dpg.set_value(self.status_text, self._clipped(ed.status.text, full - perf_width if beside else full))
         dpg.set_value(self.status_tip, ed.status.text)
         dpg.configure_item(self.status_text, color=colour)
         med, p95 = summary(self.update_ms)
