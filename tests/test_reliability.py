@@ -210,6 +210,6 @@ def test_a_bug_is_one_line_and_a_log_not_a_traceback(tmp_path, monkeypatch, caps
     monkeypatch.setattr(sketch_cmd, "sketch", lambda args: {}["missing"])
     code = main(["sketch", str(sample_photo()), "-o", str(tmp_path / "x.svg")])
     err = capsys.readouterr().err
-    assert code == 1 and "internal error (KeyError" in err and "Traceback" not in err
+    assert code == 70 and "internal error (KeyError" in err and "Traceback" not in err, "1 is a batch's partial failure"
     logs = list((tmp_path / "logs").iterdir())
     assert len(logs) == 1 and "Traceback" in logs[0].read_text()

@@ -22,7 +22,8 @@ def add_batch_options(p) -> None:
 
 
 def run_photo_batch(args, work, target_name, **options) -> int:
-    """Run ``work`` on every photo of ``args.photo`` into ``args.output``; exit 1 if any failed."""
+    """Run ``work`` on every photo of ``args.photo`` into ``args.output``; exit 1 if any failed
+    (the command line's exit statuses: ``app.cli.main``)."""
     from app.jobs.batch import photo_tasks, run_batch
     from app.progress import ProgressBar
 

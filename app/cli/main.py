@@ -6,7 +6,8 @@ only when that command runs, so ``mien --help`` answers quickly.
 
 Errors the user can act on (``MienError``, ``ValueError``, ``OSError`` on their files,
 an image the decoder rejects) are printed as one line naming the file and exit with
-status 2; anything else is a bug: one short line and the traceback in a log file (status 1).
+status 2; anything else is a bug: one short line and the traceback in a log file (status 70,
+``EX_SOFTWARE``).  Status 1 is kept for a folder batch in which some photos failed.
 """
 
 from __future__ import annotations
@@ -19,8 +20,9 @@ import threading
 from app import __version__
 from app.cli import commands
 
-EXIT_USAGE = 2
-EXIT_BUG = 1
+# 0 done; 1 a folder batch in which some photos failed, the others done (app.cli.batch)
+EXIT_USAGE = 2            # bad usage or input: one line
+EXIT_BUG = 70             # sysexits' EX_SOFTWARE: a bug, the traceback in a log file
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -52,8 +54,9 @@ def _terminate(signum, frame):
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run one command: 0 done, 1 a bug (a short line and a log file), 2 the input's fault (one
-    line), 130 / 143 interrupted / terminated.  Never a traceback on the terminal."""
+    """Run one command: 0 done, 1 some photos of a folder failed, 2 the input's fault (one line),
+    70 a bug (a short line and a log file), 130 / 143 interrupted / terminated.  Never a
+    traceback on the terminal."""
     import signal
 
     from app.runtime import configure_process
