@@ -1,38 +1,63 @@
 """Atomic writes: a file appears under its final name complete, or not at all.
 
 Every writer in Mien goes through ``atomic_path``: the data are written to a temporary
-file in the same folder (``.NAME.mien-XXXXXXXX.SUFFIX``), flushed, checked, and renamed
-over the target, so an error, a full disk or a kill never leaves a half-written file and
-never destroys the previous version of the user's file.
+file in the same folder (``.NAME.mien-HOST-PID-XXXXXXXX.SUFFIX``), flushed, checked, and
+renamed over the target, so an error, a full disk or a kill never leaves a half-written file
+and never destroys the previous version of the user's file.
 
 * The file gets the mode a normal write would (0666 less the umask: 0644 usually), not
   the private 0600 of ``mkstemp``.
 * A writer may pass ``verify(tmp)``: it runs before the rename and raises if the file is
   broken (an MP4 whose encoder failed at the end), so the old file stays.
-* A read-only target, or a folder in the target's place, is refused in one line.
-* Temporary files a killed process left next to the target, older than ``STALE_AFTER``
-  seconds, are removed (only names of this pattern for this target).
+* Only where a file may be (``app.outputs.check_target``): a read-only target, a folder, a
+  device, a named pipe or a socket in the target's place is refused in one line.
+* Temporary files a killed process left behind are removed by the next write to the same
+  target, and by a batch into the same folder (``sweep_folder``): at once when the name says
+  its writer ran on this machine (the same host and process namespace) and that process is
+  gone, else once they are ``STALE_AFTER`` seconds old (a writer on another machine sharing
+  the folder cannot be asked).  Only names of this pattern are touched.
 """
 
 from __future__ import annotations
 
 import contextlib
+import functools
+import hashlib
 import os
 import re
 import secrets
 import shutil
+import socket
 import stat
 import time
 from pathlib import Path
 from typing import Callable
 
+from app.outputs import check_target
+
 TEMP_MARK = "mien-"
 STALE_AFTER = 3600.0        # seconds: a temporary file this old belongs to no running writer
 _LEGACY_TEMP = re.compile(r"[a-z0-9_]{8}")      # names mkstemp gave in earlier versions
+# The part after ``.NAME.``: ``mien-`` + (this machine's tag, the writer's pid: since 2026-12) + 8 hex.
+_TEMP_MIDDLE = re.compile(r"(?:old\.)?mien-(?:(?P<host>[0-9a-f]{6})-(?P<pid>\d{1,10})-)?[0-9a-f]{8}")
+_ANY_TEMP = re.compile(r"\.(?P<base>.+?)\.(?P<middle>(?:old\.)?mien-(?:[0-9a-f]{6}-\d{1,10}-)?[0-9a-f]{8})"
+                       r"(?:\.[^.]*)?")
+
+
+@functools.lru_cache(maxsize=1)
+def machine_tag() -> str:
+    """Six hex digits naming this machine and process namespace: the host name, and on Linux
+    the pid namespace (containers on one host may share a name but not their process ids)."""
+    try:
+        namespace = os.readlink("/proc/self/ns/pid")
+    except OSError:
+        namespace = ""
+    return hashlib.sha1(f"{socket.gethostname()}/{namespace}".encode()).hexdigest()[:6]
 
 
 def temp_name(target: Path, suffix: str = "") -> str:
-    return f".{target.stem if suffix else target.name}.{TEMP_MARK}{secrets.token_hex(4)}{suffix}"
+    stem = target.stem if suffix else target.name
+    return f".{stem}.{TEMP_MARK}{machine_tag()}-{os.getpid()}-{secrets.token_hex(4)}{suffix}"
 
 
 def _is_temp_of(name: str, target: Path, suffix: str) -> bool:
@@ -45,50 +70,60 @@ def _is_temp_of(name: str, target: Path, suffix: str) -> bool:
     return middle.startswith(TEMP_MARK) or bool(_LEGACY_TEMP.fullmatch(middle))
 
 
-def sweep_stale_temps(target: Path, suffix: str = "", now: float | None = None) -> int:
-    """Remove this target's leftover temporary files and folders older than ``STALE_AFTER``."""
-    folder = target.parent if str(target.parent) else Path(".")
-    now = time.time() if now is None else now
-    removed = 0
+def _writer_alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
     try:
-        entries = list(folder.iterdir())
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError, OSError):
+        return True                     # someone else's process, or cannot tell: assume it writes
+    return True
+
+
+def _abandoned(name: str, info: os.stat_result, now: float) -> bool:
+    """Whether the temporary file ``name`` belongs to no writer any more: its writer's process on
+    this machine is gone, or (any writer, anywhere) it is older than ``STALE_AFTER``."""
+    found = _TEMP_MIDDLE.search(name)
+    if found and found.group("pid") and found.group("host") == machine_tag():
+        return not _writer_alive(int(found.group("pid")))
+    return now - info.st_mtime >= STALE_AFTER
+
+
+def _remove(entry: Path, now: float) -> int:
+    try:
+        info = entry.lstat()
+        if not _abandoned(entry.name, info, now):
+            return 0
+        if stat.S_ISDIR(info.st_mode):
+            shutil.rmtree(entry)
+        else:
+            entry.unlink()
+        return 1
     except OSError:
         return 0
-    for entry in entries:
-        if not _is_temp_of(entry.name, target, suffix):
-            continue
-        try:
-            info = entry.lstat()
-            if now - info.st_mtime < STALE_AFTER:
-                continue
-            if stat.S_ISDIR(info.st_mode):
-                shutil.rmtree(entry)
-            else:
-                entry.unlink()
-            removed += 1
-        except OSError:
-            continue
-    return removed
 
 
-def check_target(target: Path, folder_ok: bool = False) -> None:
-    """One line if ``target`` cannot be replaced: its folder missing or read-only, the target
-    read-only, or a folder where a file goes."""
+def _entries(folder: Path) -> list[Path]:
+    try:
+        return list(folder.iterdir())
+    except OSError:
+        return []
+
+
+def sweep_stale_temps(target: Path, suffix: str = "", now: float | None = None) -> int:
+    """Remove this target's abandoned temporary files and folders; returns how many."""
     folder = target.parent if str(target.parent) else Path(".")
-    if not folder.is_dir():
-        raise OSError(f"cannot write {target}: folder {folder} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise OSError(f"cannot write {target}: folder {folder} is not writable")
-    if target.is_dir() and not folder_ok:
-        raise OSError(f"cannot write {target}: it is a folder")
-    if target.exists() and not target.is_dir() and _read_only(target):
-        raise OSError(f"{target} is read-only: not replaced (make it writable or choose another name)")
+    now = time.time() if now is None else now
+    return sum(_remove(entry, now) for entry in _entries(folder) if _is_temp_of(entry.name, target, suffix))
 
 
-def _read_only(path: Path) -> bool:
-    """Not writable by us, or marked read-only for everyone (0444: root could write it, but the
-    owner said not to)."""
-    return not os.access(path, os.W_OK) or not (path.stat().st_mode & 0o222)
+def sweep_folder(folder: str | os.PathLike, now: float | None = None) -> int:
+    """Remove every abandoned temporary file and folder of Mien's pattern in ``folder`` (a batch
+    run skips outputs that exist, so their writes would never sweep them); returns how many."""
+    now = time.time() if now is None else now
+    return sum(_remove(entry, now) for entry in _entries(Path(folder)) if _ANY_TEMP.fullmatch(entry.name))
 
 
 def _create_private(folder: Path, name: str) -> Path:
@@ -119,6 +154,7 @@ def atomic_path(target: str | os.PathLike, suffix: str | None = None, verify: Ca
             raise OSError(f"writing {target} produced no data")
         if verify is not None:
             verify(tmp)
+        check_target(target)                # again: a long export gives time to put a pipe there
         os.replace(tmp, target)
     except OSError as exc:
         with contextlib.suppress(OSError):

@@ -3,7 +3,9 @@
 The command line (``mien``, ``python -m app``), and through it the editor and the
 benchmarks, call ``configure_process()`` before NumPy loads.  A program that only
 imports the library (``import app.animation``) keeps its own settings: these are
-choices for a process Mien runs, not for every importer.
+choices for a process Mien runs, not for every importer.  The processes Mien starts --
+a batch's workers (``die_with_parent``), ffmpeg (``dies_with_this_process``) -- end with
+the process that started them, however it ends.
 """
 
 from __future__ import annotations
@@ -49,3 +51,74 @@ def keep_freed_memory() -> None:
     m_trim_threshold, m_mmap_threshold = -1, -3     # glibc's <malloc.h>
     mallopt(m_mmap_threshold, 32 << 20)             # both: setting one alone turns off
     mallopt(m_trim_threshold, 64 << 20)             # glibc's adaptive thresholds (worse)
+
+
+# -- a child process never outlives the process it works for ----------------------------------
+PR_SET_PDEATHSIG = 1                    # <linux/prctl.h>
+PARENT_POLL_SECONDS = 0.5
+
+
+def _prctl():
+    """Linux's ``prctl`` through ctypes, or None elsewhere (or where it cannot be found)."""
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        import ctypes
+
+        return ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError, TypeError):
+        return None
+
+
+def die_with_parent(signum: int | None = None) -> None:
+    """Send this process ``signum`` (default SIGTERM) when its parent ends, however it ends.
+
+    A batch's worker processes wait on a pipe their parent feeds; when the parent is killed
+    (SIGKILL gives it no chance to stop them) nothing closes that pipe, and they would wait
+    forever, holding the parent's stdout and stderr.  Two watchers: Linux's
+    ``PR_SET_PDEATHSIG`` (the kernel sends the signal the moment the parent ends), and, on every
+    system, a thread polling ``os.getppid()`` every ``PARENT_POLL_SECONDS`` (an orphan is
+    adopted by another process, so its parent's id changes).  The signal's handler is the
+    process's own: a worker stops its photo and removes its temporary files.
+    """
+    import signal
+    import threading
+
+    signum = int(signal.SIGTERM if signum is None else signum)
+    parent = os.getppid()
+    prctl = _prctl()
+    if prctl is not None:
+        prctl(PR_SET_PDEATHSIG, signum, 0, 0, 0)
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            threading.Event().wait(PARENT_POLL_SECONDS)
+        os.kill(os.getpid(), signum)
+
+    threading.Thread(target=watch, name="mien-parent-watch", daemon=True).start()
+
+
+def dies_with_this_process():
+    """A ``preexec_fn`` for ``subprocess.Popen``: the child (ffmpeg) is killed when this process
+    -- strictly, the thread that starts it -- ends, even by SIGKILL; None where Linux's
+    ``prctl`` is missing (the child then ends when its stdin pipe closes).
+
+    ``prctl`` is looked up here, before the fork, so the child only makes one foreign call
+    between fork and exec (no import, no lock).  If this process ended before the child armed
+    the signal, the child exits at once.
+    """
+    import signal
+
+    prctl = _prctl()
+    if prctl is None:
+        return None
+    parent = os.getpid()
+    kill = int(signal.SIGKILL)
+
+    def arm() -> None:
+        prctl(PR_SET_PDEATHSIG, kill, 0, 0, 0)
+        if os.getppid() != parent:
+            os._exit(1)
+    return arm

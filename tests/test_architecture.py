@@ -19,8 +19,8 @@ APP = PROJECT_ROOT / "app"
 MAX_LINES = 400
 # Packages from the bottom up; a package imports only from packages before it.
 LAYERS = (
-    ("app", "app.errors", "app.limits", "app.atomic", "app.paths", "app.runtime", "app.display", "app.progress",
-     "app.wording"),
+    ("app", "app.errors", "app.limits", "app.atomic", "app.outputs", "app.paths", "app.runtime", "app.display",
+     "app.progress", "app.wording"),
     ("app.geometry", "app.schema", "app.json_text", "app.npz", "app.pca", "app.images"),
     ("app.landmarks",),
     ("app.data",),

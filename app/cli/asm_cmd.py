@@ -27,13 +27,13 @@ def landmark(args) -> int:
 def _landmark_folder(args) -> int:
     """``mien landmark DIR -o OUTDIR/``: every photo's points as OUTDIR/<stem>.face80.json."""
     from app.cli.batch import run_photo_batch
-    from app.jobs.landmark_file import landmark_into
+    from app.jobs.landmark_file import batch_target, landmark_into
 
     if not args.output:
         raise MienError("a folder of photos needs -o OUTDIR/ (one <stem>.face80.json per photo)")
     if args.show or args.all_faces:
         raise MienError("--show and --all-faces are for one photo")
-    return run_photo_batch(args, landmark_into, lambda p: p.stem + ".face80.json", model=args.model)
+    return run_photo_batch(args, landmark_into, batch_target, model=args.model)
 
 
 def _progress(message: str) -> None:
@@ -44,12 +44,14 @@ def train(args) -> int:
     import time
 
     from app.asm import Landmarker
+    from app.outputs import check_outputs
 
     out = Path(args.output)
     if out.suffix.lower() != ".npz":
         raise MienError(f"output {out} must end in .npz")
     if not out.parent.is_dir() and str(out.parent):
         raise MienError(f"cannot write {out}: folder {out.parent} does not exist")
+    check_outputs({"-o": out})                       # before hours of training
     t0 = time.perf_counter()
     if args.simulated:
         from app.asm.simulated import DEFAULT_SHARE_3D, train_simulated
@@ -76,8 +78,11 @@ def train(args) -> int:
 
 def evaluate(args) -> int:
     from app.asm.evaluate import cross_validate, evaluate_items, read_annotated
+    from app.outputs import check_outputs
 
     items, layout = read_annotated(args.images, None)
+    shape_files = [p.with_suffix(s) for p, _ in items for s in (".pts", ".json")]
+    check_outputs({"--json": args.json_out}, inputs=[args.model, *(p for p, _ in items), *shape_files])
     if args.limit is not None:
         items = items[: args.limit]
     if args.folds:

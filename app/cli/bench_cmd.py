@@ -19,11 +19,13 @@ def _print_section(name: str, figures: dict, indent: str = "  ") -> None:
 def bench(args) -> int:
     from app.atomic import write_text
     from app.bench import SECTIONS, machine, run_section
+    from app.outputs import check_outputs
 
     names = args.sections or list(SECTIONS)
     unknown = [n for n in names if n not in SECTIONS]
     if unknown:
         raise ValueError(f"unknown benchmark section {unknown[0]!r} (known: {', '.join(SECTIONS)})")
+    check_outputs({"--json": args.json_out})           # before minutes of measuring
     results = {"machine": machine()}
     _print_section("machine", results["machine"])
     for name in names:

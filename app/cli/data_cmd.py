@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 from app.errors import MienError
+from app.outputs import check_outputs
 
 
 def _check_output(path: str, suffix: str) -> Path:
@@ -19,6 +20,7 @@ def convert(args) -> int:
     from app.data.readers import read_ar22, read_ckplus, read_pts_pairs
 
     out = _check_output(args.output, ".npz")
+    check_outputs({"-o": out}, inputs=(args.path,))
     readers = {"ar22": lambda p: read_ar22(p), "ckplus": lambda p: read_ckplus(p),
                "pts-pairs": lambda p: read_pts_pairs(p, args.layout)}
     pairs = readers[args.source](args.path)
@@ -31,9 +33,11 @@ def convert(args) -> int:
 def simulate(args) -> int:
     from app.data.pairs import EXPRESSIONS
     from app.data.simulate.generator import SOURCES, simulate_database
+    from app.data.simulate.ict.basis import extract_path
     from app.limits import check_simulated_pairs
 
     out = _check_output(args.output, ".npz")
+    check_outputs({"-o": out}, inputs=(extract_path(),))      # the ICT heads it reads
     check_simulated_pairs(args.people, len(SOURCES) if args.source == "both" else 1, len(EXPRESSIONS),
                           len(args.intensities))
     pairs = simulate_database(args.people, args.seed, args.intensities, source=args.source)
@@ -51,6 +55,8 @@ def calibrate(args) -> int:
     from app.data.repeat_noise import format_repeat_rows, repeat_rows
     from app.data.simulate.generator import SOURCES, simulate_database, simulate_repeats
 
+    ar_files = sorted(Path(args.ar).rglob("*.pts")) if Path(args.ar).is_dir() else []
+    check_outputs({"--json": args.json_out}, inputs=ar_files)
     real = read_ar22(args.ar)
     real_first, real_second, repeated = read_ar22_repeats(args.ar)
     report, repeats = {}, {}
@@ -79,6 +85,7 @@ def extract_ict(args) -> int:
 
     kit = Path(args.kit) if args.kit else full_kit_path()
     out = _check_output(args.output, ".npz") if args.output else extract_path()
+    check_outputs({"-o": out}, inputs=(kit,))
     rows = write_extract(out, kit)
     print(f"wrote {out}: {rows.basis.n_rows} rows of the landmark table, {rows.basis.n_identity} identity modes, "
           f"{len(rows.basis.expression_names)} expression shapes (from {kit})")
@@ -97,6 +104,7 @@ def show(args) -> int:
 
     out = _check_output(args.output, ".png")
     path = Path(args.path)
+    check_outputs({"-o": out}, inputs=(path,))
     if path.suffix.lower() == ".npz":
         pairs = PairsArchive.load(path)
         image = pairs_grid(pairs, max_pairs=args.max)

@@ -28,10 +28,13 @@ def build(args) -> int:
     from app.animation import ExpressionModel, build_default_model, default_model_path, default_training_description
     from app.animation.evaluation import convert_pairs
     from app.data.pairs import PairsArchive
+    from app.outputs import check_outputs
 
     out = Path(args.output) if args.output else default_model_path()
     if out.suffix.lower() != ".npz":
         raise MienError(f"output {out} must end in .npz")
+    if out.parent.is_dir():                    # (a new folder is made below: nothing there to replace)
+        check_outputs({"-o": out}, inputs=(args.pairs,))
     if args.pairs:
         pairs = PairsArchive.load(args.pairs)
         if args.layout:
@@ -95,9 +98,12 @@ def _table(summary: dict) -> str:
 
 def evaluate(args) -> int:
     from app.atomic import write_text
+    from app.outputs import check_outputs
 
     if not args.pairs and not args.actions:
         raise MienError("give --pairs (the paper's experiments) or --actions PHOTOS (or both)")
+    check_outputs({"--json": args.json_out, "--plot": args.plot if args.pairs else None},
+                  inputs=(args.pairs, args.train_pairs))
     report: dict = {}
     if args.actions:
         report["actions"] = _actions(args.actions, args.limit)

@@ -11,7 +11,7 @@ def sketch(args) -> int:
     from app.sketch.extract import sketch_from_photo
     from app.sketch.export import check_output_folder
     from app.images import read_photo
-    from app.jobs.landmarks import photo_landmarks
+    from app.jobs.landmarks import photo_landmarks, side_file
     from app.sketch.render import render
     from app.sketch.svg import sketch_to_svg
     from app.sketch.view import View
@@ -19,7 +19,7 @@ def sketch(args) -> int:
     suffix = Path(args.output).suffix.lower()
     if suffix not in (".svg", ".png"):
         raise ValueError(f"cannot write {args.output}: the sketch is written as .svg or .png")
-    check_output_folder(args.output)
+    check_output_folder(args.output, inputs=(args.photo, args.landmarks, side_file(args.photo)))
     image = read_photo(args.photo)
     placement = photo_landmarks(args.photo, image, args.landmarks)
     neutral, source = placement.points, placement.source
@@ -79,16 +79,15 @@ def _animate_folder(args) -> int:
     """``mien animate DIR --expression happy -o OUTDIR/``: one animation per photo."""
     from app.animation import load_model
     from app.cli.batch import run_photo_batch
-    from app.jobs.animate import animate_into, check_label, check_numbers
+    from app.jobs.animate import animate_into, batch_target, check_label, check_numbers
 
     label = check_label(args.expression, load_model(args.expression_model))
-    suffix = "" if args.batch_format in ("png", "svg") else "." + args.batch_format
     frame_format = args.batch_format if args.batch_format in ("png", "svg") else "png"
     check_numbers(args.intensity, args.frames, args.fps, args.style, args.size)
     if args.landmarks or args.sketch_svg:
         raise ValueError("--landmarks and --sketch are for one photo (side files <stem>.face80.json are read)")
-    return run_photo_batch(args, animate_into, lambda p: f"{p.stem}_{label}{suffix}", expression=label,
-                           intensity=args.intensity, frames=args.frames, fps=args.fps, size=args.size,
-                           style=args.style, frame_format=frame_format, details=args.details,
+    return run_photo_batch(args, animate_into, lambda base: batch_target(base, label, args.batch_format),
+                           expression=label, intensity=args.intensity, frames=args.frames, fps=args.fps,
+                           size=args.size, style=args.style, frame_format=frame_format, details=args.details,
                            expression_model=args.expression_model, overwrite=args.overwrite)
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from app.jobs.landmarks import photo_landmarks
+from app.jobs.landmarks import hand_file, photo_landmarks, side_file
 from app.jobs.sketched import SketchedFace, head_view
 from app.limits import MAX_FPS, MAX_FRAMES, MAX_INTENSITY, MIN_FPS, check_export, number_in, whole_number
 
@@ -56,14 +56,15 @@ def check_numbers(intensity: float, frames: int, fps: float, style: str, size: i
 
 
 def check_options(output, intensity: float, frames: int, fps: float, style: str, frame_format: str,
-                  size: int = 512, overwrite: bool = False) -> str:
+                  size: int = 512, overwrite: bool = False, inputs=()) -> str:
     """Every cheap check of an animation's options, before any work; returns the output's kind.
-    ``overwrite``: frames may go into a folder that holds other files (``app.sketch.frame_folder``)."""
+    ``overwrite``: frames may go into a folder that holds other files (``app.sketch.frame_folder``);
+    ``inputs``: the files the animation is made from, which the output may not replace."""
     from app.sketch.export import check_output_folder, output_kind
 
     check_numbers(intensity, frames, fps, style, size)
     kind = output_kind(output, frame_format)
-    check_output_folder(output, frame_format, overwrite)
+    check_output_folder(output, frame_format, overwrite, inputs=inputs)
     return kind
 
 
@@ -97,7 +98,8 @@ def animate_photo(photo_path: str | Path, output: str | Path, expression: str, i
     from app.images import read_photo
 
     check_label(expression, model)
-    check_options(output, intensity, frames, fps, style, frame_format, size, overwrite)
+    inputs = (photo_path, landmarks_path, sketch_path, side_file(photo_path), hand_file(photo_path))
+    check_options(output, intensity, frames, fps, style, frame_format, size, overwrite, inputs)
     image = read_photo(photo_path)
     placement = photo_landmarks(photo_path, image, landmarks_path, landmarker=landmarker)
     head_view(placement.points, (image.shape[1], image.shape[0]), size)
@@ -107,6 +109,18 @@ def animate_photo(photo_path: str | Path, output: str | Path, expression: str, i
     result["landmarks"] = placement.source
     result["turned"] = placement.turned
     return result
+
+
+def batch_target(base: str, label: str, batch_format: str) -> str:
+    """A batch's output name for a photo (``base``: its stem, or its whole name when stems clash,
+    ``app.jobs.output_names``): ``base_label.gif`` / ``.mp4``, or the frame folder ``base_label``.
+    The label is a model's: checked to be a plain name, so it cannot lead outside the folder."""
+    from app.jobs.output_names import name_part
+
+    if batch_format not in ("gif", "mp4", "png", "svg"):
+        raise ValueError(f"unknown batch format {batch_format!r} (gif, mp4, png, svg)")
+    suffix = "" if batch_format in ("png", "svg") else "." + batch_format
+    return f"{base}_{name_part(label)}{suffix}"
 
 
 def animate_into(photo, target, expression_model=None, **options) -> str:

@@ -4,7 +4,13 @@
 its output, so it can cross into a worker process -- and goes on past a photo that fails
 (one line each), so one corrupt file never costs the other 99.  A second run skips every
 output already written (``overwrite=True`` redoes them): outputs are written atomically,
-so an output that exists is complete.
+so an output that exists is complete, and the summary counts as written only what is on
+disk.  Every photo of a folder gets an output name of its own (``output_bases``).
+
+The workers end with the batch, however it ends: Ctrl-C and SIGTERM stop them, and each
+watches its parent (``app.runtime.die_with_parent``), so a SIGKILL of the batch stops them
+too, each removing its photo's temporary files; a run into the same folder sweeps the
+temporary files a killed writer left (``app.atomic.sweep_folder``).
 
 The per-photo functions are plain ``f(photo, target, **options) -> str``; the same function
 runs under Dask (``client.map``) or Ray (``ray.remote(f)``) when a folder outgrows one
@@ -21,6 +27,9 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
+
+from app.atomic import sweep_folder
+from app.wording import shown_name
 
 MAX_JOBS = 64
 
@@ -47,38 +56,65 @@ class BatchResult:
                 f"{len(self.failed)} failed, in {self.seconds:.1f} s")
 
 
-def _run(task: Task) -> tuple[bool, str]:
-    """In a worker: the task's line, or the one-line reason it failed (never raises)."""
-    try:
-        return True, task.work(task.photo, task.target, **task.options)
-    except (ValueError, OSError) as exc:
-        text = str(exc).strip().splitlines()
-        return False, text[0] if text else type(exc).__name__
-    except Exception as exc:  # noqa: BLE001 -- a bug on one photo must not end the batch
-        return False, f"internal error ({type(exc).__name__}: {exc})"
+def _shown(message, photo: Path) -> str:
+    """The first line of ``message``, fit for a one-line report: the photo's path and name in it
+    escaped first (a newline in a file name must not cut the line), then everything else."""
+    text = str(message)
+    for raw in (str(photo), photo.name):
+        text = text.replace(raw, shown_name(raw))
+    lines = text.strip().splitlines()
+    return shown_name(lines[0]) if lines else ""
 
 
 class WorkerStopped(BaseException):
     """SIGTERM in a worker: its photo's job stops and cleans up (temporary files removed)."""
 
 
+_working = False            # in a worker: a photo's job is running (it has files to clean up)
+_in_worker = False
+
+
 def _stop_worker(signum, frame):
+    if not _working:
+        os._exit(128 + signum)          # between photos: nothing to clean up, and no one to tell
     raise WorkerStopped()
+
+
+def _run(task: Task) -> tuple[bool, str]:
+    """In a worker: the task's line, or the one-line reason it failed (never raises)."""
+    global _working
+    _working = True
+    try:
+        return True, _shown(task.work(task.photo, task.target, **task.options), task.photo)
+    except (ValueError, OSError) as exc:
+        return False, _shown(exc, task.photo) or type(exc).__name__
+    except Exception as exc:  # noqa: BLE001 -- a bug on one photo must not end the batch
+        return False, f"internal error ({type(exc).__name__}: {_shown(exc, task.photo)})"
+    except WorkerStopped:
+        if _in_worker:                  # the job has cleaned up on the way here: end quietly
+            os._exit(143)
+        raise
+    finally:
+        _working = False
 
 
 def _start_worker() -> None:
     """A worker process: Mien's process settings, OpenCV on one thread -- the workers are the
-    parallelism (OpenCV's own pool on the same cores only adds contention) -- and SIGTERM
-    turned into an exception, so that a stopped job removes its temporary files."""
+    parallelism (OpenCV's own pool on the same cores only adds contention) -- SIGTERM turned
+    into an exception, so that a stopped job removes its temporary files, and sent when the
+    parent ends."""
     import signal
 
     import cv2
 
-    from app.runtime import configure_process
+    from app.runtime import configure_process, die_with_parent
 
+    global _in_worker
+    _in_worker = True
     configure_process()
     cv2.setNumThreads(1)
     signal.signal(signal.SIGTERM, _stop_worker)
+    die_with_parent(signal.SIGTERM)
 
 
 def _os_threads() -> int:
@@ -116,6 +152,8 @@ def run_batch(tasks: list[Task], jobs: int = 1, overwrite: bool = False,
         raise ValueError(f"--jobs must be between 1 and {MAX_JOBS}, got {jobs}")
     started = time.perf_counter()
     result = BatchResult()
+    for folder in sorted({task.target.parent for task in tasks}):
+        sweep_folder(folder)                   # what a killed run left, even beside finished outputs
     todo = []
     for task in tasks:
         if not overwrite and task.target.exists():
@@ -125,10 +163,12 @@ def run_batch(tasks: list[Task], jobs: int = 1, overwrite: bool = False,
     total = len(todo)
 
     def record(task: Task, ok: bool, line: str) -> None:
+        if ok and not task.target.exists():     # the summary counts what is on disk
+            ok, line = False, f"{shown_name(task.target)} was not written (the job ended without it)"
         (result.done if ok else result.failed).append((task.photo, line))
         if log is not None:
-            named = task.photo.name in line
-            log(f"{task.photo.name}: {line}" if ok else f"error: {line}" if named else f"{task.photo.name}: error: {line}")
+            name = shown_name(task.photo.name)
+            log(f"{name}: {line}" if ok else f"error: {line}" if name in line else f"{name}: error: {line}")
         if progress is not None:
             progress(len(result.done) + len(result.failed), total)
 
@@ -153,12 +193,41 @@ def run_batch(tasks: list[Task], jobs: int = 1, overwrite: bool = False,
     return result
 
 
-def photo_tasks(folder, out_dir, work: Callable, target_name: Callable[[Path], str], **options) -> list[Task]:
-    """One task per photo of ``folder`` (by suffix, name order), writing into ``out_dir``."""
+def photo_tasks(folder, out_dir, work: Callable, target_name: Callable[[str], str], **options) -> list[Task]:
+    """One task per photo of ``folder`` (by suffix, name order), writing into ``out_dir``
+    ``target_name(base)``, ``base`` the photo's own name for outputs (``app.jobs.output_names``)."""
     from app.data.readers import photo_paths
+    from app.jobs.output_names import output_bases
 
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise ValueError(f"{out}: the output of a folder of photos must be a folder")
+    photos = photo_paths(folder)
+    bases = output_bases(photos)
+    tasks = [Task(work, photo, out / target_name(bases[photo]), options) for photo in photos]
+    _no_clash(tasks, photos if _same_folder(out, Path(folder)) else [])
     out.mkdir(parents=True, exist_ok=True)
-    return [Task(work, photo, out / target_name(photo), options) for photo in photo_paths(folder)]
+    return tasks
+
+
+def _no_clash(tasks: list[Task], photos_beside: list[Path]) -> None:
+    """One line if two tasks would write one file, or a task a photo of the folder (output into
+    the photos' own folder); names compared ignoring case, as a case-insensitive disk would."""
+    photo_names = {photo.name.casefold(): photo for photo in photos_beside}
+    targets: dict[str, Task] = {}
+    for task in tasks:
+        key = task.target.name.casefold()
+        if key in photo_names:
+            raise ValueError(f"{shown_name(task.target)} would replace the photo {shown_name(photo_names[key].name)}:"
+                             " choose another output folder")
+        if key in targets:
+            raise ValueError(f"{shown_name(targets[key].photo.name)} and {shown_name(task.photo.name)} would both "
+                             f"write {shown_name(task.target.name)}")
+        targets[key] = task
+
+
+def _same_folder(a: Path, b: Path) -> bool:
+    try:
+        return a.resolve() == b.resolve() or (a.exists() and a.samefile(b))
+    except OSError:
+        return False

@@ -39,11 +39,15 @@ def write_landmarks(photo, target=None, model=None, show=None, all_faces: bool =
     from app.data.shapes_io import write_json_shape, write_pts
     from app.images import read_photo
     from app.landmarks.draw import draw_shape
+    from app.outputs import check_outputs
 
     if target is not None:
         shape_target(target)
     if show and Path(show).suffix.lower() not in (".png", ".jpg", ".jpeg"):
         raise ValueError(f"--show {show} must end in .png or .jpg")
+    inputs = (photo, model)
+    first = shape_target(target, 1 if all_faces else None) if target is not None else None
+    check_outputs({"-o": first, "--show": show}, inputs)
     image = read_photo(photo)
     lm = _landmarker(model)
     try:
@@ -62,6 +66,7 @@ def write_landmarks(photo, target=None, model=None, show=None, all_faces: bool =
                      f"box x={x:.0f} y={y:.0f} w={w:.0f} h={h:.0f}{notes}")
         if target is not None:
             out = shape_target(target, k if all_faces else None)
+            check_outputs({"-o": out, "--show": show}, inputs)       # out_2.json ... too
             if out.suffix.lower() == ".pts":
                 write_pts(out, fit.points)
             else:
@@ -79,6 +84,14 @@ def write_landmarks(photo, target=None, model=None, show=None, all_faces: bool =
                 raise OSError(f"could not write {show}")
         lines.append(f"wrote {show}")
     return lines
+
+
+def batch_target(base: str) -> str:
+    """A batch's output name for a photo (``base``: its stem, or its whole name when stems clash,
+    ``app.jobs.output_names``): ``base.face80.json``, the side file ``mien animate`` reads."""
+    from app.jobs.landmarks import SIDE_SUFFIX
+
+    return base + SIDE_SUFFIX
 
 
 def landmark_into(photo, target, model=None) -> str:

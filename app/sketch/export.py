@@ -23,7 +23,7 @@ from typing import Callable, Iterable
 import numpy as np
 
 from app.atomic import atomic_path, check_target, write_text
-from app.sketch.frame_folder import FRAME_KINDS, check_frame_folder, write_frame_folder
+from app.sketch.frame_folder import FRAME_KINDS, check_frame_folder, frame_index, write_frame_folder
 
 KINDS = ("png", "svg", "gif", "mp4")
 
@@ -42,17 +42,32 @@ def output_kind(output: str | os.PathLike, frame_format: str = "png") -> str:
     raise ValueError(f"cannot write {output}: use a .gif or .mp4 file, or a folder (ending in /) for frames")
 
 
-def check_output_folder(output: str | os.PathLike, frame_format: str = "png", overwrite: bool = False) -> None:
+def check_output_folder(output: str | os.PathLike, frame_format: str = "png", overwrite: bool = False,
+                        inputs=()) -> None:
     """Fail before any work when the output cannot be written: its folder missing or read-only,
     a read-only file in its place, a folder where a file goes (an existing folder ``out.mp4``),
+    a device, a pipe, a socket, one of ``inputs`` or a folder holding one (``app.outputs``),
     a frame folder holding anything but this kind of frames (unless ``overwrite``)."""
     text = str(output)
     target = Path(text.rstrip("/\\") or ".")
     named_as_file = Path(text).suffix.lower() in (".gif", ".mp4", ".png", ".svg", ".jpg", ".jpeg")
     folder_ok = text.endswith(("/", os.sep)) or Path(text).suffix == "" or (target.is_dir() and not named_as_file)
-    check_target(target, folder_ok=folder_ok)
+    check_target(target, folder_ok=folder_ok, inputs=inputs)
     if folder_ok:
         check_frame_folder(target, frame_format, overwrite)
+        _no_input_among_frames(target, frame_format, inputs)
+
+
+def _no_input_among_frames(target: Path, frame_format: str, inputs) -> None:
+    """An input that is one of the frames the export replaces (``mien animate out/frame_0003.png
+    -o out/``) is refused: the export would replace what it is made from."""
+    if not target.is_dir():
+        return
+    for given in inputs:
+        if given is not None and frame_index(Path(given).name, frame_format) is not None \
+                and Path(given).resolve().parent == target.resolve():
+            raise OSError(f"cannot write frames to {target}: the input {given} is one of its frames "
+                          "(choose another folder)")
 
 
 def _tick(progress: Callable | None, i: int) -> None:

@@ -18,6 +18,7 @@ from typing import Callable, Iterable
 import numpy as np
 
 from app.atomic import atomic_path
+from app.runtime import dies_with_this_process
 
 H264_QUALITY_CRF = 15          # x264's constant rate factor (imageio-ffmpeg's quality 7)
 
@@ -100,8 +101,10 @@ def _ffmpeg_h264(frames, tmp: Path, fps: float, progress) -> int:
                                "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{w}x{h}", "-r", f"{fps:g}", "-i", "-",
                                "-an", "-c:v", "libx264", "-pix_fmt", "yuv420p", "-crf", str(H264_QUALITY_CRF),
                                "-f", "mp4", str(tmp)]
+                    # ffmpeg ends with this process, even killed by SIGKILL (else it would go on
+                    # encoding into the temporary file until it read the end of its input).
                     process = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
-                                               stderr=log)
+                                               stderr=log, preexec_fn=dies_with_this_process())
                 try:
                     process.stdin.write(rgb.tobytes())
                 except BrokenPipeError:
