@@ -57,7 +57,7 @@ class ToolPanel:
                 dpg.add_button(label="Reset", callback=lambda: app.act(app.editor.reset_landmarks))
             dpg.add_separator()
             _title(dpg, "EXPRESSION MIX", fonts)
-            self.weights = {}
+            self.weights, self.values = {}, {}
             for label in labels:
                 self._mix_row(label, label.capitalize(), width)
             units = app.editor.solver.action_units()
@@ -88,9 +88,11 @@ class ToolPanel:
                                     callback=lambda s, a, u: app.act(app.editor.apply_preset, u, 1.0))
             with dpg.tooltip(button):
                 dpg.add_text(f"{tip or text} alone; the slider mixes it with the others")
-            slider = dpg.add_slider_float(default_value=0.0, min_value=0.0, max_value=2.0, format="%.2f",
-                                          width=width - 118, tag=f"weight_{label}", user_data=label,
+            # the value stands beside the slider: inside it, the handle covers it near the middle
+            slider = dpg.add_slider_float(default_value=0.0, min_value=0.0, max_value=2.0, format="",
+                                          width=width - 156, tag=f"weight_{label}", user_data=label,
                                           callback=lambda s, a, u: app.act(app.editor.set_mix_weight, u, a))
+            self.values[label] = dpg.add_text("0.00", tag=f"weight_value_{label}", color=theme.TEXT_DIM)
         with dpg.item_handler_registry() as handlers:
             dpg.add_item_deactivated_after_edit_handler(callback=lambda: app.act(app.editor.end_slider))
         dpg.bind_item_handler_registry(slider, handlers)
@@ -107,8 +109,11 @@ class ToolPanel:
         dpg.set_value(self.mirror, s.settings.mirror)
         for label, slider in self.weights.items():
             weight = s.mix.weight(label) if s.mix is not None else 0.0
-            if not dpg.is_item_active(slider):
+            if dpg.is_item_active(slider):
+                weight = dpg.get_value(slider)           # the value under the mouse, as it is pulled
+            else:
                 dpg.set_value(slider, weight)
+            dpg.set_value(self.values[label], f"{weight:.2f}")
             dpg.bind_item_theme(f"preset_{label}", self.app.themes["accent"] if weight > 0 else 0)
         dpg.set_value(self.method, METHOD_LABELS[s.method])
         n = len(s.controls)
