@@ -159,15 +159,23 @@ class LineSolver:
         self.vertex_points = exact[:, :3].astype(np.intp)                # vertex, segment start, end
         self.vertex_sign, self.vertex_allowed = exact[:, 3], exact[:, 4]
         self.vertex_bounds = exact[:, 5:].astype(np.intp)
+        # Vertices whose test is one quadratic on the lines solved (``line_screen``: the vertex's x
+        # always on its segment, the segment always one way round): ``side * gap > 0``.
+        self.plain_points, self.plain_sign = np.zeros((0, 3), np.intp), np.zeros(0)
+        self.plain_allowed, self.plain_side = np.zeros(0), np.zeros(0)
         self._jaw_tables(plan, allowed)
-        self.prior_matrix = test.bounds.matrix_t
-        self.prior_offset = test.neutral.reshape(-1) @ test.bounds.matrix_t + test.bounds.offset
+        # The prior as one-sided conditions, positive where they fail: ``face @ matrix - offset``,
+        # every coefficient against its highest value, then against its lowest (sign turned).
+        k, base = test.bounds.matrix_t, test.neutral.reshape(-1) @ test.bounds.matrix_t + test.bounds.offset
+        self.prior_matrix = np.concatenate([k, -k], 1)
+        self.prior_offset = np.concatenate([base + test.bounds.high, -base - test.bounds.low])
         self.contact_points = np.unique(self.contacts)             # their rows of the prior: test's
-        self.contact_prior = test.contact_matrix_t
-        self.low, self.high = test.bounds.low, test.bounds.high
+        self.contact_prior = np.ascontiguousarray(self.prior_matrix[test.contact_columns])
 
     def _jaw_tables(self, plan, allowed) -> None:
         self.contour = plan.contour
+        self.jaw_rows = None        # every row of the jaw's certificate (``line_screen`` keeps fewer)
+        self.jaw_holds_everywhere = False       # ``line_screen``: the certificate holds at every start
         if self.contour is not None:
             self.turn_back_cosine = TURN_BACK_COSINE - allowed[np.nonzero(plan.checks == 3)[0][1]]
 
@@ -198,96 +206,133 @@ class LineSolver:
         """Lines (L, N, 2) -> (t, natural, lapse, faces).
 
         The faces are natural up to t (L,) (1: the whole line, or a natural end -- followed in
-        full, as ``closest_natural`` always did); natural is False where ``start`` itself is not; where ``lapse`` is finite the jaw's certificate lapsed there, before
-        anything else failed: the faces are natural up to it, and beyond only the exact test
-        knows.  ``faces`` (L, N, 2) are the faces at t, contacts resolved.
+        full, as ``closest_natural`` always did); natural is False where ``start`` itself is not;
+        where ``lapse`` is finite the jaw's certificate lapsed there, before anything else
+        failed: the faces are natural up to it, and beyond only the exact test knows.
+        ``faces`` (L, N, 2) are the faces at t, contacts resolved.
         """
         starts = np.ascontiguousarray(starts, dtype=float).view(complex)[..., 0]
         steps = np.ascontiguousarray(ends, dtype=float).view(complex)[..., 0] - starts
         m = len(starts)
         raw = np.concatenate([starts, steps])
-        contacts = self._below(self.contacts.T, self.contact_allowed, raw)
-        # The pieces: between 0, the roots of the contacts' quadratics and 1, every piece of every
-        # line solved at once (a line's first failure is its earliest piece's).
-        cuts = np.concatenate([np.where((r > 0.0) & (r < 1.0), r, 1.0) for r in _roots(*contacts)], 1)
-        if (cuts < 1.0).any():
-            cuts = np.sort(cuts, 1)
-            edges = np.concatenate([np.zeros((m, 1)), cuts, np.ones((m, 1))], 1)
-            line, k = np.nonzero(edges[:, 1:] > edges[:, :-1])
-            lo, hi = edges[line, k], edges[line, k + 1]
-        else:
-            line, lo, hi = np.arange(m), np.zeros(m), np.ones(m)
+        contacts = self._below(self.contacts.T, self.contact_allowed, raw) if len(self.contacts) else None
+        line, lo, hi, first = self._pieces(contacts, m)
+        split = first is not None
         middle = 0.5 * (lo + hi)[:, None]
-        pressed = contacts[0][line] + middle * (contacts[1][line] + middle * contacts[2][line]) > 0.0
-        both = np.concatenate([line, line + m])
-        sd = raw[both]
-        z = sd[..., None].view(float).reshape(len(both), -1) @ self.prior_matrix
+        sd = raw[np.concatenate([line, line + m])] if split else raw
+        z = sd[..., None].view(float).reshape(len(sd), -1) @ self.prior_matrix
         z[:len(line)] -= self.prior_offset
-        if pressed.any():
-            sd = self._resolved(sd, np.concatenate([pressed, pressed]))
-            moved = (sd - raw[both])[:, self.contact_points]
-            z += moved[..., None].view(float).reshape(len(both), -1) @ self.contact_prior
+        if contacts is not None:
+            pressed = contacts[0][line] + middle * (contacts[1][line] + middle * contacts[2][line]) > 0.0
+            if pressed.any():
+                resolved = self._resolved(sd, np.concatenate([pressed, pressed]))
+                moved = (resolved - sd)[:, self.contact_points]
+                z += moved[..., None].view(float).reshape(len(sd), -1) @ self.contact_prior
+                sd = resolved
         jaw, jaw_holds = self._jaw(raw)
-        when, at_lo, lapsed, end = self._piece(sd, z, lo, hi, tuple(c[line] for c in jaw))
-        t, lapse = np.full(m, np.inf), np.where(jaw_holds, np.inf, 0.0)
-        np.minimum.at(t, line, when)
-        np.minimum.at(lapse, line, lapsed)
-        natural = ~np.isin(np.arange(m), line[(when <= 0.0) & at_lo])
-        end_natural = np.isin(np.arange(m), line[end]) & natural
+        when, at_lo, lapsed, end = self._piece(sd, z, lo, hi, tuple(c[line] for c in jaw) if split else jaw)
+        start_fails = (when <= 0.0) & at_lo                 # only a line's first piece starts at 0
+        if split:                                           # a line's pieces are consecutive rows
+            t, lapse = np.minimum.reduceat(when, first), np.minimum.reduceat(lapsed, first)
+            natural = ~np.logical_or.reduceat(start_fails, first)
+            end = np.logical_or.reduceat(end, first)
+        else:
+            t, lapse, natural = when, lapsed, ~start_fails
+        lapse = np.where(jaw_holds, lapse, 0.0)
+        end_natural = end & natural
         lapse = np.where((lapse <= t) & ~end_natural, lapse, np.inf)
         t = np.where(np.isfinite(t) & ~end_natural, np.maximum(t - BACKOFF, 0.0), 1.0)
         t = np.where(np.isfinite(lapse), lapse, t)
         at = t[:, None]
-        pressed = contacts[0] + at * (contacts[1] + at * contacts[2]) > 0.0
-        sd = self._resolved(raw, np.concatenate([pressed, pressed]))
-        faces = (sd[:m] + at * sd[m:])[..., None].view(float)
+        if contacts is not None:
+            pressed = contacts[0] + at * (contacts[1] + at * contacts[2]) > 0.0
+            raw = self._resolved(raw, np.concatenate([pressed, pressed]))
+        faces = (raw[:m] + at * raw[m:])[..., None].view(float)
         return t, natural, lapse, faces
+
+    @staticmethod
+    def _pieces(contacts, m):
+        """The pieces of the lines: between 0, the roots of the contacts' quadratics and 1, every
+        piece of every line solved at once (a line's first failure is its earliest piece's).
+        (line of each piece, lo, hi, the first piece of each line -- None: one piece per line)."""
+        if contacts is not None:
+            cuts = np.concatenate([np.where((r > 0.0) & (r < 1.0), r, 1.0) for r in _roots(*contacts)], 1)
+            if (cuts < 1.0).any():
+                edges = np.concatenate([np.zeros((m, 1)), np.sort(cuts, 1), np.ones((m, 1))], 1)
+                line, k = np.nonzero(edges[:, 1:] > edges[:, :-1])
+                first = np.flatnonzero(np.diff(line, prepend=-1))
+                return line, edges[line, k], edges[line, k + 1], first
+        return np.arange(m), np.zeros(m), np.ones(m), None
 
     def _piece(self, sd, z, lo, hi, jaw):
         """The first failure in [lo, hi] of the lines ``sd`` (2L, N; contacts resolved) with their
-        prior coefficients ``z`` (2L, M): (t, ``inf`` where none; whether the face at t itself
+        prior conditions ``z`` (2L, C): (t, ``inf`` where none; whether the face at t itself
         fails; where the jaw's certificate lapses before, ``inf`` where it does not; whether the
         piece ends the line with a natural face)."""
         n = len(sd) // 2
         zs, zd = z[:n], z[n:]
-        below = self._below(self.below_points, self.below_allowed, sd)
-        zero = np.zeros_like(zs)
-        c = [np.concatenate(parts, 1) for parts in ((zs - self.high, self.low - zs, below[0], jaw[0]),
-                                                    (zd, -zd, below[1], jaw[1]), (zero, zero, below[2], jaw[2]))]
+        families = [(zs, zd, np.zeros_like(zs))]
+        if len(self.plain_points):
+            families.append(self._plain(sd[:n], sd[n:]))
+        if self.below_points.shape[1]:
+            families.append(self._below(self.below_points, self.below_allowed, sd))
+        if jaw[0].shape[1]:
+            families.append(jaw)
+        c = [np.concatenate([f[k] for f in families], 1) if len(families) > 1 else families[0][k] for k in range(3)]
         when, at_lo = first_positive(*c, lo[:, None], hi[:, None])
-        failing = 2 * zs.shape[1] + self.n_failing
+        failing = zs.shape[1] + len(self.plain_points) + self.n_failing
         bounds = failing + self.below_points.shape[1] - self.n_failing
-        first = when[:, :failing].argmin(1)
-        rows = np.arange(n)
-        best, best_closed = when[rows, first], at_lo[rows, first]
-        bound = when[:, failing:bounds]
-        needed = (np.isfinite(bound) & (bound <= best[:, None]))[:, self.vertex_bounds].any(-1)
-        if needed.any():
-            brow, brow_closed = self._brow(sd[:n], sd[n:], lo, hi, needed)
-            better = brow < best
-            best, best_closed = np.where(better, brow, best), np.where(better, brow_closed, best_closed)
+        if failing:
+            first = when[:, :failing].argmin(1)
+            rows = np.arange(n)
+            best, best_closed = when[rows, first], at_lo[rows, first]
+        else:
+            best, best_closed = np.full(n, np.inf), np.zeros(n, bool)
+        if len(self.vertex_bounds):
+            bound = when[:, failing:bounds]
+            needed = (np.isfinite(bound) & (bound <= best[:, None]))[:, self.vertex_bounds].any(-1)
+            if needed.any():
+                brow, brow_closed = self._brow(sd[:n], sd[n:], lo, hi, needed)
+                better = brow < best
+                best, best_closed = np.where(better, brow, best), np.where(better, brow_closed, best_closed)
         lapse = when[:, bounds:].min(1, initial=np.inf)
         # The end itself: a natural end is followed in full, whatever the way there (as the
         # guard always did); the jaw's certificate failing there counts as not natural.
         positive = c[0] + c[1] + c[2] > 0.0
         end = (hi >= 1.0) & ~positive[:, :failing].any(1) & ~positive[:, bounds:].any(1)
-        bound_end = positive[:, failing:bounds][:, self.vertex_bounds].any(-1) & end[:, None]
-        if bound_end.any():
-            ones = np.ones(n)
-            end &= np.isinf(self._brow(sd[:n], sd[n:], ones, ones, bound_end)[0])
+        if len(self.vertex_bounds):
+            bound_end = positive[:, failing:bounds][:, self.vertex_bounds].any(-1) & end[:, None]
+            if bound_end.any():
+                ones = np.ones(n)
+                end &= np.isinf(self._brow(sd[:n], sd[n:], ones, ones, bound_end)[0])
         return best, best_closed, np.where(lapse <= best, lapse, np.inf), end
+
+    def _vertex_terms(self, s, d, points, line=slice(None)):
+        """Along the lines (starts s, steps d, (L, N)) for vertex rows ``points`` (V, 3: vertex,
+        segment start, end): the quadratics of the segment's run, ``cross(segment, vertex)`` and
+        the vertex's x from either end, each (3, L, V) -- or (3, V) for one line per row."""
+        v, a, c = points[:, 0], points[:, 1], points[:, 2]
+        corner = s[line, self.left] - s[line, self.right], d[line, self.left] - d[line, self.right]
+        if isinstance(line, slice):         # every row on every line: (L, 1) against (L, V)
+            corner = tuple(x[:, None] for x in corner)
+        segment = s[line, c] - s[line, a], d[line, c] - d[line, a]
+        vertex = s[line, v] - s[line, a], d[line, v] - d[line, a]
+        rest = s[line, c] - s[line, v], d[line, c] - d[line, v]
+        run = np.stack(_product(*corner, *segment)).real
+        before, after = (np.stack(_product(*corner, *x)).real for x in (vertex, rest))
+        return run, np.stack(_product(*segment, *vertex)).imag, before, after
+
+    def _plain(self, s, d):
+        """(c0, c1, c2), each (L, G): the plain vertex rows, positive where they fail."""
+        run, cross, _, _ = self._vertex_terms(s, d, self.plain_points)
+        gap = self.plain_side * (self.plain_sign * cross - self.plain_allowed * run)
+        return tuple(gap)
 
     def _brow(self, s, d, lo, hi, needed):
         """The exact brow test of the vertex rows ``needed`` (L, V): (t, closed) per line."""
         line, row = np.nonzero(needed)
-        v, a, c = (self.vertex_points[row, k] for k in range(3))
-        corner = s[line, self.left] - s[line, self.right], d[line, self.left] - d[line, self.right]
-        segment = s[line, c] - s[line, a], d[line, c] - d[line, a]
-        vertex = s[line, v] - s[line, a], d[line, v] - d[line, a]
-        rest = s[line, c] - s[line, v], d[line, c] - d[line, v]
-        run = np.stack(_product(*corner, *segment)).real                 # the segment's x extent
-        gap = self.vertex_sign[row] * np.stack(_product(*segment, *vertex)).imag - self.vertex_allowed[row] * run
-        before, after = (np.stack(_product(*corner, *x)).real for x in (vertex, rest))
+        run, cross, before, after = self._vertex_terms(s, d, self.vertex_points[row], line)
+        gap = self.vertex_sign[row] * cross - self.vertex_allowed[row] * run
         when, closed = first_violation(np.stack([gap, run, before, after], 1), lo[line], hi[line], _brow_violated)
         t = np.full(len(s), np.inf)
         np.minimum.at(t, line, when)
@@ -301,14 +346,25 @@ class LineSolver:
         around the viewpoint, less than a turn in all, every segment pointing forward of the one
         before.  The jaw holds no contact, so no piece changes it."""
         m = len(raw) // 2
-        if self.contour is None:
+        none = self.jaw_rows is not None and not len(self.jaw_rows)        # no row can lapse
+        if self.contour is None or (none and self.jaw_holds_everywhere):
             return (np.zeros((m, 0)),) * 3, np.ones(m, bool)
         jaw = raw[:, self.contour]
         view = jaw - (raw[:, self.right] + VIEWPOINT * (raw[:, self.left] - raw[:, self.right]))[:, None]
+        if none:                                                              # only the starts
+            return (np.zeros((m, 0)),) * 3, self._jaw_holds(np.conj(view[:m, :-1]) * view[:m, 1:])
         segment = np.diff(jaw, axis=1)
         turn = _product(view[:m, :-1], view[m:, :-1], view[:m, 1:], view[m:, 1:])
         forward = _product(segment[:m, :-1], segment[m:, :-1], segment[:m, 1:], segment[m:, 1:])
         sign = np.sign(turn[0].imag[:, :1])
-        holds = ((sign * turn[0].imag > 0).all(1) & (np.abs(np.angle(turn[0]).sum(1)) < 2 * np.pi)
-                 & (self.turn_back_cosine < 0.0))
-        return tuple(np.concatenate([-sign * a.imag, -b.real], 1) for a, b in zip(turn, forward)), holds
+        rows = tuple(np.concatenate([-sign * a.imag, -b.real], 1) for a, b in zip(turn, forward))
+        if self.jaw_rows is not None:
+            rows = tuple(r[:, self.jaw_rows] for r in rows)
+        return rows, self._jaw_holds(turn[0])
+
+    def _jaw_holds(self, turn: np.ndarray) -> np.ndarray:
+        """Whether the certificate holds for the jaws whose consecutive view vectors' products
+        are ``turn`` (L, J - 1): the same way round at every step, less than a turn in all."""
+        sign = np.sign(turn.imag[:, :1])
+        return ((sign * turn.imag > 0).all(1) & (np.abs(np.angle(turn).sum(1)) < 2 * np.pi)
+                & (self.turn_back_cosine < 0.0))

@@ -234,17 +234,19 @@ def _judged_grid_search(test: NaturalnessTest, start: np.ndarray, end: np.ndarra
     return NaturalFace(full, 1.0) if not reasons else _grid_search(test, start, end)
 
 
-def natural_along(starts: np.ndarray, ends: np.ndarray, test: NaturalnessTest, exact: bool = True) -> list[NaturalFace]:
+def natural_along(starts: np.ndarray, ends: np.ndarray, test: NaturalnessTest, exact: bool = True,
+                  line=None) -> list[NaturalFace]:
     """For each line ``f(t) = start + t (end - start)`` of ``starts``, ``ends`` (L, N, 2), the
     natural face furthest along it, t in [0, 1], without judging why ``end`` was refused
     (``reasons`` stay empty; ``closest_natural`` says why).
 
     ``exact``: solved in closed form, every line at once (``LineSolver``); False: the reference
-    grid search, line by line.
+    grid search, line by line.  ``line``: the test's ``LineSolver`` with only the conditions
+    that can fail on these lines (``line_screen.screened``); default all of them.
     """
     if not (exact and test.line.exact):
         return [_judged_grid_search(test, s, e) for s, e in zip(starts, ends)]
-    t, natural, lapse, faces = test.line.solve(starts, ends)
+    t, natural, lapse, faces = (line or test.line).solve(starts, ends)
     return [_grid_search(test, starts[k], ends[k], float(lapse[k])) if np.isfinite(lapse[k])   # the jaw: exact test
             else NaturalFace(faces[k], float(t[k]), natural=bool(natural[k])) for k in range(len(t))]
 

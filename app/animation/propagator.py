@@ -22,6 +22,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from app.animation.line_screen import screened
 from app.animation.methods import get_method
 from app.animation.naturalness import NaturalFace, judge_drag, natural_along
 from app.animation.node_solver import SolverSettings
@@ -35,6 +36,8 @@ SOLVERS = ("exact", "paper-gd")
 LINE_SEARCHES = ("exact", "grid")   # the guard's line search: closed form, or the reference grid
 SETTING_NAMES = ("sigma_control", "sigma_estimate", "sigma_x0", "keep_identity", "read_out")
 PART_PASSES = 2     # rounds of moving held-back parts on one at a time (``_part_by_part``)
+SPECULATED = 3      # parts whose lines are solved in one batch from every start they can leave
+NO_MOVE = 1e-4      # a part moved on by less than this share of its drag did not move (invisible)
 # The parts together stop this share of their way inside the boundary before they are moved on
 # one at a time: on the boundary, the part that stopped them pushes the rest back at once (the
 # grid search's resolution, where its answers stopped, kept that room).
@@ -222,57 +225,95 @@ class Propagator:
         parts = np.unique(groups)
         # Every part alone and the whole drag start at rest: one batch of lines.
         ends = [solve(np.where((groups == g)[:, None], targets, rest))[0] for g in parts] if len(parts) > 1 else []
+        # Every line below runs through the faces of the parts moved their own shares of the way:
+        # only the conditions that can fail on them are solved (``line_screen``).
+        basis = np.stack([at_rest] + [e - at_rest for e in (ends or [face])])
+        line = screened(test.line, basis) if self.exact_lines and test.line.exact else None
         lines = natural_along(np.repeat(at_rest[None], len(ends) + 1, 0), np.stack(ends + [face]), test,
-                              self.exact_lines)
+                              self.exact_lines, line)
         whole = NaturalFace(lines[-1].face, lines[-1].followed, reasons, lines[-1].natural)
         if len(parts) > 1:
             fractions = np.ones(len(idx))
             for g, alone in zip(parts, lines):
                 fractions[groups == g] = alone.followed
             joint, _ = solve(rest + fractions[:, None] * (targets - rest))
-            together = natural_along(at_rest[None], joint[None], test, self.exact_lines)[0]
+            together = natural_along(at_rest[None], joint[None], test, self.exact_lines, line)[0]
             if together.natural and self.exact_lines and JOINT_MARGIN < together.followed < 1.0:
                 t = together.followed - JOINT_MARGIN
                 inside = test.resolve_contacts((at_rest + t * (joint - at_rest))[None])[0][0]
                 together = NaturalFace(inside, t)
             if together.natural:
-                best, share = self._part_by_part(together, together.followed * fractions, groups, rest,
-                                                 targets, solve, test)
+                best, share = self._part_by_part(together, together.followed * fractions, groups, basis, test,
+                                                 line)
         if best is None or share.min() < 1.0:         # every part as far as the whole stays natural
             if best is None or whole.followed * wanted.sum() > share @ wanted:
                 best, share = whole, np.full(len(idx), whole.followed)
         followed = float(share @ wanted / wanted.sum()) if wanted.sum() > 0 else 1.0
         return Propagation(best.face, min(followed, 1.0 - 1e-9), best.natural, reasons, sweeps)
 
-    def _part_by_part(self, found, share, groups, rest, targets, solve, test):
+    def _part_by_part(self, found, share, groups, basis, test, line):
         """Move each part held back further on, one at a time with the others kept, as far as
         the face stays natural (``PART_PASSES`` rounds over the parts); ``found`` is the natural
-        face of the controls at ``share`` of their way.  Returns the face and the shares.
+        face of the controls at ``share`` of their way; the face of shares s is ``basis[0] +
+        sum_g s_g basis[g]`` (the parts' own drags, in the order of ``groups``' parts).  Returns
+        the face and the shares.
 
-        The parts' lines from the same shares are solved as one batch; a part that moves changes
-        where the next ones start, so the parts after it are solved again from there -- the
-        answer is the one part after part would give."""
+        A part that moves changes where the next ones start.  Most go all the way or not at all,
+        so the lines of the next ``SPECULATED`` parts are solved as one batch from every start
+        those outcomes can give (``_speculated``), and read in order; only a part that stops
+        part of the way sends the parts after it to a new batch from there -- the answer is the
+        one part after part would give.  A move on of less than ``NO_MOVE`` of a part's drag is none:
+        on the boundary where the last part stopped the next ones can only creep, and each creep
+        would cost a batch (half the moves, measured; at most 0.01 px for a drag of 100 px).  A
+        part tried from the shares as they still are is not tried again: it would not move."""
         share = share.copy()
+        depth = SPECULATED if self.exact_lines else 1         # the grid's lines are dear: one at a time
+        parts, first = np.unique(groups, return_index=True)
+        tried = set()           # parts that cannot move from the shares as they are: tried from them
         for _ in range(PART_PASSES):
-            moved = False
-            pending = [g for g in np.unique(groups) if share[groups == g].min() < 1.0]
+            pending = [g for g in parts if share[groups == g].min() < 1.0]
             while pending:
-                start, _ = solve(rest + share[:, None] * (targets - rest))
-                ends = [solve(rest + np.where(groups == g, 1.0, share)[:, None] * (targets - rest))[0]
-                        for g in pending]
-                steps = natural_along(np.repeat(start[None], len(ends), 0), np.stack(ends), test, self.exact_lines)
-                done = pending
-                pending = []
-                for k, (g, step) in enumerate(zip(done, steps)):
-                    if step.natural and step.followed > 0:
-                        part = groups == g
+                while pending and pending[0] in tried:          # nothing moved since: it would not
+                    pending = pending[1:]
+                if not pending:
+                    break
+                head, pending = pending[:depth], pending[depth:]
+                shares, plans = self._speculated(share, groups, head)
+                faces = basis[0] + (shares[:, first] @ basis[1:].reshape(len(parts), -1)).reshape((-1,) + basis[0].shape)
+                steps = natural_along(faces[plans[:, 0]], faces[plans[:, 1]], test, self.exact_lines, line)
+                at = 0                          # the start the outcomes so far gave: parts at their ends
+                for j, g in enumerate(head):
+                    step, part = steps[(1 << j) - 1 + at], groups == g
+                    if g in tried:
+                        continue
+                    if step.natural and step.followed >= 1.0:
+                        found, share[part], at, tried = step, 1.0, at | (1 << j), set()
+                    elif step.natural and step.followed * (1.0 - share[part].min()) > NO_MOVE:
+                        found, tried = step, {g}        # stopped where it cannot go on from
                         share[part] += step.followed * (1.0 - share[part])
-                        found, moved = step, True
-                        pending = done[k + 1:]
+                        pending = head[j + 1:] + pending
                         break
-            if not moved:
+                    else:
+                        tried.add(g)
+            if not [g for g in parts if share[groups == g].min() < 1.0 and g not in tried]:
                 break
         return found, share
+
+    @staticmethod
+    def _speculated(share, groups, head):
+        """The shares of every start ``head``'s parts can leave (each part before at its end or
+        where it was: bit j of the start's number set when head[j] went all the way) and the line
+        of each part from each start before it: (shares (S, C), plans (L, 2) indices into them:
+        start, end), line ``2^j - 1 + start`` for part j."""
+        shares = []
+        for start in range(1 << len(head)):
+            s = share.copy()
+            for j, g in enumerate(head):
+                if start >> j & 1:
+                    s[groups == g] = 1.0
+            shares.append(s)
+        plans = [(start, start | (1 << j)) for j in range(len(head)) for start in range(1 << j)]
+        return np.stack(shares), np.array(plans, np.intp)
 
     def _without_priors(self, x0: np.ndarray, idx: np.ndarray, targets: np.ndarray) -> np.ndarray:
         if self.method.name == "tps":
