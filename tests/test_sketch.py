@@ -259,6 +259,41 @@ def test_photo_warp_identity_and_motion(photo, neutral, binding):
     assert np.abs(out[y0:y1 + 20, x0:x1].astype(int) - still[y0:y1 + 20, x0:x1]).mean() > 5
 
 
+def _parted(neutral, gap_fraction):
+    """``neutral`` with the inner lips moved apart to ``gap_fraction`` of the mouth's width."""
+    face = np.array(neutral, dtype=float)
+    width = np.ptp(face[60:72, 0])
+    centre = face[72:80, 1].mean()
+    upper, lower = (73, 74, 75), (77, 78, 79)          # the inner corners 72 and 76 stay
+    face[list(upper), 1] = np.minimum(face[list(upper), 1], centre - gap_fraction * width / 2)
+    face[list(lower), 1] = np.maximum(face[list(lower), 1], centre + gap_fraction * width / 2)
+    return face
+
+
+def test_the_photo_style_at_rest_is_the_photo_and_paints_only_a_further_opening(photo, neutral):
+    """A photo whose lips are apart (a smile with teeth): at rest, not a pixel painted over its own
+    mouth; opened a little further, still the photo; opened well beyond, the mouth is painted."""
+    from app.jobs.sketched import SketchedFace
+    from app.sketch.frames import mouth_gap
+
+    open_neutral = _parted(neutral, 0.10)
+    face = SketchedFace.draw(photo, open_neutral)
+    renderer = face.renderer("photo", 256)
+    assert renderer.rest_gap == pytest.approx(mouth_gap(face.binding.sketch_)) and renderer.rest_gap > 0.05
+    warped = renderer.photo_warp.render(open_neutral, renderer.view)
+    assert np.array_equal(renderer.image(open_neutral), warped), "at rest: the photo's own pixels"
+    before = renderer.with_view(renderer.view)
+    before.rest_gap = 0.0                       # as before: painted whenever the lips are 2 % apart
+    assert np.abs(before.image(open_neutral).astype(int) - warped).mean() > 0.05
+    wider = _parted(neutral, 0.30)
+    frame = renderer.image(wider)
+    plain = renderer.photo_warp.render(wider, renderer.view)
+    mouth = np.round(renderer.view.apply(wider[72:80])).astype(int)
+    (x0, y0), (x1, y1) = mouth.min(0), mouth.max(0)
+    assert np.abs(frame[y0:y1, x0:x1].astype(int) - plain[y0:y1, x0:x1]).mean() > 10, \
+        "opened well beyond the photo's opening: painted"
+
+
 # ----------------------------------------------------------------------------- SVG
 
 def test_svg_round_trip(sketch, tmp_path):

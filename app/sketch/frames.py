@@ -8,8 +8,11 @@
   mouth -- are left to the photo.
 
 A neutral photo has no mouth interior: warping its lip line open only smears the
-lips.  So in the photo styles an open mouth is painted -- the sketch's opening
-and teeth shapes in the colours of a mouth's inside, with soft edges.
+lips.  So in the photo styles a mouth opened *beyond the photo's own opening* is painted --
+the sketch's opening and teeth shapes in the colours of a mouth's inside, with soft edges,
+faded in by how much further it opened.  At rest, and wherever the mouth is no more open than
+in the photo (closed lips under a moustache, a smiling person's own teeth), the frame is the
+photo's own pixels.
 """
 
 from __future__ import annotations
@@ -30,23 +33,37 @@ TEETH = (165, 212, 240)            # BGR, warm ivory (neutral whites look blue b
 TEETH_SHADOW = (50, 72, 110)       # BGR, the teeth towards the corners: a warm shadow, not grey
 
 
-def paint_mouth(image: np.ndarray, sketch, view: View) -> None:
-    """Paint the warped sketch's mouth opening and teeth onto ``image`` (in place), feathered."""
+def mouth_gap(sketch) -> float | None:
+    """How far the sketch's lips are apart: the opening's mean height over the mouth's width
+    (0 shut; None without an opening)."""
+    opening = next((s for s in sketch.strokes if s.name == "mouth_opening"), None)
+    if opening is None or len(opening.points) < 3:
+        return None
+    x, y = np.asarray(opening.points, dtype=float).T
+    area = 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    width = max(float(np.ptp(x)), 1e-9)
+    return area / width / width
+
+
+def paint_mouth(image: np.ndarray, sketch, view: View, rest_gap: float = 0.0) -> None:
+    """Paint the warped sketch's mouth opening and teeth onto ``image`` (in place), feathered --
+    as far as the lips are further apart than the photo's own (``rest_gap``, ``mouth_gap`` of
+    the sketch at rest): the photo shows its own mouth as far as it is open."""
     import cv2
 
     shapes = {s.name: s for s in sketch.strokes if s.name in ("mouth_opening", "teeth")}
-    opening = shapes.get("mouth_opening")
-    if opening is None or len(opening.points) < 3:
+    gap = mouth_gap(sketch)
+    if gap is None:
         return
-    outline = view.apply(opening.points)
-    x, y = outline[:, 0], outline[:, 1]
-    area = 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
-    width = float(np.ptp(x))
-    # Fade the paint in as the lips part: nothing while the mean gap is under 2% of the
-    # mouth's width (a shut mouth, marked with a small gap), full from 6%.
-    strength = float(np.clip((area / max(width, 1e-9) / max(width, 1e-9) - 0.02) / 0.04, 0.0, 1.0))
+    # Fade the paint in as the lips part beyond the photo's opening (a shut mouth is marked
+    # with a small gap, so the photo's gap counts as at least 2 % of the mouth's width):
+    # nothing up to it, full 4 % of the width further.
+    strength = float(np.clip((gap - max(rest_gap, 0.02)) / 0.04, 0.0, 1.0))
     if strength <= 0:
         return
+    outline = view.apply(shapes["mouth_opening"].points)
+    x = outline[:, 0]
+    width = float(np.ptp(x))
     x0, y0 = np.floor(outline.min(0)).astype(int) - 4
     x1, y1 = np.ceil(outline.max(0)).astype(int) + 5
     h, w = image.shape[:2]
@@ -98,6 +115,7 @@ class FrameRenderer:
         self.style = style
         self.background = background
         self.photo_warp = PhotoWarp(photo, binding.mesh_, photo_resolution) if style != "sketch" else None
+        self.rest_gap = mouth_gap(binding.sketch_) or 0.0       # the photo's own mouth, as open as it is
 
     def with_view(self, view: View) -> "FrameRenderer":
         """The same renderer framing another ``view`` (the photo's texture is shared)."""
@@ -112,7 +130,7 @@ class FrameRenderer:
         vertices = self.binding.mesh_.warp_vertices(geometry)
         sketch = self.binding.warp(geometry, vertices)
         photo = self.photo_warp.render(geometry, self.view, vertices)
-        paint_mouth(photo, sketch, self.view)
+        paint_mouth(photo, sketch, self.view, self.rest_gap)
         if self.style == "photo":
             return photo, sketch.with_strokes([])
         import cv2
