@@ -274,7 +274,7 @@ def test_the_photo_style_at_rest_is_the_photo_and_paints_only_a_further_opening(
     """A photo whose lips are apart (a smile with teeth): at rest, not a pixel painted over its own
     mouth; opened a little further, still the photo; opened well beyond, the mouth is painted."""
     from app.jobs.sketched import SketchedFace
-    from app.sketch.frames import mouth_gap
+    from app.sketch.mouth_paint import mouth_gap
 
     open_neutral = _parted(neutral, 0.10)
     face = SketchedFace.draw(photo, open_neutral)
@@ -292,6 +292,30 @@ def test_the_photo_style_at_rest_is_the_photo_and_paints_only_a_further_opening(
     (x0, y0), (x1, y1) = mouth.min(0), mouth.max(0)
     assert np.abs(frame[y0:y1, x0:x1].astype(int) - plain[y0:y1, x0:x1]).mean() > 10, \
         "opened well beyond the photo's opening: painted"
+
+
+def test_a_painted_mouth_takes_the_persons_tones_and_is_no_flat_colour(photo, neutral):
+    """The opening in the tones sampled from the photo (a green-tinted print gets a green-tinted
+    mouth), shaded, with teeth lighter than the interior."""
+    from app.jobs.sketched import SketchedFace
+    from app.sketch.mouth_paint import MouthTones
+
+    wide = _parted(neutral, 0.30)
+    tinted = photo.copy()
+    tinted[..., 1] = np.clip(tinted[..., 1].astype(int) + 60, 0, 255)        # a green cast
+    for picture in (photo, tinted):
+        renderer = SketchedFace.draw(picture, neutral).renderer("photo", 256)
+        tones = renderer.mouth_tones
+        assert np.allclose(tones.lip, MouthTones.of(picture, neutral).lip), "sampled once, from the photo at rest"
+        frame = renderer.image(wide).astype(float)
+        pts = np.round(renderer.view.apply(wide[72:80])).astype(int)
+        (x0, y0), (x1, y1) = pts.min(0) + 3, pts.max(0) - 3
+        inside = frame[y0:y1, x0:x1].reshape(-1, 3)
+        assert inside.std(0).max() > 8, "shaded, not a flat fill"
+        assert inside.max(0).mean() > inside.mean(0).mean() + 30, "teeth lighter than the inside"
+    plain = SketchedFace.draw(photo, neutral).renderer("photo", 256).mouth_tones
+    green = SketchedFace.draw(tinted, neutral).renderer("photo", 256).mouth_tones
+    assert green.lip[1] > plain.lip[1] + 40 and green.skin_light[1] >= plain.skin_light[1], "the photo's own cast"
 
 
 # ----------------------------------------------------------------------------- SVG
@@ -358,3 +382,25 @@ def test_plain_svg_drawn_at_another_size_is_scaled_to_the_photo(tmp_path, photo,
                     '<path d="M 5 5 L 10 5" stroke="black"/></svg>')
     with pytest.raises(ValueError, match="does not fit"):
         read_sketch_for(photo, path)
+
+
+def test_the_photos_own_opening_moves_with_its_lips_unstretched():
+    """Rows of a striped mouth: opened 12 px further, the upper half stays under the upper lip and
+    the lower half goes down with the lower lip, each row as it was; 12 px open in between."""
+    from app.sketch.own_mouth import OwnMouth
+
+    photo = np.zeros((120, 160, 3), np.uint8)
+    photo[:, :, 1] = (np.arange(120) * 2)[:, None]                      # each row its own green
+    rest = np.zeros((80, 2))
+    rest[[72, 73, 74, 75, 76], :] = [(40, 60), (60, 50), (80, 50), (100, 50), (120, 60)]
+    rest[[77, 78, 79], :] = [(100, 70), (80, 70), (60, 70)]
+    moved = rest.copy()
+    moved[[77, 78, 79], 1] += 12                                           # the jaw drops 12 px
+    pixels, carried, revealed = OwnMouth(photo, rest).layer((0, 0, 160, 120), moved, View.identity((160, 120)), 0.6)
+    column = 80
+    assert np.allclose(pixels[51:55, column, 1], photo[51:55, column, 1], atol=2), "the upper half stays"
+    assert np.allclose(pixels[78:82, column, 1], photo[66:70, column, 1], atol=2), "the lower half goes down"
+    band = np.flatnonzero(revealed[:, column] > 0.5)
+    assert 10 <= len(band) <= 14 and 58 <= band.mean() <= 66, "what opened is left to the painter"
+    same = OwnMouth(photo, rest).layer((0, 0, 160, 120), rest, View.identity((160, 120)), 0.6)
+    assert same[1].max() == 0 and same[2].max() == 0, "no further apart than in the photo: the warp's pixels"

@@ -7,12 +7,9 @@
   the colour under it rather than covering it); the sketch's fills -- irises,
   mouth -- are left to the photo.
 
-A neutral photo has no mouth interior: warping its lip line open only smears the
-lips.  So in the photo styles a mouth opened *beyond the photo's own opening* is painted --
-the sketch's opening and teeth shapes in the colours of a mouth's inside, with soft edges,
-faded in by how much further it opened.  At rest, and wherever the mouth is no more open than
-in the photo (closed lips under a moustache, a smiling person's own teeth), the frame is the
-photo's own pixels.
+A neutral photo has no mouth interior: in the photo styles a mouth opened beyond the photo's
+own opening is painted in the person's own tones (``app.sketch.mouth_paint``); at rest the frame
+is the photo's own pixels.
 """
 
 from __future__ import annotations
@@ -20,6 +17,8 @@ from __future__ import annotations
 import numpy as np
 
 from app.sketch.binding import SketchBinding
+from app.sketch.mouth_paint import MouthTones, mouth_gap, paint_mouth
+from app.sketch.own_mouth import OwnMouth
 from app.sketch.photo_warp import PhotoWarp
 from app.sketch.render import render
 from app.sketch.svg import sketch_to_svg
@@ -28,68 +27,6 @@ from app.sketch.view import View
 STYLES = ("sketch", "photo", "both")
 PHOTO_LIGHTEN = 0.2                # "both": the photo mixed with this much white under the ink
 INK_STRENGTH = 0.85                # "both": how dark the lines multiply the photo
-MOUTH_INSIDE = (22, 30, 72)        # BGR, dark red-brown (bluer darks read as navy beside skin)
-TEETH = (165, 212, 240)            # BGR, warm ivory (neutral whites look blue beside skin)
-TEETH_SHADOW = (50, 72, 110)       # BGR, the teeth towards the corners: a warm shadow, not grey
-
-
-def mouth_gap(sketch) -> float | None:
-    """How far the sketch's lips are apart: the opening's mean height over the mouth's width
-    (0 shut; None without an opening)."""
-    opening = next((s for s in sketch.strokes if s.name == "mouth_opening"), None)
-    if opening is None or len(opening.points) < 3:
-        return None
-    x, y = np.asarray(opening.points, dtype=float).T
-    area = 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
-    width = max(float(np.ptp(x)), 1e-9)
-    return area / width / width
-
-
-def paint_mouth(image: np.ndarray, sketch, view: View, rest_gap: float = 0.0) -> None:
-    """Paint the warped sketch's mouth opening and teeth onto ``image`` (in place), feathered --
-    as far as the lips are further apart than the photo's own (``rest_gap``, ``mouth_gap`` of
-    the sketch at rest): the photo shows its own mouth as far as it is open."""
-    import cv2
-
-    shapes = {s.name: s for s in sketch.strokes if s.name in ("mouth_opening", "teeth")}
-    gap = mouth_gap(sketch)
-    if gap is None:
-        return
-    # Fade the paint in as the lips part beyond the photo's opening (a shut mouth is marked
-    # with a small gap, so the photo's gap counts as at least 2 % of the mouth's width):
-    # nothing up to it, full 4 % of the width further.
-    strength = float(np.clip((gap - max(rest_gap, 0.02)) / 0.04, 0.0, 1.0))
-    if strength <= 0:
-        return
-    outline = view.apply(shapes["mouth_opening"].points)
-    x = outline[:, 0]
-    width = float(np.ptp(x))
-    x0, y0 = np.floor(outline.min(0)).astype(int) - 4
-    x1, y1 = np.ceil(outline.max(0)).astype(int) + 5
-    h, w = image.shape[:2]
-    x0, y0, x1, y1 = max(x0, 0), max(y0, 0), min(x1, w), min(y1, h)
-    if x1 <= x0 or y1 <= y0:
-        return
-    origin = np.array([x0, y0])
-    roi = image[y0:y1, x0:x1].astype(np.float32)
-    inside = np.asarray(MOUTH_INSIDE, np.float32)
-    # teeth recede into the shadow towards the corners of the mouth
-    cx, half = 0.5 * (x.min() + x.max()) - x0, 0.5 * width
-    u = np.clip(np.abs(np.arange(x1 - x0) - cx) / max(half, 1e-9), 0, 1)
-    lit = (1.0 - 0.75 * u ** 2)[None, :, None]
-    shadow = np.asarray(TEETH_SHADOW, np.float32)
-    teeth = shadow + (np.asarray(TEETH, np.float32) - shadow) * lit
-    blur = max(0.6, 0.012 * width)
-    for name, colour in (("mouth_opening", inside), ("teeth", teeth)):
-        shape = shapes.get(name)
-        if shape is None or len(shape.points) < 3:
-            continue
-        mask = np.zeros(roi.shape[:2], np.float32)
-        pts = np.round((view.apply(shape.points) - origin) * 16).astype(np.int32)
-        cv2.fillPoly(mask, [pts], 1.0, cv2.LINE_AA, 4)
-        mask = strength * cv2.GaussianBlur(mask, (0, 0), blur)[..., None]
-        roi = roi * (1 - mask) + colour * mask
-    image[y0:y1, x0:x1] = np.clip(roi, 0, 255).astype(np.uint8)
 
 
 class FrameRenderer:
@@ -116,6 +53,8 @@ class FrameRenderer:
         self.background = background
         self.photo_warp = PhotoWarp(photo, binding.mesh_, photo_resolution) if style != "sketch" else None
         self.rest_gap = mouth_gap(binding.sketch_) or 0.0       # the photo's own mouth, as open as it is
+        self.mouth_tones = MouthTones.of(photo, binding.rest_) if style != "sketch" else None
+        self.own_mouth = OwnMouth(photo, binding.rest_) if style != "sketch" and len(binding.rest_) == 80 else None
 
     def with_view(self, view: View) -> "FrameRenderer":
         """The same renderer framing another ``view`` (the photo's texture is shared)."""
@@ -130,7 +69,7 @@ class FrameRenderer:
         vertices = self.binding.mesh_.warp_vertices(geometry)
         sketch = self.binding.warp(geometry, vertices)
         photo = self.photo_warp.render(geometry, self.view, vertices)
-        paint_mouth(photo, sketch, self.view, self.rest_gap)
+        paint_mouth(photo, sketch, self.view, self.rest_gap, self.mouth_tones, self.own_mouth, geometry)
         if self.style == "photo":
             return photo, sketch.with_strokes([])
         import cv2
