@@ -57,7 +57,6 @@ def expression(app, report):
     face = np.asarray(state.neutral)
     lo, hi = face.min(0) - (40, 70), face.max(0) + (40, 25)
     app.canvas.fit((lo[0], lo[1], hi[0], hi[1]))           # closer than "Fit face": the face fills the canvas
-    app._canvas_rev = -1
     canvas = item_centre(dpg, app.canvas.drawlist)
     yield from run_xdo([("mousemove", canvas[0] + 280, canvas[1] + 240), ("key", "k")], pause=0.3)
     yield from _drag(app, 60, -22, -18)          # subject's right mouth corner: out and up
@@ -65,7 +64,7 @@ def expression(app, report):
     yield from _drag(app, 19, 0, -12)            # right inner brow up
     yield from run_xdo([("mousemove", canvas[0] + 280, canvas[1] + 240), ("key", "k")], pause=0.3)
     yield from run_xdo([("mousemove", *app.screen_point(66))], pause=0.3)     # hover ring on a control
-    yield from wait_until(lambda: app._preview_key is not None, 10, "the preview")
+    yield from wait_until(lambda: app.redraw.preview_key is not None, 10, "the preview")
     yield from wait_frames(10)
     yield from screenshot(app, Path(os.environ["MIEN_SCENARIO_DIR"]) / "editor_expression.png")
 
@@ -77,14 +76,13 @@ def held_back(app, report):
     face = np.asarray(ed.state.neutral)
     lo, hi = face.min(0) - (40, 70), face.max(0) + (40, 25)
     app.canvas.fit((lo[0], lo[1], hi[0], hi[1]))
-    app._canvas_rev = -1
     yield from wait_frames(3)
     start = app.screen_point(25)                 # the left brow pulled down through its eye
     end = app.canvas.to_screen(face[46] + (face[46] - face[25]) * 0.3)
     yield from run_xdo(drag_commands(start, (int(end[0]), int(end[1])), steps=16), pause=0.03)
     yield from wait_frames(3)
     yield from _drag(app, 66, 22, -18)           # a mouth corner: followed in full
-    yield from wait_until(lambda: app._preview_key is not None, 10, "the preview")
+    yield from wait_until(lambda: app.redraw.preview_key is not None, 10, "the preview")
     yield from wait_frames(10)
     yield from screenshot(app, Path(os.environ["MIEN_SCENARIO_DIR"]) / "editor_held_back.png")
 
@@ -98,7 +96,6 @@ def landmarks(app, report):
     eyes = np.asarray(state.neutral)[15:49]
     lo, hi = eyes.min(0) - 18, eyes.max(0) + 18
     app.canvas.fit((lo[0], lo[1], hi[0], hi[1]))
-    app._canvas_rev = -1
     yield from wait_frames(3)
     start = app.screen_point(44)
     yield from run_xdo([("mousemove", *start), ("sleep", 0.2), ("mousedown", 1), ("sleep", 0.2),
@@ -122,16 +119,16 @@ def timeline(app, report):
         yield from run_xdo([("mousemove", canvas[0] + 250, canvas[1] - 200), ("key", "k")], pause=0.3)
     app.act(ed.clear_controls)
     yield from run_xdo([("key", "k")], pause=0.3)
-    app.act(ed.select_keyframe, 2)
-    app.act(ed.load_keyframe)
+    app.act(ed.timeline_edit.select_keyframe, 2)
+    app.act(ed.timeline_edit.load_keyframe)
     yield from wait_frames(3)
     app.act(ed.set_setting, export_size=512, export_fps=12.0)
     out = Path(os.environ["MIEN_SCENARIO_DIR"]) / "timeline_export.gif"
     app.act(ed.set_setting, export_path=str(out))
     yield from run_xdo(click_commands(*item_centre(dpg, app.output.export)), pause=0.1)
-    yield from wait_until(lambda: ed.export_job is None or ed.export_job.fraction > 0.45, 60, "the export")
+    yield from wait_until(lambda: ed.export.job is None or ed.export.job.fraction > 0.45, 60, "the export")
     yield from screenshot(app, Path(os.environ["MIEN_SCENARIO_DIR"]) / "editor_timeline.png")
-    yield from wait_until(lambda: ed.export_job is None, 60, "the export to finish")
+    yield from wait_until(lambda: ed.export.job is None, 60, "the export to finish")
 
 
 def mix(app, report):
@@ -145,7 +142,7 @@ def mix(app, report):
         yield from wait_frames(3)
     app.act(ed.set_canvas_view, "warped")
     yield from run_xdo([("mousemove", *item_centre(dpg, "weight_surprise"))], pause=0.3)
-    yield from wait_until(lambda: app._canvas_key is not None, 10, "the warped canvas")
+    yield from wait_until(lambda: app.redraw.canvas_key is not None, 10, "the warped canvas")
     yield from wait_frames(10)
     yield from screenshot(app, Path(os.environ["MIEN_SCENARIO_DIR"]) / "editor_mix.png")
 
@@ -155,13 +152,13 @@ def timeline_easing(app, report):
     (caught while held); the picture is the timeline panel and the canvas's lower edge."""
     ed, dpg = app.editor, app.dpg
     yield from wait_idle(app)
-    ed.add_keyframe()
+    ed.timeline_edit.add_keyframe()
     for label in ("surprise", "happy"):
         ed.apply_preset(label, 1.0)
-        ed.add_keyframe()
+        ed.timeline_edit.add_keyframe()
     ed.timeline_edit.set_ease(1, "hold")
     ed.timeline_edit.set_ease(0, "ease-out")
-    ed.select_keyframe(1)
+    ed.timeline_edit.select_keyframe(1)
     yield from wait_frames(3)
     panel = app.timeline
     x0, y0 = dpg.get_item_rect_min(panel.track)

@@ -59,7 +59,7 @@ def drag(app, report):
     """Drag a mouth corner with the mouse; squares, pixels, undo and redo with the keyboard."""
     ed, dpg = app.editor, app.dpg
     yield from wait_idle(app)
-    app.act(app.fit_photo)            # the whole photo, so its corner is on screen to compare
+    app.act(app.actions.fit_photo)            # the whole photo, so its corner is on screen to compare
     yield from wait_frames(3)
     neutral = np.asarray(ed.state.neutral)
     before = _dir() / "before.png"
@@ -79,7 +79,7 @@ def drag(app, report):
     report["control_items"] = [[c["pmax"][0] - c["pmin"][0], c["pmax"][1] - c["pmin"][1]] for c in shown]
     report["drag_fps"] = fps_between(xdo)
     report["move_ms"] = list(app.update_ms)
-    report["command_ms"] = list(ed.move_ms)
+    report["command_ms"] = list(ed.gestures.move_ms)
     after = _dir() / "after.png"
     yield from screenshot(app, after)
     a, b = _png(before), _png(after)
@@ -127,15 +127,15 @@ def session(app, report):
     report["keyframes"] = [k.name for k in ed.state.keyframes]
     # Space plays the timeline on the canvas; Space again stops
     yield from run_xdo([("key", "space"), ("sleep", 0.6)], pause=0.1)
-    playhead = ed.playhead()
-    report["playing"] = ed.playback is not None and playhead is not None and playhead > 0
+    playhead = ed.player.playhead()
+    report["playing"] = ed.player.playback is not None and playhead is not None and playhead > 0
     report["play_shows_other_face"] = bool(app.canvas.drawn_points is not None and not np.allclose(
         app.canvas.to_image(app.canvas.drawn_points), ed.state.shown_face(), atol=1e-3))
     yield from run_xdo([("key", "space")], pause=0.3)
     yield from wait_frames(2)
-    report["stopped"] = ed.playback is None
+    report["stopped"] = ed.player.playback is None
     path = _dir() / "work.mien.json"
-    app.act(app.save_as, str(path))
+    app.act(app.actions.save_as, str(path))
     report["saved"] = path.is_file()
     # change something and save it with Ctrl+S (the session now has a name)
     app.act(ed.timeline_edit.type_duration, 1, 0.7)
@@ -147,7 +147,7 @@ def session(app, report):
     report["saved_duration"] = json.loads(path.read_text())["keyframes"][1]["duration"]
     saved = ed.state
     app.act(ed.apply_preset, "anger", 1.0)
-    app.act(app.open_path, str(path))
+    app.act(app.actions.open_path, str(path))
     yield from wait_until(lambda: not ed.jobs and ed.preview.assets is not None, 30, "the session to load")
     # the unsaved anger was kept aside, and the dialog says where
     yield from wait_until(app.dialogs.alert_visible, 10, "the unsaved-work dialog")
@@ -162,16 +162,16 @@ def session(app, report):
     report["reloaded_dirty"] = ed.dirty
     app.act(ed.set_setting, export_fps=8.0, export_size=160)
     gif = _dir() / "timeline.gif"
-    app.act(ed.set_export_path, str(gif))               # as typing it into the path field does
+    app.act(ed.export.set_path, str(gif))               # as typing it into the path field does
     yield from wait_frames(2)
     x, y = item_centre(dpg, app.output.export)
     frames_before, t0 = app.frames, time.perf_counter()
     yield from run_xdo(click_commands(x, y), pause=0.1)
-    yield from wait_until(lambda: ed.export_job is not None or ed.last_export is not None, 5,
+    yield from wait_until(lambda: ed.export.job is not None or ed.export.last is not None, 5,
                           "the Export click to start the export")
-    yield from wait_until(lambda: ed.export_job is None and ed.last_export is not None, 60, "the export")
+    yield from wait_until(lambda: ed.export.job is None and ed.export.last is not None, 60, "the export")
     report["export_fps"] = (app.frames - frames_before) / max(time.perf_counter() - t0, 1e-9)
-    report["export"] = ed.last_export
+    report["export"] = ed.export.last
     yield from wait_frames(2)
     report["progress"] = dpg.get_value(app.output.progress)
     yield from screenshot(app, _dir() / "exported.png")
@@ -185,9 +185,9 @@ def errors(app, report):
     bad = folder / "corrupt.mien.json"
     bad.write_text('{"format": "mien-session", "format_version": 1, "photo": {"path": 3}}')
     seen = {}
-    for name, action in (("session", lambda: app.open_path(str(bad))),
-                         ("photo", lambda: app.open_path(str(folder / "corrupt.mien.json.png"))),
-                         ("export", lambda: ed.start_export(str(folder / "missing" / "x.gif")))):
+    for name, action in (("session", lambda: app.actions.open_path(str(bad))),
+                         ("photo", lambda: app.actions.open_path(str(folder / "corrupt.mien.json.png"))),
+                         ("export", lambda: ed.export.start(str(folder / "missing" / "x.gif")))):
         if name == "photo":
             (folder / "corrupt.mien.json.png").write_bytes(b"\x89PNG garbage")
         if name == "export":
@@ -211,7 +211,7 @@ def errors(app, report):
 
     blank = folder / "wall.png"
     cv2.imwrite(str(blank), np.full((300, 260, 3), 180, np.uint8))
-    app.act(app.open_path, str(blank))
+    app.act(app.actions.open_path, str(blank))
     yield from wait_until(lambda: ed.state.ready, 30, "the mean face")
     yield from wait_frames(2)
     report["blank_source"] = ed.state.landmark_source

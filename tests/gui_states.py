@@ -63,7 +63,7 @@ def open_paths(app, report):
     yield from wait_until(lambda: ed.state.mode == "landmarks", 10, "Landmarks mode again")
     x, y = app.screen_point(30)
     yield from run_xdo(drag_commands((x, y), (x + 12, y + 6), steps=8), pause=0.04)
-    yield from wait_until(lambda: ed.gesture is None and ed.dirty, 10, "the landmark moved")
+    yield from wait_until(lambda: ed.gestures.current is None and ed.dirty, 10, "the landmark moved")
     yield from wait_frames(3)
     report["corrected"] = _row(app)
     # Ctrl+O over unsaved work, Cancel: nothing changed
@@ -114,7 +114,7 @@ def export_over(app, report):
     app.act(ed.set_setting, export_fps=4.0, export_size=64)
     yield from _key("k")
     yield from wait_until(lambda: len(ed.state.keyframes) == 1, 10, "a keyframe")
-    app.act(ed.save, str(_dir() / "work.mien.json"))
+    app.act(ed.files.save, str(_dir() / "work.mien.json"))
     report["saved_dirty"] = ed.dirty
     gif = _dir() / "anim.gif"
     gif.write_bytes(b"GIF89a an older file of the user's")
@@ -127,12 +127,12 @@ def export_over(app, report):
     yield from _key("Return")
     yield from wait_until(lambda: not app.dialogs.replace_visible(), 10, "Enter to cancel")
     yield from wait_frames(5)
-    report["after_enter"] = {"job": ed.export_job is not None, "bytes": gif.read_bytes().decode(errors="replace")}
+    report["after_enter"] = {"job": ed.export.job is not None, "bytes": gif.read_bytes().decode(errors="replace")}
     yield from _click(dpg, app.output.export)
     yield from wait_until(app.dialogs.replace_visible, 10, "the question again")
     yield from wait_frames(3)
     yield from _click(dpg, "replace_yes")
-    yield from wait_until(lambda: ed.export_job is None and ed.last_export is not None, 60, "the export")
+    yield from wait_until(lambda: ed.export.job is None and ed.export.last is not None, 60, "the export")
     yield from wait_frames(3)
     report["replaced"] = {"gif_frames": gif.read_bytes()[:6].decode(errors="replace"), "size": gif.stat().st_size,
                           "field": dpg.get_value(app.output.path), "dirty": ed.dirty}
@@ -148,9 +148,9 @@ def export_over(app, report):
     yield from wait_frames(3)                          # laid out for its longer text
     report["frames_question"] = dpg.get_value(app.dialogs.replace_text)
     yield from _click(dpg, "replace_yes")
-    yield from wait_until(lambda: ed.export_job is None and (ed.export_error or ed.last_export is not None
-                                                             and ed.last_export["kind"] == "svg"), 60, "the SVG export")
-    report["frames_error"] = ed.export_error
+    yield from wait_until(lambda: ed.export.job is None and (ed.export.error or ed.export.last is not None
+                                                             and ed.export.last["kind"] == "svg"), 60, "the SVG export")
+    report["frames_error"] = ed.export.error
     report["frames_after"] = sorted(os.listdir(frames))
 
 

@@ -29,11 +29,11 @@ def _dir() -> Path:
 def _three_keyframes(app):
     """neutral (1 s) -> surprise (1 s) -> happy (0.5 s)."""
     ed = app.editor
-    ed.add_keyframe()
+    ed.timeline_edit.add_keyframe()
     ed.apply_preset("surprise", 1.0)
-    ed.add_keyframe()
+    ed.timeline_edit.add_keyframe()
     ed.apply_preset("happy", 1.0)
-    ed.add_keyframe()
+    ed.timeline_edit.add_keyframe()
     app.act(ed.timeline_edit.type_duration, 2, 0.5)
 
 
@@ -69,7 +69,7 @@ def typed_numbers(app, report):
                         "steps": len(ed.history.past) - steps}
     # Delete and Space in a field edit the field: no keyframe deleted, nothing played
     yield from _type(dpg, "duration_1", "3", [("key", "space"), ("key", "Delete"), ("key", "Return")])
-    report["keys_in_field"] = {"keyframes": len(ed.state.keyframes), "playing": ed.playback is not None,
+    report["keys_in_field"] = {"keyframes": len(ed.state.keyframes), "playing": ed.player.playback is not None,
                                "duration": ed.state.keyframes[1].duration}
     yield from _type(dpg, "duration_1", "abc", [("key", "Return")])
     report["not_a_number"] = {"duration": ed.state.keyframes[1].duration, "shown": dpg.get_value("duration_1")}

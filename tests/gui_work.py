@@ -71,7 +71,7 @@ def files(app, report):
     report["session_mode"] = _mode(target)
     report["dirty_after_save"] = ed.dirty
     # an export to a folder that does not exist: refused at once, nothing rendered
-    ed.add_keyframe()
+    ed.timeline_edit.add_keyframe()
     app.act(ed.set_setting, export_fps=4.0, export_size=64)
     yield from _type_into(dpg, app.output.path, str(_dir() / "missing" / "anim.gif"))
     yield from _click(dpg, app.output.export)
@@ -79,7 +79,7 @@ def files(app, report):
     yield from wait_frames(2)
     report["export_refusal"] = {"title": dpg.get_item_configuration(app.dialogs.alert)["label"],
                                 "text": dpg.get_value(app.dialogs.alert_text),
-                                "job": ed.export_job is not None,
+                                "job": ed.export.job is not None,
                                 "progress": dpg.get_value(app.output.progress),
                                 "overlay": dpg.get_item_configuration(app.output.progress)["overlay"]}
     yield from _click(dpg, "alert_ok")
@@ -89,7 +89,7 @@ def files(app, report):
     gif.parent.mkdir()
     yield from _type_into(dpg, app.output.path, str(gif))
     yield from _click(dpg, app.output.export)
-    yield from wait_until(lambda: ed.export_job is None and ed.last_export is not None, 60, "the export")
+    yield from wait_until(lambda: ed.export.job is None and ed.export.last is not None, 60, "the export")
     yield from wait_frames(2)
     report["gif_mode"] = _mode(gif)
     report["export_path_setting"] = ed.state.settings.export_path
@@ -214,7 +214,7 @@ def framing_and_mix(app, report):
     yield from run_xdo(drag_commands(far, (far[0] + 40, far[1] + 20), steps=8), pause=0.04)
     yield from wait_frames(2)
     report["background_pan"] = list(np.subtract(app.canvas.view.offset, offset))
-    app.fit_face()
+    app.actions.fit_face()
     # the mixer: two sliders pulled with the mouse, then a keyframe of the mix
     yield from _slider_drag(dpg, "weight_happy", 110)
     yield from wait_frames(3)
@@ -259,7 +259,7 @@ def framing_and_mix(app, report):
     yield from run_xdo([("keydown", "backslash"), ("sleep", 0.4)], pause=0.1)
     yield from wait_frames(3)
     drawn = app.canvas.view.to_image(app.canvas.drawn_points)
-    report["before_held"] = app.before
+    report["before_held"] = app.input.before
     report["before_shows_neutral"] = float(np.abs(drawn - ed.state.neutral).max())
     yield from screenshot(app, _dir() / "canvas_before.png")
     report["before_vs_after"] = float(np.abs(_png(_dir() / "canvas_before.png")[lo[1]:hi[1], lo[0]:hi[0]]
@@ -271,10 +271,10 @@ def framing_and_mix(app, report):
     # the hover ring goes when the pointer leaves the canvas
     yield from run_xdo([("mousemove", *app.screen_point(60)), ("sleep", 0.2)], pause=0.1)
     yield from wait_frames(2)
-    report["hovered_on_point"] = ed.hovered
+    report["hovered_on_point"] = ed.gestures.hovered
     yield from run_xdo([("mousemove", *item_centre(dpg, "preset_happy")), ("sleep", 0.2)], pause=0.1)
     yield from wait_frames(2)
-    report["hovered_after_leaving"] = ed.hovered
+    report["hovered_after_leaving"] = ed.gestures.hovered
     report["ring_shown"] = bool(dpg.get_item_configuration(app.canvas._hover)["show"])
     # a preset clicked in Landmarks mode switches to Expression mode and shows it
     app.act(ed.set_mode, "landmarks")
@@ -313,9 +313,9 @@ def large_photo(app, report):
     big = _dir() / "large.jpg"
     write_large(str(big))
     t = time.perf_counter()
-    app.act(app.open_path, str(big))
-    yield from wait_until(lambda: ed.preview.assets is not None and app._preview_key is not None
-                          and app._preview_key[2] == id(ed.preview.assets), 60, "the preview")
+    app.act(app.actions.open_path, str(big))
+    yield from wait_until(lambda: ed.preview.assets is not None and app.redraw.preview_key is not None
+                          and app.redraw.preview_key[2] == id(ed.preview.assets), 60, "the preview")
     report["preview_s"] = time.perf_counter() - t
     yield from wait_frames(3)
     face = app.canvas.view.to_canvas(ed.state.neutral)

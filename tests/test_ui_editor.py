@@ -68,7 +68,7 @@ def make_editor(solver, autosave=False, landmarker=None):
 @pytest.fixture
 def editor(solver, photo):
     ed = make_editor(solver)
-    assert ed.open(photo)
+    assert ed.files.open(photo)
     return ed
 
 
@@ -87,11 +87,11 @@ def test_landmarker_is_preferred_and_mean_face_is_the_fallback(solver, photo, tm
 
     points = sample_landmarks()[0] + 3.0
     ed = make_editor(solver, landmarker=FixedLandmarker(points))
-    ed.open(photo)
+    ed.files.open(photo)
     assert ed.state.landmark_source == "landmarker" and np.allclose(ed.state.neutral, points)
     (tmp_path / "hopper.hand.face80.json").unlink()
     ed = make_editor(solver)
-    ed.open(photo)
+    ed.files.open(photo)
     assert ed.state.landmark_source == "mean face" and ed.status.level == "warning"
     assert "mean face" in ed.status.text and "no face found" in ed.status.text.lower()
     lo, hi = ed.state.neutral.min(0), ed.state.neutral.max(0)
@@ -101,46 +101,46 @@ def test_landmarker_is_preferred_and_mean_face_is_the_fallback(solver, photo, tm
 def test_drag_gesture_propagates_and_undo_restores_the_neutral(editor):
     neutral = np.asarray(editor.state.neutral)
     start = neutral[60]
-    assert editor.pointer_down(start + (1.0, 0.5), "left", radius=6)
+    assert editor.gestures.pointer_down(start + (1.0, 0.5), "left", radius=6)
     for k in range(1, 25):
-        editor.pointer_move(start + (-0.6 * k, -0.4 * k))
-    editor.pointer_up()
+        editor.gestures.pointer_move(start + (-0.6 * k, -0.4 * k))
+    editor.gestures.pointer_up()
     s = editor.state
     assert [c.index for c in s.controls] == [60]
     moved = np.hypot(*(np.asarray(s.face) - neutral).T)
     assert moved[60] > 10 and np.all(moved[[61, 62, 70, 71, 73, 79]] > 0.5)
-    assert len(editor.move_ms) == 24 and editor.dirty
+    assert len(editor.gestures.move_ms) == 24 and editor.dirty
     assert len(editor.history.past) == 1, "one drag is one undo step"
     editor.undo()
     assert editor.state.controls == () and np.allclose(editor.state.face, neutral)
     editor.redo()
     assert np.allclose(editor.state.face, s.face)
-    assert not editor.pointer_down((5, 5), "left", radius=6), "empty canvas: nothing grabbed"
+    assert not editor.gestures.pointer_down((5, 5), "left", radius=6), "empty canvas: nothing grabbed"
 
 
 def test_right_click_and_delete_remove_controls(editor):
     n = np.asarray(editor.state.neutral)
     for i, d in ((60, (-8, 0)), (66, (8, 0))):
         shown = np.asarray(editor.state.face[i])
-        editor.pointer_down(shown, "left", 6)
-        editor.pointer_move(shown + d)
-        editor.pointer_up()
-    assert editor.pointer_down(editor.state.face[60], "right", 6)
+        editor.gestures.pointer_down(shown, "left", 6)
+        editor.gestures.pointer_move(shown + d)
+        editor.gestures.pointer_up()
+    assert editor.gestures.pointer_down(editor.state.face[60], "right", 6)
     assert [c.index for c in editor.state.controls] == [66]
-    editor.delete()
+    editor.gestures.delete()
     assert editor.state.controls == ()
     editor.do(commands.add_keyframe)
-    editor.delete()
+    editor.gestures.delete()
     assert editor.state.keyframes == ()
 
 
 def test_landmark_drag_is_one_step_and_moves_one_point(editor):
     n = np.asarray(editor.state.neutral)
     editor.set_mode("landmarks")
-    editor.pointer_down(n[7], "left", 6)
+    editor.gestures.pointer_down(n[7], "left", 6)
     for k in range(5):
-        editor.pointer_move(n[7] + (0, k + 1))
-    editor.pointer_up()
+        editor.gestures.pointer_move(n[7] + (0, k + 1))
+    editor.gestures.pointer_up()
     moved = np.hypot(*(np.asarray(editor.state.neutral) - n).T)
     assert np.count_nonzero(moved > 1e-9) == 1 and moved[7] == pytest.approx(5)
     editor.undo()
@@ -151,11 +151,11 @@ def test_unreadable_photo_and_corrupt_session_are_reported_not_raised(editor, tm
     before = editor.state
     bad = tmp_path / "broken.png"
     bad.write_bytes(b"not a png")
-    assert not editor.open(bad)
+    assert not editor.files.open(bad)
     title, message = editor.alerts.popleft()
     assert "photo" in title.lower() and "broken.png" in message and editor.status.level == "error"
     (tmp_path / "bad.mien.json").write_text('{"format": "mien-session", "format_version": 1, "photo": 3}')
-    assert not editor.open(tmp_path / "bad.mien.json")
+    assert not editor.files.open(tmp_path / "bad.mien.json")
     title, message = editor.alerts.popleft()
     assert "session" in title.lower() and "'photo' must be an object" in message
     assert editor.state is before, "a failed open keeps the work on screen"
@@ -164,11 +164,11 @@ def test_unreadable_photo_and_corrupt_session_are_reported_not_raised(editor, tm
 def test_save_and_open_round_trip(editor, solver, tmp_path):
     editor.apply_preset("surprise", 0.9)
     editor.do(commands.add_keyframe)
-    assert not editor.save(), "no name yet: the view asks for one"
-    assert editor.save(tmp_path / "mine")
+    assert not editor.files.save(), "no name yet: the view asks for one"
+    assert editor.files.save(tmp_path / "mine")
     assert (tmp_path / "mine.mien.json").is_file() and not editor.dirty
     other = make_editor(solver)
-    assert other.open(tmp_path / "mine.mien.json")
+    assert other.files.open(tmp_path / "mine.mien.json")
     assert other.state.mix == editor.state.mix and len(other.state.keyframes) == 1
     assert np.allclose(other.state.face, editor.state.face, atol=1e-3)
     assert other.photo is not None and other.preview.assets is not None
@@ -177,9 +177,9 @@ def test_save_and_open_round_trip(editor, solver, tmp_path):
 
 def test_autosave_and_recovery_after_a_crash(solver, photo, state_dir):
     ed = make_editor(solver, autosave=True)
-    ed.open(photo)
+    ed.files.open(photo)
     ed.apply_preset("anger", 1.0)
-    assert ed.autosave(), "due at once with a zero delay"
+    assert ed.files.autosave(), "due at once with a zero delay"
     saved = ed.autosaver.path
     assert saved.is_file() and json.loads(saved.read_text())["mix"][0]["label"] == "anger"
     assert recovery.find_recoverable() == [], "a running editor's autosave is not offered"
@@ -191,7 +191,7 @@ def test_autosave_and_recovery_after_a_crash(solver, photo, state_dir):
     found = recovery.find_recoverable()
     assert [f.path for f in found] == [crashed]
     fresh = make_editor(solver, autosave=True)
-    assert fresh.recover(found[0])
+    assert fresh.files.recover(found[0])
     assert fresh.state.mix.name == "anger 1" and fresh.dirty and not crashed.exists()
     fresh.close()
     assert fresh.autosaver.path.is_file(), "closing with unsaved work keeps the autosave"
@@ -199,9 +199,9 @@ def test_autosave_and_recovery_after_a_crash(solver, photo, state_dir):
 
 def test_declined_recovery_is_kept_aside(solver, photo, state_dir):
     ed = make_editor(solver, autosave=True)
-    ed.open(photo)
+    ed.files.open(photo)
     ed.apply_preset("fear", 1.0)
-    ed.autosave()
+    ed.files.autosave()
     ed.autosaver.path.rename(ed.autosaver.path.with_name("999999999.mien.json"))
     item = recovery.find_recoverable()[0]
     kept = recovery.decline(item)
@@ -210,10 +210,10 @@ def test_declined_recovery_is_kept_aside(solver, photo, state_dir):
 
 def test_clean_exit_removes_the_autosave(solver, photo, tmp_path):
     ed = make_editor(solver, autosave=True)
-    ed.open(photo)
+    ed.files.open(photo)
     ed.apply_preset("happy", 1.0)
-    ed.autosave()
-    assert ed.save(tmp_path / "done.mien.json")
+    ed.files.autosave()
+    assert ed.files.save(tmp_path / "done.mien.json")
     ed.close()
     assert not ed.autosaver.path.exists()
 
@@ -225,9 +225,9 @@ def test_export_gif_from_the_timeline(editor, tmp_path):
     editor.do(commands.add_keyframe, duration=0.5)
     editor.apply_preset("happy", 1.0)
     editor.do(commands.add_keyframe, duration=0.5)
-    assert editor.start_export(str(tmp_path / "anim.gif"))
+    assert editor.export.start(str(tmp_path / "anim.gif"))
     editor.pump()
-    assert editor.last_export is not None, editor.status
+    assert editor.export.last is not None, editor.status
     gif = Image.open(tmp_path / "anim.gif")
     assert gif.n_frames == 8 and gif.size == (128, 128)
     first, last = np.asarray(gif.convert("L")), None
@@ -237,54 +237,54 @@ def test_export_gif_from_the_timeline(editor, tmp_path):
 
 
 def test_failed_and_empty_exports_are_reported(editor, tmp_path, monkeypatch):
-    assert not editor.start_export(str(tmp_path / "x.gif"))
+    assert not editor.export.start(str(tmp_path / "x.gif"))
     assert "empty" in editor.alerts.popleft()[1]
     editor.do(commands.add_keyframe)
     calls = []
     monkeypatch.setattr(editor.solver, "propagate", lambda *a, **k: calls.append(a))   # nothing solved
-    assert not editor.start_export(str(tmp_path / "missing" / "x.gif"))
+    assert not editor.export.start(str(tmp_path / "missing" / "x.gif"))
     title, message = editor.alerts.popleft()
     assert title == "Cannot export" and "does not exist" in message and "\n" not in message
-    assert editor.export_job is None and editor.export_error and calls == [], "checked before any rendering"
+    assert editor.export.job is None and editor.export.error and calls == [], "checked before any rendering"
     assert not (tmp_path / "missing").exists()
     (tmp_path / "taken.gif").mkdir()
-    assert not editor.start_export(str(tmp_path / "taken.gif")) and "folder" in editor.alerts.popleft()[1]
+    assert not editor.export.start(str(tmp_path / "taken.gif")) and "folder" in editor.alerts.popleft()[1]
     monkeypatch.undo()
-    assert editor.start_export(str(tmp_path / "fine")) and editor.export_error is None
+    assert editor.export.start(str(tmp_path / "fine")) and editor.export.error is None
     assert editor.state.settings.export_path == str(tmp_path / "fine.gif"), "the export path is in the session"
     editor.pump()
-    while editor.export_job is not None:
+    while editor.export.job is not None:
         editor.pump()
-    editor.new()
+    editor.files.new()
     assert editor.state.settings.export_path == "", "a new session does not export over the last one's file"
 
 
 def test_opening_over_unsaved_work_keeps_a_copy(editor, photo, state_dir):
     editor.apply_preset("sadness", 1.0)
     assert editor.dirty
-    editor.open(photo)
+    editor.files.open(photo)
     title, message = editor.alerts.popleft()
     kept = list((state_dir / "recovery" / "replaced").glob("*.mien.json"))
     assert title == "Unsaved work kept" and len(kept) == 1 and str(kept[0]) in message
     assert json.loads(kept[0].read_text())["mix"][0]["label"] == "sadness"
-    editor.open(photo)                       # nothing unsaved now: nothing more kept
+    editor.files.open(photo)                       # nothing unsaved now: nothing more kept
     assert len(list(kept[0].parent.iterdir())) == 1 and not editor.alerts
 
 
 def test_a_session_whose_photo_is_missing_opens_and_relinks(editor, solver, photo, tmp_path):
     editor.apply_preset("happy", 0.6)
     editor.do(commands.add_keyframe)
-    assert editor.save(tmp_path / "s.mien.json")
+    assert editor.files.save(tmp_path / "s.mien.json")
     moved = shutil.move(photo, tmp_path / "moved.png")
     other = make_editor(solver)
-    assert other.open(tmp_path / "s.mien.json")
+    assert other.files.open(tmp_path / "s.mien.json")
     title, message = other.alerts.popleft()
     assert "not found" in message and other.photo is None and other.state.ready
     assert other.preview.assets is None
-    other.start_export(str(tmp_path / "x.gif"))
+    other.export.start(str(tmp_path / "x.gif"))
     other.pump()
     assert "photo is missing" in other.alerts.popleft()[1] and not (tmp_path / "x.gif").exists()
-    assert other.open(moved)
+    assert other.files.open(moved)
     assert other.photo is not None and other.state.photo.path == str(Path(moved).resolve())
     assert other.state.mix.name == "happy 0.6" and len(other.state.keyframes) == 1, "the work stays"
     assert other.preview.assets is not None and "Relinked" in other.status.text
@@ -321,9 +321,9 @@ def test_a_reused_process_id_never_costs_the_crashed_run_its_work(solver, photo,
     # share it.  The next one must still offer the crashed run's work and never delete it.
     crashed = recovery.Autosaver(delay=0.0)
     ed = Editor(solver=solver, autosaver=crashed, landmarker=NoLandmarker(), background=False)
-    ed.open(photo)
+    ed.files.open(photo)
     ed.apply_preset("surprise", 1.0)
-    assert ed.autosave()
+    assert ed.files.autosave()
     crashed._lock.close()                       # what the OS does when the process dies
     crashed._lock = None
     nxt = recovery.Autosaver(delay=0.0)

@@ -65,13 +65,13 @@ def test_the_editor_switches_to_the_clicked_face_in_landmarks_mode_and_undo_come
     photo = tmp_path / "two.png"
     cv2.imwrite(str(photo), np.full((300, 420, 3), 100, np.uint8))
     ed = Editor(solver=ModelSolver(), landmarker=TwoFaces(), background=False)
-    ed.open(photo)
+    ed.files.open(photo)
     first = np.asarray(ed.state.neutral).copy()
     assert LEFT.contains(first.mean(0))
-    assert not ed.pointer_down((350, 150))                   # expression mode: the click is the canvas's
+    assert not ed.gestures.pointer_down((350, 150))                   # expression mode: the click is the canvas's
     ed.set_mode("landmarks")
-    assert not ed.pointer_down((250, 30))                    # on no face
-    assert ed.pointer_down((350, 150))
+    assert not ed.gestures.pointer_down((250, 30))                    # on no face
+    assert ed.gestures.pointer_down((350, 150))
     assert RIGHT.contains(np.asarray(ed.state.neutral).mean(0)) and "face you clicked" in ed.status.text
     assert ed.state.landmark_source == "landmarker"
     ed.undo()

@@ -48,23 +48,23 @@ def geometry(moves: int = 200) -> dict:
             raise NoFaceFound("benchmark: use the stored landmarks")
 
     ed = Editor(landmarker=_NoLandmarker(), background=False)
-    ed.open(sample_photo())
+    ed.files.open(sample_photo())
     view = CanvasView.fit((ed.state.photo.width, ed.state.photo.height), (620, 570))
     neutral = np.asarray(ed.state.neutral)
     ed.solver.warm_up(neutral, ("map-mp",))
     command, scene = [], []
-    ed.pointer_down(neutral[60], "left", 6.0)
+    ed.gestures.pointer_down(neutral[60], "left", 6.0)
     for k in range(moves):
         angle = 2 * np.pi * k / moves
         target = neutral[60] + (-14 * np.sin(angle), -9 * (1 - np.cos(angle)))
         t = time.perf_counter()
-        ed.pointer_move(target)
+        ed.gestures.pointer_move(target)
         t1 = time.perf_counter()
         build_scene(ed.state, view)
         t2 = time.perf_counter()
         command.append((t1 - t) * 1000)
         scene.append((t2 - t1) * 1000)
-    ed.pointer_up()
+    ed.gestures.pointer_up()
     total = np.add(command, scene)
     half = moves // 2
     # The first half of the loop pulls the corner out and up (a smile); the second half pushes it
@@ -103,11 +103,11 @@ def _window_scenario(app, report):
     ed.set_setting(export_fps=12.0, export_size=512)
     out = os.path.join(tempfile.mkdtemp(prefix="mien-bench-"), "bench.gif")
     f0, t0 = app.frames, time.perf_counter()
-    ed.start_export(out)
-    yield from wait_until(lambda: ed.export_job is None, 120, "the export")
+    ed.export.start(out)
+    yield from wait_until(lambda: ed.export.job is None, 120, "the export")
     report["export_s"] = time.perf_counter() - t0
     report["export_fps"] = (app.frames - f0) / report["export_s"]
-    report["export_frames"] = (ed.last_export or {}).get("frames")
+    report["export_frames"] = (ed.export.last or {}).get("frames")
     # dragging over the photo warped to the face (the canvas re-rendered while the mouse moves)
     ed.set_canvas_view("warped")
     yield from wait_frames(5)
@@ -122,9 +122,9 @@ def _window_scenario(app, report):
     big = os.path.join(tempfile.mkdtemp(prefix="mien-bench-"), "large.jpg")
     large_photo(big)
     t0 = time.perf_counter()
-    app.act(app.open_path, big)
-    yield from wait_until(lambda: ed.preview.assets is not None and app._preview_key is not None
-                          and app._preview_key[2] == id(ed.preview.assets), 60, "the large photo's preview")
+    app.act(app.actions.open_path, big)
+    yield from wait_until(lambda: ed.preview.assets is not None and app.redraw.preview_key is not None
+                          and app.redraw.preview_key[2] == id(ed.preview.assets), 60, "the large photo's preview")
     report["large_preview_s"] = time.perf_counter() - t0
     report["large_source"] = ed.state.landmark_source
 

@@ -1,13 +1,14 @@
 """The editor's pointer gestures: picking a landmark, dragging it, releasing it.
 
-A part of ``Editor`` (``app.document.editor``).  The view sends plain photo-pixel
-positions; a drag is one undo step (the grab on mouse-down, every move replacing the
-present), and in Landmarks mode a click on another face fits that face.
+A part of the ``Editor`` (``editor.gestures``), which it holds.  The view sends plain
+photo-pixel positions; a drag is one undo step (the grab on mouse-down, every move replacing
+the present), and in Landmarks mode a click on another face fits that face.
 """
 
 from __future__ import annotations
 
 import time
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,101 +41,114 @@ def nearest_landmark(points: np.ndarray | None, position, radius: float, prefer=
     return i if d[i] <= radius else None
 
 
+def point_name(index: int) -> str:
+    """"mouth corner left (60)": a face80 landmark as the status line names it."""
+    from app.landmarks import get_layout
+
+    return f"{get_layout('face80').point_names[index].replace('_', ' ')} ({index})"
+
+
 class Gestures:
-    """Mouse input for ``Editor``: hover, press, drag, release, and the Delete key."""
+    """Mouse input for ``editor``: hover, press, drag, release, and the Delete key.
+
+    ``current`` is the drag in progress, ``hovered`` the point under the pointer,
+    ``active_control`` the control grabbed last (Delete removes it), ``move_ms`` the command
+    time per mouse move while dragging.
+    """
+
+    def __init__(self, editor):
+        self.editor = editor
+        self.current: Gesture | None = None
+        self.hovered: int | None = None
+        self.active_control: int | None = None
+        self.move_ms: deque[float] = deque(maxlen=240)
+
+    def reset(self) -> None:
+        """A new photo or session: no drag, no hovered or grabbed point."""
+        self.current = self.hovered = self.active_control = None
 
     def pick(self, position, radius: float) -> int | None:
         """The landmark under ``position`` (photo pixels) within ``radius`` photo pixels."""
-        state = self.state
+        state = self.editor.state
         prefer = tuple(state.control_map()) if state.mode == "expression" else ()
         return nearest_landmark(state.shown_face(), position, radius, prefer)
 
     def hover(self, position, radius: float) -> None:
         """The pointer is at ``position`` (None: it left the canvas)."""
-        if self.gesture is not None:
+        if self.current is not None:
             return
-        index = self.pick(position, radius) if self.state.ready and position is not None else None
+        index = self.pick(position, radius) if self.editor.state.ready and position is not None else None
         if index != self.hovered:
             self.hovered = index
-            self.revision += 1
+            self.editor.changed("pointer")
 
     def pointer_down(self, position, button: str = "left", radius: float = 6.0) -> bool:
         """Mouse button pressed over the canvas at ``position`` (photo pixels)."""
-        if not self.state.ready:
+        ed = self.editor
+        if not ed.state.ready:
             return False
         index = self.pick(position, radius)
         if button == "right":
-            if index is not None and self.state.mode == "expression" and self.state.control(index) is not None:
-                self.do(commands.remove_control, index, self.solver)
-                self.say(f"Removed the control on {self._name(index)}")
+            if index is not None and ed.state.mode == "expression" and ed.state.control(index) is not None:
+                ed.do(commands.remove_control, index, ed.solver)
+                ed.say(f"Removed the control on {point_name(index)}")
                 return True
             return False
         if index is None:
-            return self.state.mode == "landmarks" and self._pick_face(position)
-        if self.state.mode == "expression":
-            self.do(commands.grab, index, label=f"drag of {self._name(index)}")
+            return ed.state.mode == "landmarks" and ed.photo_jobs.fit_face_at(position)
+        if ed.state.mode == "expression":
+            ed.do(commands.grab, index, label=f"drag of {point_name(index)}")
             self.active_control = index
-        self.gesture = Gesture(index, self.state.mode)
+        self.current = Gesture(index, ed.state.mode)
         self.hovered = index
-        self.revision += 1
+        ed.changed("pointer")
         return True
 
     def pointer_move(self, position) -> float | None:
         """Mouse moved with the button held: the dragged point follows; returns the ms it took."""
-        g = self.gesture
+        g, ed = self.current, self.editor
         if g is None:
             return None
         t = time.perf_counter()
         if g.mode == "expression":       # the grab on mouse down was the undo step
-            ok = self.do(commands.drag_control, g.index, position, self.solver, step=False)
+            ok = ed.do(commands.drag_control, g.index, position, ed.solver, step=False)
         else:                            # the first move is the step, the others replace it
-            ok = self.do(commands.move_landmark, g.index, position, step=not g.moved,
-                         label=None if g.moved else f"landmark move of {self._name(g.index)}")
+            ok = ed.do(commands.move_landmark, g.index, position, step=not g.moved,
+                       label=None if g.moved else f"landmark move of {point_name(g.index)}")
         ms = (time.perf_counter() - t) * 1000.0
         if ok:
             g.moved = True
             self.move_ms.append(ms)
             if g.mode == "expression":
-                self._say_held(f"Dragging {self._name(g.index)}")
+                ed.say_held(f"Dragging {point_name(g.index)}")
         return ms
 
     def pointer_up(self) -> None:
-        g = self.gesture
+        g, ed = self.current, self.editor
         if g is None:
             return
-        self.gesture = None
+        self.current = None
         if g.mode == "landmarks":
-            self.do(commands.finish_landmarks, self.solver, step=False)
+            ed.do(commands.finish_landmarks, ed.solver, step=False)
             if g.moved:
-                self._restart_sketch()
-        self.revision += 1
+                ed.photo_jobs.draw_sketch()
+        ed.changed("pointer")
         if g.moved and g.mode == "expression":
-            self._say_held(f"Moved {self._name(g.index)}")
+            ed.say_held(f"Moved {point_name(g.index)}")
         elif g.moved:
-            self.say(f"Moved {self._name(g.index)}" + (" (mirrored)" if self.state.settings.mirror else ""))
-
-    def _pick_face(self, position) -> bool:
-        """A click on another face than the one shown: fit that one instead (in the background)."""
-        from app.jobs.landmarks import face_to_pick
-
-        face = face_to_pick(self.faces, self.state.neutral, position)
-        if face is None or self.photo is None or "other face" in self.jobs:
-            return False
-        image, path, centre = self.photo, self.state.photo.path, tuple(face.centre)
-        self.say("Looking for the landmarks of the face you clicked…")
-        self._start("other face", lambda job: self._find_landmarks(image, path, centre))
-        return True
+            ed.say(f"Moved {point_name(g.index)}" + (" (mirrored)" if ed.state.settings.mirror else ""))
 
     def delete(self) -> None:
         """The Delete key: the last grabbed control, else the selected keyframe."""
-        if self.active_control is not None and self.state.control(self.active_control) is not None:
+        ed = self.editor
+        if self.active_control is not None and ed.state.control(self.active_control) is not None:
             index = self.active_control
-            if self.do(commands.remove_control, index, self.solver):
-                self.say(f"Removed the control on {self._name(index)}")
+            if ed.do(commands.remove_control, index, ed.solver):
+                ed.say(f"Removed the control on {point_name(index)}")
             self.active_control = None
-        elif self.state.selected is not None:
-            name = self.state.keyframes[self.state.selected].name
-            if self.do(commands.remove_keyframe, self.state.selected):
-                self.say(f"Removed keyframe {name!r}")
+        elif ed.state.selected is not None:
+            name = ed.state.keyframes[ed.state.selected].name
+            if ed.do(commands.remove_keyframe, ed.state.selected):
+                ed.say(f"Removed keyframe {name!r}")
         else:
-            self.say("Nothing selected to delete")
+            ed.say("Nothing selected to delete")

@@ -1,9 +1,9 @@
-"""The timeline edited as an animator does: a keyframe dragged in time, each segment's easing.
+"""The timeline edited as an animator does: keyframes added, updated, selected, reordered,
+dragged in time, each segment's easing.
 
-``TimelineEdit`` is a part of the ``Editor`` (``editor.timeline_edit``), composed rather than
-inherited so the editor stays one screen of history and actions.  Its methods take plain values
-(a keyframe's index, seconds, an easing's name) and run pure commands
-(``commands.set_keyframe_time``, ``commands.set_keyframe_ease``) through the editor's history,
+``TimelineEdit`` is a part of the ``Editor`` (``editor.timeline_edit``), which it holds.  Its
+methods take plain values (a keyframe's index, seconds, an easing's name) and run pure commands
+(``commands.add_keyframe``, ``commands.set_keyframe_time`` …) through the editor's history,
 so everything here is tested without a window; the timeline track of the window turns the mouse
 into these calls.
 """
@@ -21,6 +21,41 @@ class TimelineEdit:
     def __init__(self, editor):
         self.editor = editor
         self.dragging: int | None = None
+
+    def add_keyframe(self) -> None:
+        ed = self.editor
+        if ed.do(commands.add_keyframe):
+            k = ed.state.selected
+            ed.say(f"Added keyframe {k + 1}: {ed.state.keyframes[k].name}")
+
+    def _selected(self) -> int | None:
+        k = self.editor.state.selected
+        if k is None:
+            self.editor.say("Select a keyframe first (click its card)", "warning")
+        return k
+
+    def update_keyframe(self) -> None:
+        k = self._selected()
+        if k is not None and self.editor.do(commands.update_keyframe, k):
+            self.editor.say(f"Keyframe {k + 1} now holds the face on screen")
+
+    def load_keyframe(self) -> None:
+        k = self._selected()
+        if k is not None and self.editor.do(commands.load_keyframe, k, self.editor.solver):
+            self.editor.say(f"Editing keyframe {k + 1}: change the face, then Update")
+
+    def remove_keyframe(self) -> None:
+        k = self._selected()
+        if k is not None:
+            self.editor.do(commands.remove_keyframe, k)
+
+    def move_keyframe(self, offset: int) -> None:
+        k = self._selected()
+        if k is not None:
+            self.editor.do(commands.move_keyframe, k, offset)
+
+    def select_keyframe(self, k: int) -> None:
+        self.editor.do(commands.select_keyframe, k, step=False)
 
     def drag_keyframe(self, k: int, seconds: float) -> bool:
         """Keyframe ``k`` dragged to ``seconds`` from the start (snapped to ``SNAP``): the segment

@@ -166,9 +166,9 @@ def scenario_main(scenarios: dict, argv=None, editor_kwargs=None) -> int:
     editor = Editor(autosaver=Autosaver(delay=float(options.get("autosave_delay", 2.0))), **(editor_kwargs or {}))
     app = EditorApp(editor, offer_recovery=options.get("offer_recovery", True))
     if options.get("open") is not None:          # a path, as on the command line
-        editor.open(options["open"]())
+        editor.files.open(options["open"]())
     elif options.get("open_sample", True):
-        editor.open(sample_photo())
+        editor.files.open(sample_photo())
 
     def script(app):
         try:

@@ -16,7 +16,7 @@ from collections import deque
 from pathlib import Path
 
 
-from app.document.actions import ACTIONS, MENUS
+from app.document.actions import ACTIONS, MENUS, bound
 from app.ui import theme
 from app.ui.drawing import Redraw
 from app.ui.input import CanvasInput
@@ -32,11 +32,13 @@ STATUS_HEIGHT = 28
 MENU_HEIGHT = 22
 
 
-class EditorApp(Redraw, CanvasInput, WindowActions):
+class EditorApp:
     """The window around an ``Editor``; ``run()`` shows it until it is closed (or a script ends).
 
-    It renders the editor's state and turns input into the editor's method calls; the
-    actions of its menus and keys come from ``app.document.actions``.
+    It builds the widgets and runs the frame loop; its parts do the rest: ``redraw`` (state ->
+    widgets, on the editor's change event), ``input`` (mouse and keys -> the editor's calls) and
+    ``actions`` (the actions that need the window; the menus and keys come from
+    ``app.document.actions``).
     """
 
     def __init__(self, editor, width: int = 1280, height: int = 800, pos=(0, 0), title: str = "Mien",
@@ -53,23 +55,14 @@ class EditorApp(Redraw, CanvasInput, WindowActions):
         self.update_ms: deque[float] = deque(maxlen=240)    # mouse move -> canvas items updated
         self.first_frame_s: float | None = None
         self.frames = 0
-        self._rev = -1
-        self._canvas_rev = -1
-        self._preview_key = None
-        self._preview_time = 0.0
-        self._photo_key = None
-        self._framed = None
-        self._canvas_key = None           # what the canvas's warped photo / sketch was rendered for
-        self._canvas_time = 0.0
-        self.before = False               # the before/after key is held: the neutral is shown
-        self._pan_from = None
-        self._mods: set[str] = set()
         self._layout_size = None
         self._recovery_offer = None       # a crashed editor's work, waiting for the screen to be free
         self._modal_seen = -MODAL_GAP_FRAMES  # the last frame a modal dialog was on screen
-        self._after_modal = deque()            # what a dialog's answer opens next (once it has gone)
-        self._after_save = None           # what Save as… was asked for (quitting, opening)
         self.errors: list[str] = []  # unexpected exceptions caught in callbacks (tests read these)
+        self.redraw = Redraw(self)
+        self.input = CanvasInput(self)
+        self.actions = WindowActions(self)
+        editor.subscribe(self.redraw.changed)
         self._build()
 
     # -- building ----------------------------------------------------------------
@@ -90,7 +83,7 @@ class EditorApp(Redraw, CanvasInput, WindowActions):
         # by itself, Dear PyGui calls the exit callback instead
         dpg.create_viewport(title=self.title, width=w, height=h, x_pos=self.pos[0], y_pos=self.pos[1],
                             min_width=900, min_height=600, clear_color=theme.BG, disable_close=True)
-        dpg.set_exit_callback(lambda: self.act(self.quit))
+        dpg.set_exit_callback(lambda: self.act(self.actions.quit))
         # no window background: the viewport's clear colour is the same, and software OpenGL
         # pays for every full-screen fill
         self.fields = NumberFields(dpg)         # every number field: applied when left, not per keystroke
@@ -114,12 +107,13 @@ class EditorApp(Redraw, CanvasInput, WindowActions):
             dpg.bind_item_font(self.perf_text, self.fonts["small"])
         self.dialogs = Dialogs(dpg, self)
         with dpg.handler_registry():
-            dpg.add_mouse_click_handler(callback=lambda s, a: self.on_mouse_down(a))
-            dpg.add_mouse_move_handler(callback=lambda s, a: self.on_mouse_move())
-            dpg.add_mouse_release_handler(callback=lambda s, a: self.on_mouse_up(a))
-            dpg.add_mouse_wheel_handler(callback=lambda s, a: self.on_wheel(a))
-            dpg.add_key_press_handler(callback=lambda s, a: self.on_key(a))
-            dpg.add_key_release_handler(callback=lambda s, a: self.on_key_up(a))
+            for add, handler in ((dpg.add_mouse_click_handler, self.input.on_mouse_down),
+                                 (dpg.add_mouse_release_handler, self.input.on_mouse_up),
+                                 (dpg.add_mouse_wheel_handler, self.input.on_wheel),
+                                 (dpg.add_key_press_handler, self.input.on_key),
+                                 (dpg.add_key_release_handler, self.input.on_key_up)):
+                add(callback=lambda s, a, handler=handler: handler(a))
+            dpg.add_mouse_move_handler(callback=lambda s, a: self.input.on_mouse_move())
         self.tools.show_model(self.editor.solver.describe())
         dpg.setup_dearpygui()
         dpg.show_viewport()
@@ -163,11 +157,10 @@ class EditorApp(Redraw, CanvasInput, WindowActions):
                 callback=lambda s, a, u: self.act(self.editor.set_setting, **{u: bool(a)}))
 
     def run_action(self, action) -> None:
-        """An action of the table, on the editor or on the window."""
-        target = self.editor if action.target == "editor" else self
-        self.act(getattr(target, action.name))
+        """An action of the table, on the editor (or one of its parts) or on the window."""
+        self.act(bound(action, {"editor": self.editor, "window": self.actions}))
 
-    def _fill_recent(self) -> None:
+    def fill_recent(self) -> None:
         from app.document.recovery import recent_files
 
         dpg = self.dpg
@@ -177,7 +170,7 @@ class EditorApp(Redraw, CanvasInput, WindowActions):
             dpg.add_menu_item(label="(none yet)", enabled=False, parent=self.recent_menu)
         for path in items:
             dpg.add_menu_item(label=path, parent=self.recent_menu,
-                              callback=lambda s, a, u: self.act(self.open_recent, u), user_data=path)
+                              callback=lambda s, a, u: self.act(self.actions.open_recent, u), user_data=path)
 
     def _layout(self) -> None:
         dpg = self.dpg
@@ -193,8 +186,8 @@ class EditorApp(Redraw, CanvasInput, WindowActions):
         dpg.configure_item("canvas_host", width=canvas_w, height=top_h)
         self.canvas.resize(canvas_w, top_h)
         self.timeline.resize(vw - 2 * pad - 20)
-        self._fit_default()
-        self._rev = self._canvas_rev = -1
+        self.actions.fit_default()
+        self.redraw.changed("layout")
 
     # -- the loop ----------------------------------------------------------------
     def run(self, script=None, max_seconds: float | None = None) -> None:
@@ -202,7 +195,7 @@ class EditorApp(Redraw, CanvasInput, WindowActions):
         dpg = self.dpg
         steps = script(self) if script is not None else None
         started = time.perf_counter()
-        self._fill_recent()
+        self.fill_recent()
         try:
             while dpg.is_dearpygui_running():
                 self.frame()
@@ -223,10 +216,10 @@ class EditorApp(Redraw, CanvasInput, WindowActions):
         try:
             self.editor.pump()
             self._layout()
-            self.refresh()
+            self.redraw.refresh()
             self._show_alerts()
         except Exception as exc:  # noqa: BLE001 -- the window must survive anything
-            self._unexpected(exc)
+            self.unexpected(exc)
         dpg.render_dearpygui_frame()
         self.frames += 1
         self.clock.tick()
@@ -252,11 +245,10 @@ class EditorApp(Redraw, CanvasInput, WindowActions):
         try:
             return fn(*args, **kwargs)
         except Exception as exc:  # noqa: BLE001
-            self._unexpected(exc)
-        finally:
-            self._rev = self._canvas_rev = -1
+            self.unexpected(exc)
 
-    def _unexpected(self, exc: BaseException) -> None:
+    def unexpected(self, exc: BaseException) -> None:
+        """An exception no code expected: shown, logged, and survived."""
         text = f"{type(exc).__name__}: {exc}"
         self.errors.append(text)
         traceback.print_exc(file=sys.stderr)
@@ -273,8 +265,8 @@ class EditorApp(Redraw, CanvasInput, WindowActions):
             return
         if self.frames - self._modal_seen < MODAL_GAP_FRAMES:
             return
-        if self._after_modal:
-            self._after_modal.popleft()()
+        if self.actions.after_modal:
+            self.actions.after_modal.popleft()()
         elif self.editor.alerts:
             title, message = self.editor.alerts.popleft()
             self.dialogs.show_alert(title, message)
@@ -309,6 +301,6 @@ def main(path: str | None = None, width: int = 1280, height: int = 800, script=N
     for sig in (signal.SIGTERM, signal.SIGHUP):
         signal.signal(sig, lambda *_: app.dpg.stop_dearpygui())
     if path:
-        editor.open(path)
+        editor.files.open(path)
     app.run(script)
     return 0

@@ -22,8 +22,8 @@ class Dialogs:
     def __init__(self, dpg, app):
         self.dpg, self.app = dpg, app
         self._pending: list = []
-        self.open_chooser = self._chooser("Open a photo or a session", app.open_path, PHOTO_KINDS, "open")
-        self.save_chooser = self._chooser("Save the session", app.save_as, SESSION_KINDS, "save")
+        self.open_chooser = self._chooser("Open a photo or a session", app.actions.open_path, PHOTO_KINDS, "open")
+        self.save_chooser = self._chooser("Save the session", app.actions.save_as, SESSION_KINDS, "save")
         self.export_chooser = self._chooser("Export to", self._export_chosen, EXPORT_KINDS, "export")
         with dpg.window(label="Message", modal=True, show=False, no_resize=True, width=520, autosize=True,
                         tag="alert") as self.alert:
@@ -93,13 +93,13 @@ class Dialogs:
         self._show(self.open_chooser, Path(where).parent if where else None, fallback=Path.home)
 
     def ask_save(self) -> None:
-        self._suggest(self.save_chooser, self.app.editor.suggested_session_name())
+        self._suggest(self.save_chooser, self.app.editor.files.suggested_session_name())
 
     def ask_export_path(self) -> None:
-        self._suggest(self.export_chooser, self.app.editor.export_destination())
+        self._suggest(self.export_chooser, self.app.editor.export.destination())
 
     def _export_chosen(self, path: str) -> None:
-        self.app.editor.set_export_path(path)
+        self.app.editor.export.set_path(path)
 
     # -- unsaved work ----------------------------------------------------------
     def ask_unsaved(self, before: str, then, discarded) -> None:
@@ -121,7 +121,7 @@ class Dialogs:
         then, self._then = (self._then or {}).get(answer), None
         self.dpg.configure_item(self.unsaved, show=False)
         if then is not None:
-            self.app.act(self.app.answer_unsaved, answer, then)
+            self.app.act(self.app.actions.answer_unsaved, answer, then)
 
     def _build_unsaved(self, app) -> None:
         dpg = self.dpg
@@ -155,7 +155,7 @@ class Dialogs:
         then, self._replace_then = self._replace_then, None
         self.dpg.configure_item(self.replace, show=False)
         if then is not None and answer == "replace":
-            self.app.act(self.app.answer_replace, then)
+            self.app.act(self.app.actions.answer_replace, then)
 
     def _build_replace(self, app) -> None:
         dpg = self.dpg
@@ -205,7 +205,7 @@ class Dialogs:
         item, self._recoverable = self._recoverable, None
         self.dpg.configure_item(self.recovery, show=False)
         if item is not None:
-            self.app.act(self.app.answer_recovery, item, answer)
+            self.app.act(self.app.actions.answer_recovery, item, answer)
 
     def show_shortcuts(self) -> None:
         self._centre(self.shortcuts, 460)

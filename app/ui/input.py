@@ -1,8 +1,8 @@
 """The window's input: mouse on the canvas, keys through the action table.
 
-A part of ``EditorApp`` (``app.ui.app``).  Callbacks stay thin: a position becomes photo
-pixels for ``Editor.pointer_*``, a key press becomes the action the table
-(``app.document.actions``) names for it.
+A part of ``EditorApp`` (``app.ui.app``), which owns it.  Callbacks stay thin: a position
+becomes photo pixels for ``editor.gestures.pointer_*``, a key press becomes the action the
+table (``app.document.actions``) names for it.
 """
 
 from __future__ import annotations
@@ -21,91 +21,103 @@ BEFORE_AFTER_KEY = "mvKey_Backslash"     # held: the neutral face (before), rele
 
 
 class CanvasInput:
-    """Mouse and keyboard handlers for ``EditorApp``."""
+    """Mouse and keyboard handlers of ``app`` (an ``EditorApp``).
 
-    def _key_names(self) -> dict:
-        names = getattr(self, "_key_name_table", None)
-        if names is None:
-            dpg = self.dpg
-            names = {getattr(dpg, f"mvKey_{c}"): c for c in "ABCDEFGHIJKLMNOPQRSTUVWXYZ" if hasattr(dpg, f"mvKey_{c}")}
-            names.update({getattr(dpg, const): name for name, const in NAMED_KEYS.items() if hasattr(dpg, const)})
-            self._key_name_table = names
-        return names
+    ``before``: the before/after key is held (the neutral face is shown); ``panning``: the
+    background is being dragged.
+    """
+
+    def __init__(self, app):
+        self.app = app
+        self.dpg = app.dpg
+        self.before = False
+        self._pan_from = None
+        self._mods: set[str] = set()
+        dpg = app.dpg
+        self._key_names = {getattr(dpg, f"mvKey_{c}"): c for c in "ABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                           if hasattr(dpg, f"mvKey_{c}")}
+        self._key_names.update({getattr(dpg, const): name for name, const in NAMED_KEYS.items()
+                                if hasattr(dpg, const)})
+
+    @property
+    def panning(self) -> bool:
+        return self._pan_from is not None
 
     def _mouse_local(self):
-        return self.canvas.to_local(self.dpg.get_mouse_pos(local=False))
+        return self.app.canvas.to_local(self.dpg.get_mouse_pos(local=False))
 
     def _modal_open(self) -> bool:
-        return self.dialogs.modal_visible() or self.dialogs.chooser_visible()
+        return self.app.dialogs.modal_visible() or self.app.dialogs.chooser_visible()
 
     def on_mouse_down(self, button) -> None:
-        dpg = self.dpg
-        if not self._modal_open() and button == dpg.mvMouseButton_Left and self.timeline.press():
+        dpg, app = self.dpg, self.app
+        if not self._modal_open() and button == dpg.mvMouseButton_Left and app.timeline.press():
             return                              # a keyframe's diamond picked up on the timeline
-        if self._modal_open() or not dpg.is_item_hovered(self.canvas.drawlist):
+        if self._modal_open() or not dpg.is_item_hovered(app.canvas.drawlist):
             return
         local = self._mouse_local()
-        image_xy = self.canvas.to_image(local)
-        radius = self.canvas.pick_radius_image()
+        image_xy = app.canvas.to_image(local)
+        radius = app.canvas.pick_radius_image()
+        gestures = app.editor.gestures
         if button == dpg.mvMouseButton_Left:
-            self.editor.stop_play()
-            if not self.act(self.editor.pointer_down, image_xy, "left", radius) and not self._near_miss(local):
+            app.editor.player.stop()
+            if not app.act(gestures.pointer_down, image_xy, "left", radius) and not self._near_miss(local):
                 self._pan_from = local          # the background, well away from every point: pan
         elif button == dpg.mvMouseButton_Right:
-            self.act(self.editor.pointer_down, image_xy, "right", radius)
+            app.act(gestures.pointer_down, image_xy, "right", radius)
         elif button == dpg.mvMouseButton_Middle:
             self._pan_from = local
 
     def _near_miss(self, local) -> bool:
         """The press missed a point but was close to one: it was meant for the point, so it
         does not pan the photo away (the middle button always pans)."""
-        face = self.editor.state.shown_face()
+        face = self.app.editor.state.shown_face()
         if face is None:
             return False
-        d = np.hypot(*(self.canvas.view.to_canvas(face) - np.asarray(local, dtype=float)).T)
+        d = np.hypot(*(self.app.canvas.view.to_canvas(face) - np.asarray(local, dtype=float)).T)
         return bool(d.min() <= DEAD_ZONE)
 
     def on_mouse_move(self) -> None:
-        if self.timeline.grabbing:
-            self.timeline.drag()
+        app = self.app
+        if app.timeline.grabbing:
+            app.timeline.drag()
             return
         local = self._mouse_local()
-        ed = self.editor
-        if ed.gesture is not None:
+        canvas, gestures = app.canvas, app.editor.gestures
+        if gestures.current is not None:
             # the measured path: mouse position -> command -> propagation -> canvas items updated
             t = time.perf_counter()
             try:
-                ed.pointer_move(self.canvas.to_image(local))
-                self.update_canvas()
+                gestures.pointer_move(canvas.to_image(local))
+                app.redraw.update_canvas()
             except Exception as exc:  # noqa: BLE001
-                self._unexpected(exc)
-            self.update_ms.append((time.perf_counter() - t) * 1000.0)
+                app.unexpected(exc)
+            app.update_ms.append((time.perf_counter() - t) * 1000.0)
         elif self._pan_from is not None:
             dx, dy = local[0] - self._pan_from[0], local[1] - self._pan_from[1]
-            self.canvas.view = self.canvas.view.panned(dx, dy)
+            canvas.view = canvas.view.panned(dx, dy)
             self._pan_from = local
-            self._canvas_rev = -1
-        elif self.canvas.contains(local) and self.dpg.is_item_hovered(self.canvas.drawlist):
-            self.act(ed.hover, self.canvas.to_image(local), self.canvas.pick_radius_image())
-        elif ed.hovered is not None:            # the pointer left the canvas: no hover ring
-            self.act(ed.hover, None, 0.0)
+        elif canvas.contains(local) and self.dpg.is_item_hovered(canvas.drawlist):
+            app.act(gestures.hover, canvas.to_image(local), canvas.pick_radius_image())
+        elif gestures.hovered is not None:      # the pointer left the canvas: no hover ring
+            app.act(gestures.hover, None, 0.0)
 
     def on_mouse_up(self, button) -> None:
+        app = self.app
         self._pan_from = None
-        if self.timeline.grabbing:
-            self.timeline.release()
-        if self.editor.gesture is not None:
-            self.act(self.editor.pointer_up)
+        if app.timeline.grabbing:
+            app.timeline.release()
+        if app.editor.gestures.current is not None:
+            app.act(app.editor.gestures.pointer_up)
 
     def on_wheel(self, delta) -> None:
-        if self._modal_open() or not self.dpg.is_item_hovered(self.canvas.drawlist):
+        canvas = self.app.canvas
+        if self._modal_open() or not self.dpg.is_item_hovered(canvas.drawlist):
             return
-        self.canvas.view = self.canvas.view.zoom_at(1.15 ** float(delta), self._mouse_local())
-        self._canvas_rev = -1
+        canvas.view = canvas.view.zoom_at(1.15 ** float(delta), self._mouse_local())
 
     def _typing(self) -> bool:
-        dpg = self.dpg
-        return dpg.is_item_active(self.output.path) or self.fields.typing()
+        return self.dpg.is_item_active(self.app.output.path) or self.app.fields.typing()
 
     def _modifier(self, key) -> str | None:
         dpg = self.dpg
@@ -118,9 +130,7 @@ class CanvasInput:
     def _before_after(self, key, held: bool) -> bool:
         if key != getattr(self.dpg, BEFORE_AFTER_KEY, None) or (held and self._typing()):
             return False
-        if self.before != held:
-            self.before = held
-            self._canvas_rev = -1
+        self.before = held                  # the canvas follows: its framing includes this key
         return True
 
     def on_key_up(self, key) -> None:
@@ -134,16 +144,17 @@ class CanvasInput:
         if mod is not None:
             self._mods.add(mod)
             return
-        if key in (self.dpg.mvKey_Return, self.dpg.mvKey_Escape) and self.dialogs.replace_visible():
-            self.dialogs.answer_replace("cancel")         # the safe answer is the default one
+        dialogs = self.app.dialogs
+        if key in (self.dpg.mvKey_Return, self.dpg.mvKey_Escape) and dialogs.replace_visible():
+            dialogs.answer_replace("cancel")         # the safe answer is the default one
             return
-        if key == self.dpg.mvKey_Escape and self.dialogs.chooser_visible():
-            self.dialogs.close_choosers()
+        if key == self.dpg.mvKey_Escape and dialogs.chooser_visible():
+            dialogs.close_choosers()
             return
         if self._modal_open() or self._before_after(key, True):
             return
-        name = self._key_names().get(key)
+        name = self._key_names.get(key)
         action = action_for_key(name, self._mods) if name else None
         if action is None or (not self._mods and self._typing()):
             return                      # a plain key typed into a field is the field's
-        self.run_action(action)
+        self.app.run_action(action)

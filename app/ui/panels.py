@@ -171,13 +171,13 @@ class OutputPanel:
                                  "are blended point by point.")
             with dpg.group(horizontal=True):
                 self.path = dpg.add_input_text(default_value="", width=width - 70, hint="output file",
-                                               callback=lambda s, a: app.act(app.editor.set_export_path, a))
+                                               callback=lambda s, a: app.act(app.editor.export.set_path, a))
                 dpg.add_button(label="…", width=30, callback=lambda: app.act(app.dialogs.ask_export_path))
             with dpg.group(horizontal=True):
-                self.export = dpg.add_button(label="Export", width=80, callback=lambda: app.act(app.export))
+                self.export = dpg.add_button(label="Export", width=80, callback=lambda: app.act(app.actions.export))
                 dpg.bind_item_theme(self.export, app.themes["accent"])
                 self.cancel = dpg.add_button(label="Cancel", width=64,
-                                             callback=lambda: app.act(app.editor.cancel_export))
+                                             callback=lambda: app.act(app.editor.export.cancel))
                 self.progress = dpg.add_progress_bar(default_value=0.0, width=-1, overlay="")
             self.result = dpg.add_text("", wrap=width - 24, color=theme.TEXT_DIM)
 
@@ -189,21 +189,21 @@ class OutputPanel:
         self.app.fields.show(self.size, s.export_size)
         dpg.set_value(self.interp, INTERPOLATION_LABELS[s.interpolation])
         if editor.state.photo is not None and not dpg.is_item_active(self.path):
-            dpg.set_value(self.path, editor.export_destination())
+            dpg.set_value(self.path, editor.export.destination())
         assets = editor.preview.assets
         dpg.set_value(self.preview_text, "drawing the sketch…" if assets is None and editor.state.ready
                       else (f"{assets.strokes} strokes, warped and drawn in {editor.preview.last_ms:.1f} ms"
                             if assets else ""))
-        job = editor.export_job
+        job = editor.export.job
         dpg.configure_item(self.cancel, enabled=job is not None)
         if job is not None:
             progress, overlay, result = job.fraction, f"{job.fraction * 100:.0f} %", ""
-        elif editor.export_error is not None:
-            cancelled = editor.export_error == CANCELLED
+        elif editor.export.error is not None:
+            cancelled = editor.export.error == CANCELLED
             progress, overlay = 0.0, "cancelled" if cancelled else "failed"
-            result = editor.export_error if cancelled else f"Not exported: {editor.export_error}"
-        elif editor.last_export is not None:
-            r = editor.last_export
+            result = editor.export.error if cancelled else f"Not exported: {editor.export.error}"
+        elif editor.export.last is not None:
+            r = editor.export.last
             progress, overlay = 1.0, "done"
             result = f"{counted(r['frames'], 'frame')} in {r['seconds']:.1f} s: {r['path']}"
         else:

@@ -64,15 +64,15 @@ class TimelinePanel:
             with dpg.group(horizontal=True):
                 _title(dpg, "TIMELINE", app.fonts)
                 dpg.add_spacer(width=8)
-                b = dpg.add_button(label="Add keyframe", callback=lambda: app.act(app.editor.add_keyframe))
+                b = dpg.add_button(label="Add keyframe", callback=lambda: app.act(app.editor.timeline_edit.add_keyframe))
                 dpg.bind_item_theme(b, app.themes["accent"])
-                dpg.add_button(label="Update", callback=lambda: app.act(app.editor.update_keyframe))
-                dpg.add_button(label="Edit", callback=lambda: app.act(app.editor.load_keyframe))
-                dpg.add_button(label="Remove", callback=lambda: app.act(app.editor.remove_keyframe))
-                dpg.add_button(label="<", width=26, callback=lambda: app.act(app.editor.move_keyframe, -1))
-                dpg.add_button(label=">", width=26, callback=lambda: app.act(app.editor.move_keyframe, 1))
+                dpg.add_button(label="Update", callback=lambda: app.act(app.editor.timeline_edit.update_keyframe))
+                dpg.add_button(label="Edit", callback=lambda: app.act(app.editor.timeline_edit.load_keyframe))
+                dpg.add_button(label="Remove", callback=lambda: app.act(app.editor.timeline_edit.remove_keyframe))
+                dpg.add_button(label="<", width=26, callback=lambda: app.act(app.editor.timeline_edit.move_keyframe, -1))
+                dpg.add_button(label=">", width=26, callback=lambda: app.act(app.editor.timeline_edit.move_keyframe, 1))
                 dpg.add_spacer(width=8)
-                self.play = dpg.add_button(label="Play", width=70, callback=lambda: app.act(app.editor.toggle_play))
+                self.play = dpg.add_button(label="Play", width=70, callback=lambda: app.act(app.editor.player.toggle))
                 self.info = dpg.add_text("", color=theme.TEXT_DIM)
             self.track = dpg.add_drawlist(400, self.TRACK_HEIGHT, tag="timeline_track")
             self.cards = dpg.add_group(horizontal=True)
@@ -116,7 +116,7 @@ class TimelinePanel:
         for k, key in enumerate(keys):
             with dpg.child_window(width=CARD_WIDTH, height=54, parent=self.cards, border=True, no_scrollbar=True):
                 select = dpg.add_selectable(label=f"{k + 1}. {key.name}", width=CARD_WIDTH - 18, user_data=k,
-                                            callback=lambda s, a, u: app.act(app.editor.select_keyframe, u))
+                                            callback=lambda s, a, u: app.act(app.editor.timeline_edit.select_keyframe, u))
                 with dpg.group(horizontal=True):
                     field = app.fields.add(key.duration, lambda v, k=k: app.act(app.editor.timeline_edit.type_duration,
                                                                                  k, v),
@@ -210,7 +210,7 @@ class TimelinePanel:
         if k is None:
             return False
         self._grab, self._grab_total = k, self._total(self.app.editor.state.keyframes)
-        self.app.act(self.app.editor.select_keyframe, k)
+        self.app.act(self.app.editor.timeline_edit.select_keyframe, k)
         return True
 
     @property
