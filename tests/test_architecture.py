@@ -149,3 +149,155 @@ def test_headless_animation_loads_no_window(tmp_path, command):
                          cwd=PROJECT_ROOT)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().splitlines()[-1] == "LOADED [] 0"
+
+
+MAX_PUBLIC_METHODS = 25
+
+
+def _app_classes() -> list[tuple[str, ast.ClassDef, ast.Module]]:
+    found = []
+    for path in sorted(APP.rglob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        found += [(_module(path), node, tree) for node in ast.walk(tree) if isinstance(node, ast.ClassDef)]
+    return found
+
+
+def _methods(cls: ast.ClassDef) -> list[ast.FunctionDef]:
+    return [f for f in cls.body if isinstance(f, (ast.FunctionDef, ast.AsyncFunctionDef))]
+
+
+def _public_methods(cls: ast.ClassDef, tree: ast.Module, by_name: dict) -> set[str]:
+    """The public methods of ``cls`` with those it inherits from ``app``'s classes (properties
+    count: each is a name of the class's surface)."""
+    names = {f.name for f in _methods(cls) if not f.name.startswith("_")}
+    for base in cls.bases:
+        found = _app_base(base, tree, by_name)
+        if found is not None and found[0] is not cls:
+            names |= _public_methods(*found, by_name)
+    return names
+
+
+def test_no_class_has_over_25_public_methods():
+    classes = _app_classes()
+    by_name = {(module, cls.name): (cls, tree) for module, cls, tree in classes}
+    big = {f"{module}.{cls.name}": n for module, cls, tree in classes
+           if (n := len(_public_methods(cls, tree, by_name))) > MAX_PUBLIC_METHODS}
+    assert big == {}
+
+
+def _self_attributes(cls: ast.ClassDef, ctx) -> set[str]:
+    """The ``self.x`` of ``cls``'s own methods (not of classes nested in them) in context ``ctx``
+    (``ast.Load``: read or called, ``ast.Store``: assigned)."""
+    names = set()
+    for f in _methods(cls):
+        if not f.args.args or f.args.args[0].arg != "self":
+            continue
+        for node in ast.walk(f):
+            if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id == "self" \
+                    and isinstance(node.ctx, ctx):
+                names.add(node.attr)
+    return names
+
+
+def _external_names(base: ast.expr, tree: ast.Module) -> set[str] | None:
+    """The attributes of a base class from outside ``app`` (``Exception``, ``Executor``,
+    ``argparse.ArgumentParser``), found by importing it: its names and the ``self.x = …`` of its
+    classes' source, where they have one; None when it cannot be found."""
+    import builtins
+    import importlib
+    import inspect
+
+    dotted = ast.unparse(base).split("[")[0]
+    head, _, rest = dotted.partition(".")
+    origin = {a.asname or a.name: (node.module, a.name) for node in tree.body if isinstance(node, ast.ImportFrom)
+              for a in node.names}
+    modules = {a.asname or a.name: a.name for node in tree.body if isinstance(node, ast.Import) for a in node.names}
+    try:
+        if head in origin:
+            found = getattr(importlib.import_module(origin[head][0]), origin[head][1])
+        elif head in modules:
+            found = importlib.import_module(modules[head])
+        else:
+            found = getattr(builtins, head)
+        for part in filter(None, rest.split(".")):
+            found = getattr(found, part)
+    except (ImportError, AttributeError, TypeError):
+        return None
+    names = set(dir(found))
+    for klass in getattr(found, "__mro__", ()):
+        try:
+            source = ast.parse(inspect.getsource(klass).strip() if klass.__module__ != "builtins" else "")
+        except (OSError, TypeError, SyntaxError, IndentationError):
+            continue
+        names |= {n.attr for n in ast.walk(source) if isinstance(n, ast.Attribute) and isinstance(n.ctx, ast.Store)
+                  and isinstance(n.value, ast.Name) and n.value.id == "self"}
+    return names
+
+
+def _app_base(base: ast.expr, tree: ast.Module, by_name: dict):
+    """The (class, module tree) of ``app`` that ``base`` names, if it is one: a class of the same
+    module, else one imported from a module of ``app``."""
+    name = ast.unparse(base).split("[")[0].split(".")[-1]
+    for node in tree.body:
+        if isinstance(node, ast.ClassDef) and node.name == name:
+            return node, tree
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("app"):
+            for alias in node.names:
+                if (alias.asname or alias.name) == name and (node.module, alias.name) in by_name:
+                    return by_name[(node.module, alias.name)]
+    return None
+
+
+def _defined(cls: ast.ClassDef, tree: ast.Module, by_name: dict, seen=()) -> set[str] | None:
+    """Every name ``cls`` defines for its instances -- methods, class attributes and fields,
+    ``self.x = …`` in any method -- with its bases' (None: a base could not be read)."""
+    names = {f.name for f in _methods(cls)} | _self_attributes(cls, ast.Store)
+    for node in cls.body:
+        targets = node.targets if isinstance(node, ast.Assign) else [node.target] \
+            if isinstance(node, ast.AnnAssign) else []
+        names |= {t.id for target in targets for t in ast.walk(target) if isinstance(t, ast.Name)}
+        if isinstance(node, ast.ClassDef):
+            names.add(node.name)
+    for base in cls.bases:
+        found = _app_base(base, tree, by_name)
+        if ast.unparse(base) == "object":
+            continue
+        if found is not None and found[0] not in seen:
+            inherited = _defined(*found, by_name, seen + (cls,))
+        else:
+            inherited = _external_names(base, tree)
+        if inherited is None:
+            return None
+        names |= inherited
+    return names
+
+
+def test_no_mixin_classes():
+    """No class in ``app/`` is a mixin.
+
+    A mixin is a class written to be mixed into another: its methods use ``self.x`` that
+    neither it nor its bases define, counting on the class it is mixed into (``Redraw`` drawing
+    ``self.canvas`` of the window it was a base of); or a class built by mixing several of
+    ``app``'s classes together.  A part composed into its owner reaches the owner's attributes
+    through a reference it holds (``self.editor.state``), so every ``self.x`` it uses is its own.
+    Checked: every ``self.x`` a class's methods read is defined by the class or its bases (their
+    methods, class attributes and fields, ``self.x = …`` anywhere in their methods; a base from
+    outside ``app`` is imported to list its names), and no class has two bases from ``app``.
+    """
+    classes = _app_classes()
+    by_name = {(module, cls.name): (cls, tree) for module, cls, tree in classes}
+    unread, borrowing, mixed = [], {}, []
+    for module, cls, tree in classes:
+        defined = _defined(cls, tree, by_name)
+        if defined is None:
+            unread.append(f"{module}.{cls.name}")
+            continue
+        missing = sorted(n for n in _self_attributes(cls, ast.Load) - defined if not n.startswith("__"))
+        if missing:
+            borrowing[f"{module}.{cls.name}"] = missing
+        own_bases = [b for b in cls.bases if _app_base(b, tree, by_name) is not None]
+        if len(own_bases) > 1:
+            mixed.append(f"{module}.{cls.name}")
+    assert unread == [], "bases that could not be read: the check would be blind there"
+    assert borrowing == {}, "methods using attributes only another class defines"
+    assert mixed == []

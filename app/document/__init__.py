@@ -7,7 +7,8 @@ No module here imports Dear PyGui; all of it is tested without a display, and
 * ``session`` (the ``.mien.json`` format), ``recovery`` (autosave, crash recovery, recent files);
 * ``timeline`` (keyframes -> faces per frame), ``export`` (a timeline's frames written out);
 * ``solver`` (the expression model behind one lock, timed), ``preview`` (the live sketch);
-* ``editor`` (``Editor``: the history and every action, playback included), with its parts
-  ``files`` and ``gestures``; ``actions`` (the table of menus, shortcuts and help);
-  ``tasks`` (background jobs).
+* ``editor`` (``Editor``: the history, the expression, the change event), a facade over the
+  parts it owns: ``files``, ``editor_export``, ``gestures``, ``timeline_edit``, ``playback``
+  (``Player``), ``photo_jobs`` and ``tasks`` (the job runner, on ``concurrent.futures``);
+  ``actions`` (the table of menus, shortcuts and help).
 """

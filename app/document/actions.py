@@ -4,7 +4,7 @@ The window builds its menus, its key dispatch and its help dialog from ``ACTIONS
 shortcut is written in one place.  An action is a method of the ``Editor`` or of one of its
 parts (``target="editor"``; ``"files.save_landmarks"`` is ``editor.files.save_landmarks``) or
 of the window's actions, for what needs the screen -- a file chooser, the framing of the
-canvas, quitting (``target="window"``: ``app.ui.window_actions.WindowActions``).
+canvas, quitting (``target="window"``: the view's ``WindowActions``).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The editor's export: where the timeline goes, what it would replace, the export running.
 
-A part of the ``Editor`` (``editor.export``), which it holds.  The rendering itself is
+A part the ``Editor`` owns (``editor.export``).  The rendering itself is
 ``app.document.export.export_state``, shared with ``mien animate --session``; this part
 checks everything that can be checked before rendering, runs it as a background job
 (``editor.jobs``) and keeps how it ended (``last`` or ``error``) for the view.

@@ -1,6 +1,6 @@
 """The editor's files: photos and sessions opened, saved, autosaved, recovered; the export.
 
-A part of the ``Editor`` (``editor.files``), which it holds: the part that touches the disk
+A part the ``Editor`` owns (``editor.files``): the part that touches the disk
 (the export is ``editor.export``).  Every failure becomes the status line and, where the user
 must see it, a dialog message (``Editor.fail``); the work on screen always survives.
 """

@@ -1,6 +1,6 @@
 """The editor's pointer gestures: picking a landmark, dragging it, releasing it.
 
-A part of the ``Editor`` (``editor.gestures``), which it holds.  The view sends plain
+A part the ``Editor`` owns (``editor.gestures``).  The view sends plain
 photo-pixel positions; a drag is one undo step (the grab on mouse-down, every move replacing
 the present), and in Landmarks mode a click on another face fits that face.
 """

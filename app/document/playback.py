@@ -1,6 +1,6 @@
 """The timeline playing on the canvas: its faces, looped at the export's frame rate.
 
-``Player`` is a part of the ``Editor`` (``editor.player``), which it holds; ``Playback`` is
+``Player`` is a part the ``Editor`` owns (``editor.player``); ``Playback`` is
 one run of the timeline, solved once when it starts.
 """
 

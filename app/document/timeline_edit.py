@@ -1,7 +1,7 @@
 """The timeline edited as an animator does: keyframes added, updated, selected, reordered,
 dragged in time, each segment's easing.
 
-``TimelineEdit`` is a part of the ``Editor`` (``editor.timeline_edit``), which it holds.  Its
+``TimelineEdit`` is a part the ``Editor`` owns (``editor.timeline_edit``).  Its
 methods take plain values (a keyframe's index, seconds, an easing's name) and run pure commands
 (``commands.add_keyframe``, ``commands.set_keyframe_time`` …) through the editor's history,
 so everything here is tested without a window; the timeline track of the window turns the mouse

@@ -107,13 +107,13 @@ class EditorApp:
             dpg.bind_item_font(self.perf_text, self.fonts["small"])
         self.dialogs = Dialogs(dpg, self)
         with dpg.handler_registry():
-            for add, handler in ((dpg.add_mouse_click_handler, self.input.on_mouse_down),
-                                 (dpg.add_mouse_release_handler, self.input.on_mouse_up),
-                                 (dpg.add_mouse_wheel_handler, self.input.on_wheel),
-                                 (dpg.add_key_press_handler, self.input.on_key),
-                                 (dpg.add_key_release_handler, self.input.on_key_up)):
-                add(callback=lambda s, a, handler=handler: handler(a))
-            dpg.add_mouse_move_handler(callback=lambda s, a: self.input.on_mouse_move())
+            on = self.input
+            dpg.add_mouse_click_handler(callback=lambda s, a: on.on_mouse_down(a))
+            dpg.add_mouse_move_handler(callback=lambda s, a: on.on_mouse_move())
+            dpg.add_mouse_release_handler(callback=lambda s, a: on.on_mouse_up(a))
+            dpg.add_mouse_wheel_handler(callback=lambda s, a: on.on_wheel(a))
+            dpg.add_key_press_handler(callback=lambda s, a: on.on_key(a))
+            dpg.add_key_release_handler(callback=lambda s, a: on.on_key_up(a))
         self.tools.show_model(self.editor.solver.describe())
         dpg.setup_dearpygui()
         dpg.show_viewport()

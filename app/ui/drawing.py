@@ -1,6 +1,6 @@
 """The window's drawing: the editor's state onto the canvas, the panels and the status bar.
 
-A part of ``EditorApp`` (``app.ui.app``), which owns it.  It listens to the document's one
+A part ``EditorApp`` (``app.ui.app``) owns.  It listens to the document's one
 change event (``Editor.changed(what)``) and redraws what shows the change (``REDRAWS``): the
 canvas, and the panels once no drag is running; the canvas also when its framing changed
 (zoom, pan, fit, the before/after key), the sketch preview at most every ``PREVIEW_INTERVAL``

@@ -1,6 +1,6 @@
 """The window's input: mouse on the canvas, keys through the action table.
 
-A part of ``EditorApp`` (``app.ui.app``), which owns it.  Callbacks stay thin: a position
+A part ``EditorApp`` (``app.ui.app``) owns.  Callbacks stay thin: a position
 becomes photo pixels for ``editor.gestures.pointer_*``, a key press becomes the action the
 table (``app.document.actions``) names for it.
 """

@@ -14,7 +14,7 @@ from app.ui import theme
 from app.document.preview import PREVIEW_SIZE
 from app.animation.methods import get_method
 from app.data.facs import au_label
-from app.document.files import CANCELLED
+from app.document.editor_export import CANCELLED
 from app.document.state import EDITOR_METHODS, EXPORT_FORMATS
 from app.wording import counted
 

@@ -64,13 +64,14 @@ class TimelinePanel:
             with dpg.group(horizontal=True):
                 _title(dpg, "TIMELINE", app.fonts)
                 dpg.add_spacer(width=8)
-                b = dpg.add_button(label="Add keyframe", callback=lambda: app.act(app.editor.timeline_edit.add_keyframe))
+                edit = app.editor.timeline_edit
+                b = dpg.add_button(label="Add keyframe", callback=lambda: app.act(edit.add_keyframe))
                 dpg.bind_item_theme(b, app.themes["accent"])
-                dpg.add_button(label="Update", callback=lambda: app.act(app.editor.timeline_edit.update_keyframe))
-                dpg.add_button(label="Edit", callback=lambda: app.act(app.editor.timeline_edit.load_keyframe))
-                dpg.add_button(label="Remove", callback=lambda: app.act(app.editor.timeline_edit.remove_keyframe))
-                dpg.add_button(label="<", width=26, callback=lambda: app.act(app.editor.timeline_edit.move_keyframe, -1))
-                dpg.add_button(label=">", width=26, callback=lambda: app.act(app.editor.timeline_edit.move_keyframe, 1))
+                dpg.add_button(label="Update", callback=lambda: app.act(edit.update_keyframe))
+                dpg.add_button(label="Edit", callback=lambda: app.act(edit.load_keyframe))
+                dpg.add_button(label="Remove", callback=lambda: app.act(edit.remove_keyframe))
+                dpg.add_button(label="<", width=26, callback=lambda: app.act(edit.move_keyframe, -1))
+                dpg.add_button(label=">", width=26, callback=lambda: app.act(edit.move_keyframe, 1))
                 dpg.add_spacer(width=8)
                 self.play = dpg.add_button(label="Play", width=70, callback=lambda: app.act(app.editor.player.toggle))
                 self.info = dpg.add_text("", color=theme.TEXT_DIM)
@@ -109,6 +110,7 @@ class TimelinePanel:
 
     def _build_cards(self, keys) -> None:
         dpg, app = self.dpg, self.app
+        edit = app.editor.timeline_edit
         dpg.delete_item(self.cards, children_only=True)
         app.fields.forget_missing()
         labels = list(EASE_LABELS.values())
@@ -116,10 +118,9 @@ class TimelinePanel:
         for k, key in enumerate(keys):
             with dpg.child_window(width=CARD_WIDTH, height=54, parent=self.cards, border=True, no_scrollbar=True):
                 select = dpg.add_selectable(label=f"{k + 1}. {key.name}", width=CARD_WIDTH - 18, user_data=k,
-                                            callback=lambda s, a, u: app.act(app.editor.timeline_edit.select_keyframe, u))
+                                            callback=lambda s, a, u: app.act(edit.select_keyframe, u))
                 with dpg.group(horizontal=True):
-                    field = app.fields.add(key.duration, lambda v, k=k: app.act(app.editor.timeline_edit.type_duration,
-                                                                                 k, v),
+                    field = app.fields.add(key.duration, lambda v, k=k: app.act(edit.type_duration, k, v),
                                            width=52, tag=f"duration_{k}")
                     dpg.add_text("s", color=theme.TEXT_DIM)
                     ease = dpg.add_combo(labels, default_value=EASE_LABELS[key.ease], width=-1, tag=f"ease_{k}",

@@ -1,6 +1,6 @@
 """The window's own actions: the file choosers and questions, framing, quitting.
 
-A part of ``EditorApp`` (``app.ui.app``), which owns it: the actions of
+A part ``EditorApp`` (``app.ui.app``) owns: the actions of
 ``app.document.actions`` whose target is the window (they need the screen), and the answers
 of its dialogs.  Whatever a dialog's answer opens next waits until the dialog has left the
 screen (``after_modal``, run by the window's frame loop).
