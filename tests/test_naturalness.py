@@ -333,3 +333,85 @@ def test_the_guard_with_the_closed_form_follows_as_far_as_with_the_grid(model):
     assert held >= 5
     with pytest.raises(ValueError, match="unknown line search"):
         model.propagator("map-mp", line_search="bisection")
+
+
+def _drag_box(model, face, drags):
+    """The faces of one drag with each part of the face moved its own share of the way, as the guard
+    builds them: the controls at rest and each part's drag alone (its basis), and the propagator."""
+    from app.animation.normalization import check_controls
+
+    propagator = model.propagator("map-mp")
+    x0, scale = propagator._checked_neutral(face)
+    idx, targets = check_controls(drags, len(x0))
+    compiled = propagator._cache.compiled(x0, "map-mp", propagator._schedule(idx), idx, propagator.settings,
+                                          propagator.tolerance, propagator.max_sweeps, scale)
+    groups, rest, at_rest = propagator._leaf_of[idx], x0[idx], compiled.at_rest()
+    basis = np.stack([at_rest] + [compiled.solve(np.where((groups == g)[:, None], targets, rest)) - at_rest
+                                  for g in np.unique(groups)])
+    return propagator._cache.naturalness(x0), basis
+
+
+def test_the_screened_line_search_answers_as_the_whole_test_on_every_line_of_the_drag(model):
+    """``line_screen.screened`` leaves out only conditions that cannot fail on the drag's faces: on
+    lines between random points of the box, it stops exactly where the whole closed form stops."""
+    from app.animation.line_screen import screened
+
+    rng = np.random.default_rng(2)
+    controls = ranked_controls(LAYOUT, 15)
+    compared = held = brows = 0
+    for face in (model.mean_neutral() * 118.0 + 200.0, low_brow_face(model, into_eye=0.0, size=150.0)):
+        for _ in range(12):
+            test, basis = _drag_box(model, face, {int(i): face[i] + rng.normal(0.0, 6.0, 2) for i in controls})
+            line = screened(test.line, basis)
+            kept = line.prior_matrix.shape[1] + line.below_points.shape[1] + len(line.plain_points)
+            assert kept < 0.1 * (test.line.prior_matrix.shape[1] + test.line.below_points.shape[1])
+            shares = rng.uniform(0.0, 1.0, (2, 16, len(basis) - 1))
+            shares[0, :4] = 0.0                                      # from rest, as the guard starts
+            shares[1, :4] = 1.0
+            starts, ends = (basis[0] + np.tensordot(s, basis[1:], 1) for s in shares)
+            a, b = test.line.solve(starts, ends), line.solve(starts, ends)
+            assert np.allclose(a[0], b[0], atol=1e-9, rtol=0) and np.array_equal(a[1], b[1])
+            assert np.array_equal(np.isfinite(a[2]), np.isfinite(b[2]))
+            assert np.allclose(a[3], b[3], atol=1e-7)
+            compared += 1
+            held += (a[0] < 1.0).sum()
+            brows += len(line.plain_points) + len(line.vertex_points) > 0
+    assert compared == 24 and held >= 20 and brows >= 3
+
+
+def test_the_jaw_certificate_holds_at_every_face_the_screen_says_it_holds(model):
+    from app.animation.line_screen import screened
+
+    rng = np.random.default_rng(4)
+    face = model.mean_neutral() * 118.0 + 200.0
+    controls = ranked_controls(LAYOUT, 15)
+    for jitter in (4.0, 12.0):
+        test, basis = _drag_box(model, face, {int(i): face[i] + rng.normal(0.0, jitter, 2) for i in controls})
+        line = screened(test.line, basis)
+        faces = basis[0] + np.tensordot(rng.uniform(0.0, 1.0, (200, len(basis) - 1)), basis[1:], 1)
+        raw = np.concatenate([faces, np.zeros_like(faces)]).view(complex)[..., 0]
+        holds = test.line._jaw(raw)[1]
+        assert holds.all() or not line.jaw_holds_everywhere
+        assert line.jaw_holds_everywhere or jitter > 4.0         # 4 px: proven once for the drag
+
+
+def test_speculated_part_by_part_answers_as_one_part_at_a_time(model, monkeypatch):
+    """The part-by-part rounds solve the next parts' lines from every start their outcomes can
+    leave; read in order, they give what moving one part at a time gives."""
+    import app.animation.propagator as propagator
+
+    rng = np.random.default_rng(8)
+    controls = ranked_controls(LAYOUT, 15)
+    face = model.mean_neutral() * 118.0 + 200.0
+    drags = [{int(i): face[i] + rng.normal(0.0, 5.0, 2) for i in controls} for _ in range(40)]
+    drags.append(model.preset_targets(low_brow_face(model, into_eye=0.0), "anger", 1.0))
+    speculated = [model.propagator("map-mp").propagate(face if k < 40 else low_brow_face(model, into_eye=0.0), d)
+                  for k, d in enumerate(drags)]
+    monkeypatch.setattr(propagator, "SPECULATED", 1)
+    model.clear_cache()
+    one_by_one = [model.propagator("map-mp").propagate(face if k < 40 else low_brow_face(model, into_eye=0.0), d)
+                  for k, d in enumerate(drags)]
+    assert sum(r.held_back for r in speculated) >= 10
+    for a, b in zip(speculated, one_by_one):
+        assert a.followed == pytest.approx(b.followed, abs=1e-9) and a.natural == b.natural
+        assert np.allclose(a.face, b.face, atol=1e-9)

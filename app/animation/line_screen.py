@@ -69,7 +69,9 @@ def screened(line: LineSolver, basis: np.ndarray) -> LineSolver:
                                                                                 line.below_allowed]), cross)
     pressable, bound = bound[:n] > -scale, bound[n:]
     contacts = line.contacts[pressable]
-    touched = np.isin(rows, contacts).any(0)      # rows reading a contact point that can press
+    pressing = np.zeros(b.shape[1], bool)          # the points of the contacts that can press
+    pressing[contacts] = True
+    touched = pressing[rows].any(0)               # rows reading one of them
     if touched.any():           # ... bounded with each such point raw and at its pair's midpoint
         midpoint = cross.copy()
         for u, l in contacts:
@@ -83,7 +85,7 @@ def screened(line: LineSolver, basis: np.ndarray) -> LineSolver:
     # The brow's vertices only where one of their two bound rows can fail, and then as one
     # quadratic where they can (``_vertex_classes``); the bound rows are read only for the rest.
     keep_vertices = keep_rows[line.n_failing:][line.vertex_bounds].any(1)
-    plain, keep_vertices = _vertex_classes(line, b, contacts, keep_vertices, scale)
+    plain, keep_vertices = _vertex_classes(line, b, pressing, keep_vertices, scale)
     keep_rows[line.n_failing:] = False
     keep_rows[line.n_failing:][line.vertex_bounds[keep_vertices].ravel()] = True
     out = _restricted(line, pressable, keep_rows, keep_vertices, _prior_kept(line, basis, contacts))
@@ -93,7 +95,7 @@ def screened(line: LineSolver, basis: np.ndarray) -> LineSolver:
     return out
 
 
-def _vertex_classes(line: LineSolver, b: np.ndarray, contacts: np.ndarray, keep: np.ndarray, scale: float):
+def _vertex_classes(line: LineSolver, b: np.ndarray, pressing: np.ndarray, keep: np.ndarray, scale: float):
     """The brow's vertex rows ``keep`` on the box, as the exact test reads them: a vertex fails
     where it lies further below (s = +1) or above (s = -1) its segment than allowed, ``gap * run
     > 0``, and its x lies on the segment, ``before * after >= 0``.  Where the segment runs the
@@ -103,6 +105,8 @@ def _vertex_classes(line: LineSolver, b: np.ndarray, contacts: np.ndarray, keep:
     that can press stays as it is.  Returns ((points, sign, allowed, side) of the plain rows, the
     vertex rows kept)."""
     rows = np.flatnonzero(keep)
+    if not len(rows):
+        return (np.zeros((0, 3), np.intp), np.zeros(0), np.zeros(0), np.zeros(0)), keep
     points = line.vertex_points[rows]
     v, a, c = points[:, 0], points[:, 1], points[:, 2]
     corner = np.repeat((b[:, line.left] - b[:, line.right])[:, None], len(rows), 1)
@@ -119,7 +123,7 @@ def _vertex_classes(line: LineSolver, b: np.ndarray, contacts: np.ndarray, keep:
                      (low["gap"] > scale) | (low["before"] > scale) | (low["after"] > scale)) & (side != 0)
     always_on = np.where(side > 0, (low["before"] > scale) & (low["after"] > scale),
                          (high["before"] < -scale) & (high["after"] < -scale)) & (side != 0)
-    fixed = ~np.isin(points, contacts).any(1)
+    fixed = ~pressing[points].any(1)
     plain = always_on & ~never & fixed
     out = keep.copy()
     out[rows[(never & fixed) | plain]] = False
@@ -130,13 +134,16 @@ def _vertex_classes(line: LineSolver, b: np.ndarray, contacts: np.ndarray, keep:
 def _prior_kept(line: LineSolver, basis: np.ndarray, contacts: np.ndarray) -> np.ndarray:
     """Which one-sided prior conditions can fail on the box (contacts resolved or not)."""
     flat = basis.reshape(len(basis), -1)
-    z = flat @ line.prior_matrix
+    k = line.prior_coefficients          # the high conditions' matrix; the low ones': turned
+    z = flat @ k
+    z = np.concatenate([z, -z], 1)
     z[0] -= line.prior_offset
     bound = _linear_bound(z)
     if len(contacts):           # resolving a pair moves u by (l - u) / 2 and l by (u - l) / 2
         u, l = (np.column_stack([2 * contacts[:, k], 2 * contacts[:, k] + 1]) for k in (0, 1))
         gap = 0.5 * (flat[:, u] - flat[:, l]).transpose(1, 0, 2)                    # (P, K, 2)
-        moved = gap @ (line.prior_matrix[l] - line.prior_matrix[u])                 # (P, K, C)
+        moved = gap @ (k[l] - k[u])                                                 # (P, K, C / 2)
+        moved = np.concatenate([moved, -moved], 2)
         bound += np.maximum(moved[:, 0] + np.maximum(moved[:, 1:], 0.0).sum(1), 0.0).sum(0)
     return bound > -MARGIN
 
@@ -167,7 +174,7 @@ def _restricted(line: LineSolver, pressable, keep_rows, keep_vertices, keep_prio
     out.contacts, out.contact_allowed = line.contacts[pressable], line.contact_allowed[pressable]
     out.contact_points = np.unique(out.contacts)
     columns = np.ravel(np.column_stack([2 * out.contact_points, 2 * out.contact_points + 1]))
-    out.prior_matrix = np.ascontiguousarray(line.prior_matrix[:, keep_prior])
+    out.prior_matrix, out.prior_paired = np.ascontiguousarray(line.prior_matrix[:, keep_prior]), False
     out.prior_offset = line.prior_offset[keep_prior]
     out.contact_prior = np.ascontiguousarray(out.prior_matrix[columns])
     out.below_points = line.below_points[:, keep_rows]

@@ -26,7 +26,9 @@ naturalness test reads is a polynomial of degree two in t, or has the sign of on
 
 A condition built from quadratics keeps its truth value between their roots, so testing it at
 every root and between consecutive roots finds exactly where it first holds.  Every condition
-of a piece is solved in one pass of array operations: no candidate grid, no bisection.
+of a piece is solved in one pass of array operations: no candidate grid, no bisection.  For the
+lines of one drag, ``line_screen.screened`` gives a copy of the solver that solves only the few
+conditions that can fail on them.
 """
 
 from __future__ import annotations
@@ -167,10 +169,14 @@ class LineSolver:
         # The prior as one-sided conditions, positive where they fail: ``face @ matrix - offset``,
         # every coefficient against its highest value, then against its lowest (sign turned).
         k, base = test.bounds.matrix_t, test.neutral.reshape(-1) @ test.bounds.matrix_t + test.bounds.offset
+        # Multiplied by its two halves' one matrix (``_prior``: half the work; a product with 552
+        # columns took ten times one with 276, measured) until ``line_screen`` keeps a few.
         self.prior_matrix = np.concatenate([k, -k], 1)
+        self.prior_coefficients, self.prior_paired = k, True
         self.prior_offset = np.concatenate([base + test.bounds.high, -base - test.bounds.low])
         self.contact_points = np.unique(self.contacts)             # their rows of the prior: test's
         self.contact_prior = np.ascontiguousarray(self.prior_matrix[test.contact_columns])
+        self.contact_coefficients = test.contact_matrix_t
 
     def _jaw_tables(self, plan, allowed) -> None:
         self.contour = plan.contour
@@ -193,13 +199,12 @@ class LineSolver:
 
     def _resolved(self, lines, pressed):
         """Lines (starts or steps, complex) with their pressed pairs at their midpoints."""
-        if not pressed.any():
+        rows, pairs = np.nonzero(pressed)
+        if not len(rows):
             return lines
-        u, l = self.contacts[:, 0], self.contacts[:, 1]
-        middle = 0.5 * (lines[:, u] + lines[:, l])
+        u, l = self.contacts[pairs, 0], self.contacts[pairs, 1]
         lines = lines.copy()
-        lines[:, u] = np.where(pressed, middle, lines[:, u])
-        lines[:, l] = np.where(pressed, middle, lines[:, l])
+        lines[rows, u] = lines[rows, l] = 0.5 * (lines[rows, u] + lines[rows, l])
         return lines
 
     def solve(self, starts: np.ndarray, ends: np.ndarray):
@@ -220,14 +225,14 @@ class LineSolver:
         split = first is not None
         middle = 0.5 * (lo + hi)[:, None]
         sd = raw[np.concatenate([line, line + m])] if split else raw
-        z = sd[..., None].view(float).reshape(len(sd), -1) @ self.prior_matrix
+        z = self._prior(sd[..., None].view(float).reshape(len(sd), -1))
         z[:len(line)] -= self.prior_offset
         if contacts is not None:
             pressed = contacts[0][line] + middle * (contacts[1][line] + middle * contacts[2][line]) > 0.0
             if pressed.any():
                 resolved = self._resolved(sd, np.concatenate([pressed, pressed]))
                 moved = (resolved - sd)[:, self.contact_points]
-                z += moved[..., None].view(float).reshape(len(sd), -1) @ self.contact_prior
+                z += self._prior(moved[..., None].view(float).reshape(len(sd), -1), contacts=True)
                 sd = resolved
         jaw, jaw_holds = self._jaw(raw)
         when, at_lo, lapsed, end = self._piece(sd, z, lo, hi, tuple(c[line] for c in jaw) if split else jaw)
@@ -243,12 +248,29 @@ class LineSolver:
         lapse = np.where((lapse <= t) & ~end_natural, lapse, np.inf)
         t = np.where(np.isfinite(t) & ~end_natural, np.maximum(t - BACKOFF, 0.0), 1.0)
         t = np.where(np.isfinite(lapse), lapse, t)
-        at = t[:, None]
+        return t, natural, lapse, self._faces_at(raw, contacts, t)
+
+    def faces_at(self, starts: np.ndarray, ends: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """The faces (L, N, 2) at t (L,) along the lines, contacts resolved."""
+        starts = np.ascontiguousarray(starts, dtype=float).view(complex)[..., 0]
+        raw = np.concatenate([starts, np.ascontiguousarray(ends, dtype=float).view(complex)[..., 0] - starts])
+        contacts = self._below(self.contacts.T, self.contact_allowed, raw) if len(self.contacts) else None
+        return self._faces_at(raw, contacts, np.asarray(t, dtype=float))
+
+    def _faces_at(self, raw, contacts, t):
+        m, at = len(raw) // 2, t[:, None]
         if contacts is not None:
             pressed = contacts[0] + at * (contacts[1] + at * contacts[2]) > 0.0
             raw = self._resolved(raw, np.concatenate([pressed, pressed]))
-        faces = (raw[:m] + at * raw[m:])[..., None].view(float)
-        return t, natural, lapse, faces
+        return (raw[:m] + at * raw[m:])[..., None].view(float)
+
+    def _prior(self, flat: np.ndarray, contacts: bool = False) -> np.ndarray:
+        """The prior's conditions (L, C) less their offsets, of faces ``flat`` (L, 2N) -- or of the
+        contact points' coordinates only (``contacts``)."""
+        if self.prior_paired:
+            z = flat @ (self.contact_coefficients if contacts else self.prior_coefficients)
+            return np.concatenate([z, -z], 1)
+        return flat @ (self.contact_prior if contacts else self.prior_matrix)
 
     @staticmethod
     def _pieces(contacts, m):

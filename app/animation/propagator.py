@@ -13,7 +13,7 @@ The propagation is the paper's MAP (Eq. 15) over the face tree (Sect. 4.2), comp
 per face and control pattern into an affine map of the control displacements
 (``propagation.CompiledPropagation``), so a mouse move costs one matrix-vector product;
 guarded methods then run the naturalness test (``naturalness.natural_along``: the line search in
-closed form, ``line_solve``).
+closed form, ``line_solve``, on the conditions that can fail for the drag, ``line_screen``).
 """
 
 from __future__ import annotations
@@ -240,7 +240,8 @@ class Propagator:
             together = natural_along(at_rest[None], joint[None], test, self.exact_lines, line)[0]
             if together.natural and self.exact_lines and JOINT_MARGIN < together.followed < 1.0:
                 t = together.followed - JOINT_MARGIN
-                inside = test.resolve_contacts((at_rest + t * (joint - at_rest))[None])[0][0]
+                inside = (line.faces_at(at_rest[None], joint[None], np.array([t]))[0] if line is not None
+                          else test.resolve_contacts((at_rest + t * (joint - at_rest))[None])[0][0])
                 together = NaturalFace(inside, t)
             if together.natural:
                 best, share = self._part_by_part(together, together.followed * fractions, groups, basis, test,
@@ -305,15 +306,12 @@ class Propagator:
         where it was: bit j of the start's number set when head[j] went all the way) and the line
         of each part from each start before it: (shares (S, C), plans (L, 2) indices into them:
         start, end), line ``2^j - 1 + start`` for part j."""
-        shares = []
-        for start in range(1 << len(head)):
-            s = share.copy()
-            for j, g in enumerate(head):
-                if start >> j & 1:
-                    s[groups == g] = 1.0
-            shares.append(s)
+        starts = np.arange(1 << len(head))
+        at_end = (starts[:, None] >> np.arange(len(head))) & 1                  # (S, len(head))
+        in_part = groups[None, :] == np.asarray(head)[:, None]                   # (len(head), C)
+        shares = np.where(at_end @ in_part > 0, 1.0, share)
         plans = [(start, start | (1 << j)) for j in range(len(head)) for start in range(1 << j)]
-        return np.stack(shares), np.array(plans, np.intp)
+        return shares, np.array(plans, np.intp)
 
     def _without_priors(self, x0: np.ndarray, idx: np.ndarray, targets: np.ndarray) -> np.ndarray:
         if self.method.name == "tps":

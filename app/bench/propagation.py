@@ -8,8 +8,8 @@ propagation modes.
 
 The guard (``guard``): what the naturalness test costs on top of the raw MAP.  Two neutrals: the
 model's mean face at 250 px between the outer eye corners, and the bundled sample photo's
-landmarks (118 px, so the same jitter is twice as large for it: a third of its drags are held
-back); the 15 controls each jittered by N(0, 4 px) on every call, the pattern compiled once;
+landmarks (118 px, so the same jitter is twice as large for it: 38 % of its drags are held
+back, by the prior's ranges -- the mean face at 118 px: 30 %); the 15 controls each jittered by N(0, 4 px) on every call, the pattern compiled once;
 the same calls with ``natural=False`` and with the guard, interleaved, so both see the same
 load.  The calls the guard held back (``held_back``: they run its line searches) and the free
 ones are also timed apart.  ``versus_grid``: the held-back drags solved again with the
