@@ -8,8 +8,9 @@ of the faces, spread evenly over the set, come from the 3-D renderer.
 
 Face ``i`` of a set is rendered from its own random stream (spawned from the
 seed and, for the 3-D renders, the renderer's tag), so a set is the same
-whatever the number of worker processes, and its 2-D faces are those of a
-2-D-only set of the same seed.
+whatever the number of worker processes -- or of machines: ``mapper`` runs the
+renders elsewhere (``app.jobs.cluster.ordered_map``, a Dask cluster) -- and its 2-D
+faces are those of a 2-D-only set of the same seed.
 """
 
 from __future__ import annotations
@@ -63,8 +64,12 @@ def _render_one(args):
     return grey, r.points, detection, r.meta
 
 
-def render_training_set(count: int, seed: int = 0, jobs: int = 1, progress=None, share_3d: float = 0.0):
-    """``(greys, shapes, detections, metas)`` of ``count`` renders (detection None where it missed)."""
+def render_training_set(count: int, seed: int = 0, jobs: int = 1, progress=None, share_3d: float = 0.0,
+                        mapper=None):
+    """``(greys, shapes, detections, metas)`` of ``count`` renders (detection None where it missed).
+
+    ``mapper(render, tasks)``: where the renders are made instead of ``jobs`` local processes,
+    yielding the renders in the tasks' order."""
     if count < 10:
         raise ValueError(f"--count must be at least 10, got {count}")
     if not 0.0 <= share_3d <= 1.0:
@@ -79,7 +84,12 @@ def render_training_set(count: int, seed: int = 0, jobs: int = 1, progress=None,
                              "2-D renders alone)") from None
     tasks = [(seed, i, is_3d(i, share_3d)) for i in range(count)]
     out = []
-    if jobs > 1:
+    if mapper is not None:
+        for k, item in enumerate(mapper(_render_one, tasks)):
+            out.append(item)
+            if progress and (k + 1) % 200 == 0:
+                progress(f"rendered {k + 1}/{count} faces")
+    elif jobs > 1:
         import multiprocessing as mp
         import os
 
@@ -103,12 +113,13 @@ def render_training_set(count: int, seed: int = 0, jobs: int = 1, progress=None,
 
 
 def train_simulated(count: int = 3000, seed: int = 0, jobs: int = 1, progress=None,
-                    share_3d: float = DEFAULT_SHARE_3D,
+                    share_3d: float = DEFAULT_SHARE_3D, mapper=None,
                     **train_kwargs):
-    """The default landmarker: trained on ``count`` renders only, ``share_3d`` of them 3-D."""
+    """The default landmarker: trained on ``count`` renders only, ``share_3d`` of them 3-D
+    (rendered by ``mapper`` when given: ``render_training_set``)."""
     from app.asm.landmarker import Landmarker
 
-    greys, shapes, detections, _ = render_training_set(count, seed, jobs, progress, share_3d)
+    greys, shapes, detections, _ = render_training_set(count, seed, jobs, progress, share_3d, mapper)
     found = sum(d is not None for d in detections)
     info = {"training": "simulated renders", "count": count, "seed": seed, "detected": found,
             "share_3d": share_3d}

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from app import limits
-from app.cli.batch import add_batch_options
+from app.cli.batch import add_batch_options, add_cluster_option
 from app.cli.options import bounded_float, bounded_int, seed
 
 
@@ -41,6 +41,8 @@ def register(sub) -> None:
     p.add_argument("--seed", type=seed(), default=0, help="random seed (default 0); same seed, same model")
     p.add_argument("--jobs", type=bounded_int("--jobs", 1, limits.MAX_JOBS), default=2,
                    help="with --simulated: render processes (default 2)")
+    add_cluster_option(p, "with --simulated: render the faces on the Dask scheduler at ADDRESS (tcp://HOST:PORT; "
+                          "needs the extra mien[cluster]; --jobs then unused), the same renders as here")
     p.add_argument("--share-3d", type=bounded_float("--share-3d", 0.0, 1.0), default=None,
                    help="with --simulated: share of the faces drawn by the 3-D renderer (ICT heads; needs "
                         "the full kit in ../shared/third_party), the rest by the 2-D painter (default 0.75, "

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 from pathlib import Path
 
@@ -27,13 +28,13 @@ def landmark(args) -> int:
 def _landmark_folder(args) -> int:
     """``mien landmark DIR -o OUTDIR/``: every photo's points as OUTDIR/<stem>.face80.json."""
     from app.cli.batch import run_photo_batch
-    from app.jobs.landmark_file import batch_target, landmark_into
+    from app.jobs.landmark_file import LANDMARK_JOB, batch_target
 
     if not args.output:
         raise MienError("a folder of photos needs -o OUTDIR/ (one <stem>.face80.json per photo)")
     if args.show or args.all_faces:
         raise MienError("--show and --all-faces are for one photo")
-    return run_photo_batch(args, landmark_into, batch_target, model=args.model)
+    return run_photo_batch(args, LANDMARK_JOB, batch_target, model=args.model)
 
 
 def _progress(message: str) -> None:
@@ -57,10 +58,18 @@ def train(args) -> int:
         from app.asm.simulated import DEFAULT_SHARE_3D, train_simulated
 
         share_3d = DEFAULT_SHARE_3D if args.share_3d is None else args.share_3d
+        where = f"on {args.cluster}" if args.cluster else f"{args.jobs} jobs"
         print(f"rendering and training on {args.count} simulated faces ({share_3d:.0%} 3-D; seed {args.seed}, "
-              f"{args.jobs} jobs)")
-        lm = train_simulated(args.count, args.seed, args.jobs, progress=_progress, share_3d=share_3d,
-                             local=args.local)
+              f"{where})")
+        with contextlib.ExitStack() as stack:
+            mapper = None
+            if args.cluster:
+                from app.cli.batch import cluster_client
+                from app.jobs.cluster import ordered_map
+
+                mapper = ordered_map(stack.enter_context(cluster_client(args.cluster)))
+            lm = train_simulated(args.count, args.seed, args.jobs, progress=_progress, share_3d=share_3d,
+                                 local=args.local, mapper=mapper)
     else:
         from app.asm.evaluate import read_annotated
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import sys
 
 from app.errors import MienError
@@ -15,10 +16,33 @@ def add_batch_options(p) -> None:
 
     p.add_argument("--jobs", type=bounded_int("--jobs", 1, MAX_JOBS), default=1, metavar="N",
                    help="with a folder of photos: worker processes (default 1)")
+    add_cluster_option(p, "with a folder of photos: run them on the Dask scheduler at ADDRESS (tcp://HOST:PORT; "
+                          "needs the extra mien[cluster]; --jobs then unused); the workers read the photos from "
+                          "the same path, unless --cluster-send-bytes")
+    p.add_argument("--cluster-send-bytes", action="store_true",
+                   help="with --cluster: send each photo's bytes (and a --model's) to the workers, for workers "
+                        "that do not share the folder")
     p.add_argument("--overwrite", action="store_true",
                    help="with a folder of photos: redo outputs that exist (default: skip them); frames into a "
                         "folder holding other files or frames of the other kind: write them beside those "
                         "(default: refused; nothing is ever deleted but earlier frames of the same kind)")
+
+
+def add_cluster_option(p, help_text: str) -> None:
+    p.add_argument("--cluster", default=None, metavar="ADDRESS", help=help_text)
+
+
+@contextlib.contextmanager
+def cluster_client(address: str):
+    """A client of the Dask scheduler at ``address`` (one line if there is none), closed after."""
+    from app.jobs.cluster import connect
+
+    client = connect(address)
+    try:
+        yield client
+    finally:
+        with contextlib.suppress(Exception):
+            client.close()
 
 
 def run_photo_batch(args, work, target_name, **options) -> int:
@@ -43,7 +67,15 @@ def run_photo_batch(args, work, target_name, **options) -> int:
         if line.startswith("error:") or ": error: " in line:
             print(line, file=sys.stderr)
 
-    result = run_batch(tasks, jobs=args.jobs, overwrite=args.overwrite, progress=progress, log=log)
+    with contextlib.ExitStack() as stack:
+        runner = None
+        if getattr(args, "cluster", None):
+            from app.jobs.cluster import ClusterRunner
+
+            client = stack.enter_context(cluster_client(args.cluster))
+            runner = ClusterRunner(client, send_bytes=args.cluster_send_bytes, overwrite=args.overwrite)
+        result = run_batch(tasks, jobs=args.jobs, overwrite=args.overwrite, progress=progress, log=log,
+                           runner=runner)
     if bar is not None:
         bar.close()
     print(result.summary())

@@ -79,14 +79,14 @@ def _animate_folder(args) -> int:
     """``mien animate DIR --expression happy -o OUTDIR/``: one animation per photo."""
     from app.animation import load_model
     from app.cli.batch import run_photo_batch
-    from app.jobs.animate import animate_into, batch_target, check_label, check_numbers
+    from app.jobs.animate import ANIMATE_JOB, batch_target, check_label, check_numbers
 
     label = check_label(args.expression, load_model(args.expression_model))
     frame_format = args.batch_format if args.batch_format in ("png", "svg") else "png"
     check_numbers(args.intensity, args.frames, args.fps, args.style, args.size)
     if args.landmarks or args.sketch_svg:
         raise ValueError("--landmarks and --sketch are for one photo (side files <stem>.face80.json are read)")
-    return run_photo_batch(args, animate_into, lambda base: batch_target(base, label, args.batch_format),
+    return run_photo_batch(args, ANIMATE_JOB, lambda base: batch_target(base, label, args.batch_format),
                            expression=label, intensity=args.intensity, frames=args.frames, fps=args.fps,
                            size=args.size, style=args.style, frame_format=frame_format, details=args.details,
                            expression_model=args.expression_model, overwrite=args.overwrite)

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from app.jobs.batch import PhotoJob
 from app.jobs.landmarks import hand_file, photo_landmarks, side_file
 from app.jobs.sketched import SketchedFace, head_view
 from app.limits import MAX_FPS, MAX_FRAMES, MAX_INTENSITY, MIN_FPS, check_export, number_in, whole_number
@@ -130,3 +131,16 @@ def animate_into(photo, target, expression_model=None, **options) -> str:
 
     result = animate_photo(photo, target, model=load_model(expression_model), **options)
     return f"{result['frames']} frames -> {Path(result['path']).name} (landmarks: {result['landmarks']})"
+
+
+def load_animation_models(expression_model=None, **_other_options) -> None:
+    """What every photo of a batch needs, loaded once per worker (both loaders cache): the
+    expression model and the landmarker (takes the batch's options; only the model is read)."""
+    from app.animation import load_model
+    from app.asm import Landmarker
+
+    load_model(expression_model)
+    Landmarker.default()
+
+
+ANIMATE_JOB = PhotoJob(animate_into, load=load_animation_models, files=("expression_model",))

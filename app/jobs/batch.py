@@ -12,10 +12,14 @@ watches its parent (``app.runtime.die_with_parent``), so a SIGKILL of the batch 
 too, each removing its photo's temporary files; a run into the same folder sweeps the
 temporary files a killed writer left (``app.atomic.sweep_folder``).
 
-The per-photo functions are plain ``f(photo, target, **options) -> str``; the same function
-runs under Dask (``client.map``) or Ray (``ray.remote(f)``) when a folder outgrows one
-machine (docs/architecture.md).  No scheduler of our own beyond the standard library's
-process pool.
+The per-photo functions are plain ``f(photo, target, **options) -> str``, wrapped in a
+``PhotoJob`` that also says what the photos share (``load``: the models, loaded once per worker
+-- in this process before the workers fork, so that they inherit them, else as each worker
+starts) and which options name files the job reads (``files``: sent along to a cluster that
+shares no folder).  The workers start once per batch and are sent the photos a few at a time.
+The same job runs on a Dask cluster when a folder outgrows one machine (``app.jobs.cluster``,
+passed in as ``runner``).  No scheduler of our own beyond the standard library's process pool
+and Dask's.
 """
 
 from __future__ import annotations
@@ -23,7 +27,6 @@ from __future__ import annotations
 import contextlib
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -32,6 +35,36 @@ from app.atomic import sweep_folder
 from app.wording import shown_name
 
 MAX_JOBS = 64
+# Photos sent to a worker at once: fewer round trips to the pool, while the last chunks still
+# share the work out evenly (a chunk is at most 1/CHUNKS_PER_WORKER of a worker's share).
+MAX_CHUNK = 4
+CHUNKS_PER_WORKER = 6
+
+
+@dataclass(frozen=True)
+class PhotoJob:
+    """What a batch does to each photo: ``run(photo, target, **options)`` writes ``target`` and
+    returns a line for the log; ``load(**options)`` loads what every photo needs (the models:
+    cached by their loaders, so a worker's photos find them loaded); ``files``: the options that
+    name files ``run`` reads besides the photo."""
+
+    run: Callable
+    load: Callable | None = None
+    files: tuple[str, ...] = ()
+
+    def __call__(self, photo, target, **options):
+        return self.run(photo, target, **options)
+
+    @staticmethod
+    def of(work: Callable) -> "PhotoJob":
+        return work if isinstance(work, PhotoJob) else PhotoJob(work)
+
+    def warm_up(self, options: dict) -> None:
+        """``load`` the job's models, if it can: a model that fails to load fails each photo's
+        job with its own one-line reason, never the worker."""
+        if self.load is not None:
+            with contextlib.suppress(Exception):
+                self.load(**options)
 
 
 @dataclass(frozen=True)
@@ -56,7 +89,7 @@ class BatchResult:
                 f"{len(self.failed)} failed, in {self.seconds:.1f} s")
 
 
-def _shown(message, photo: Path) -> str:
+def one_line(message, photo: Path) -> str:
     """The first line of ``message``, fit for a one-line report: the photo's path and name in it
     escaped first (a newline in a file name must not cut the line), then everything else."""
     text = str(message)
@@ -80,16 +113,20 @@ def _stop_worker(signum, frame):
     raise WorkerStopped()
 
 
-def _run(task: Task) -> tuple[bool, str]:
-    """In a worker: the task's line, or the one-line reason it failed (never raises)."""
+def run_task(task: Task, shown_as: Path | None = None, rename: Callable[[str], str] = str) -> tuple[bool, str]:
+    """In a worker: the task's line, or the one-line reason it failed (never raises).
+
+    ``rename`` turns the paths a cluster's worker used back into the user's (``shown_as``: the
+    photo as the user named it)."""
     global _working
     _working = True
+    photo = task.photo if shown_as is None else shown_as
     try:
-        return True, _shown(task.work(task.photo, task.target, **task.options), task.photo)
+        return True, one_line(rename(str(task.work(task.photo, task.target, **task.options))), photo)
     except (ValueError, OSError) as exc:
-        return False, _shown(exc, task.photo) or type(exc).__name__
+        return False, one_line(rename(str(exc)), photo) or type(exc).__name__
     except Exception as exc:  # noqa: BLE001 -- a bug on one photo must not end the batch
-        return False, f"internal error ({type(exc).__name__}: {_shown(exc, task.photo)})"
+        return False, f"internal error ({type(exc).__name__}: {one_line(rename(str(exc)), photo)})"
     except WorkerStopped:
         if _in_worker:                  # the job has cleaned up on the way here: end quietly
             os._exit(143)
@@ -98,11 +135,20 @@ def _run(task: Task) -> tuple[bool, str]:
         _working = False
 
 
-def _start_worker() -> None:
+def _run_chunk(tasks: list[Task]) -> list[tuple[bool, str]]:
+    return [run_task(task) for task in tasks]
+
+
+def _chunks(tasks: list[Task], workers: int) -> list[list[Task]]:
+    size = max(1, min(MAX_CHUNK, len(tasks) // (workers * CHUNKS_PER_WORKER)))
+    return [tasks[k:k + size] for k in range(0, len(tasks), size)]
+
+
+def _start_worker(job: PhotoJob | None = None, options: dict | None = None) -> None:
     """A worker process: Mien's process settings, OpenCV on one thread -- the workers are the
     parallelism (OpenCV's own pool on the same cores only adds contention) -- SIGTERM turned
     into an exception, so that a stopped job removes its temporary files, and sent when the
-    parent ends."""
+    parent ends; then the job's models (``job``: when the worker did not inherit them)."""
     import signal
 
     import cv2
@@ -115,6 +161,8 @@ def _start_worker() -> None:
     cv2.setNumThreads(1)
     signal.signal(signal.SIGTERM, _stop_worker)
     die_with_parent(signal.SIGTERM)
+    if job is not None:
+        job.warm_up(options or {})
 
 
 def _os_threads() -> int:
@@ -124,30 +172,34 @@ def _os_threads() -> int:
         return 0                                   # unknown: assume threads
 
 
-def _worker_context(work: Callable):
-    """How workers start: forked from this process while it has one thread (they start warm,
-    with NumPy and the job's module loaded), else from a fork server preloading them --
-    forking a process whose OpenCV has started its threads deadlocks the children."""
+def _worker_context(job: PhotoJob, options: dict):
+    """How workers start, and whether they must load the job's models themselves: forked from
+    this process while it has one thread -- after it loaded the models, so that they start warm,
+    with NumPy, the job's module and its models -- else from a fork server preloading the
+    modules -- forking a process whose OpenCV has started its threads deadlocks the children."""
     import multiprocessing
 
     methods = multiprocessing.get_all_start_methods()
     if "fork" in methods and _os_threads() == 1:
-        return multiprocessing.get_context("fork")
+        import cv2
+
+        cv2.setNumThreads(1)            # as in the workers: loading a model must start no thread here
+        job.warm_up(options)
+        if _os_threads() == 1:
+            return multiprocessing.get_context("fork"), False
     if "forkserver" not in methods:
-        return multiprocessing.get_context("spawn")
+        return multiprocessing.get_context("spawn"), True
     context = multiprocessing.get_context("forkserver")
-    context.set_forkserver_preload(["numpy", "cv2", work.__module__])
-    return context
+    context.set_forkserver_preload(["numpy", "cv2", job.run.__module__])
+    return context, True
 
 
 def run_batch(tasks: list[Task], jobs: int = 1, overwrite: bool = False,
               progress: Callable[[int, int], None] | None = None, log: Callable[[str], None] | None = None,
-              warm_up: Callable[[], object] | None = None) -> BatchResult:
-    """Run ``tasks`` in ``jobs`` worker processes (1: in this process); see the module docstring.
-
-    ``warm_up()`` loads what every task needs (the models) once, before the workers start:
-    where processes are forked they inherit it instead of each loading it again.
-    """
+              runner=None) -> BatchResult:
+    """Run ``tasks`` in ``jobs`` worker processes (1: in this process), or on ``runner`` (a
+    cluster: ``runner.run(tasks)`` yields ``(task, ok, line)`` as photos finish, their outputs
+    written); see the module docstring."""
     if not 1 <= int(jobs) <= MAX_JOBS:
         raise ValueError(f"--jobs must be between 1 and {MAX_JOBS}, got {jobs}")
     started = time.perf_counter()
@@ -172,25 +224,41 @@ def run_batch(tasks: list[Task], jobs: int = 1, overwrite: bool = False,
         if progress is not None:
             progress(len(result.done) + len(result.failed), total)
 
-    if jobs == 1 or total <= 1:
+    if runner is not None:
+        for task, ok, line in runner.run(todo):
+            record(task, ok, line)
+    elif jobs == 1 or total <= 1:
         for task in todo:
-            record(task, *_run(task))
+            record(task, *run_task(task))
     else:
-        with ProcessPoolExecutor(max_workers=min(int(jobs), total), initializer=_start_worker,
-                                 mp_context=_worker_context(todo[0].work)) as pool:
-            futures = {pool.submit(_run, task): task for task in todo}
-            try:
-                for future in as_completed(futures):
-                    record(futures[future], *future.result())
-            except BaseException:                   # Ctrl-C, SIGTERM: stop the workers cleanly
-                for future in futures:
-                    future.cancel()
-                for process in list(getattr(pool, "_processes", {}).values()):
-                    with contextlib.suppress(OSError):
-                        process.terminate()
-                raise
+        _in_processes(todo, min(int(jobs), total), record)
     result.seconds = time.perf_counter() - started
     return result
+
+
+def _in_processes(todo: list[Task], workers: int, record: Callable) -> None:
+    """``todo`` in ``workers`` processes, started once (warm: ``_worker_context``), sent a chunk
+    of photos at a time; ``record(task, ok, line)`` as each chunk comes back."""
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    job = PhotoJob.of(todo[0].work)
+    options = todo[0].options
+    context, load_in_workers = _worker_context(job, options)
+    initargs = (job, options) if load_in_workers else ()
+    with ProcessPoolExecutor(max_workers=workers, initializer=_start_worker, initargs=initargs,
+                             mp_context=context) as pool:
+        futures = {pool.submit(_run_chunk, chunk): chunk for chunk in _chunks(todo, workers)}
+        try:
+            for future in as_completed(futures):
+                for task, outcome in zip(futures[future], future.result()):
+                    record(task, *outcome)
+        except BaseException:                   # Ctrl-C, SIGTERM: stop the workers cleanly
+            for future in futures:
+                future.cancel()
+            for process in list(getattr(pool, "_processes", {}).values()):
+                with contextlib.suppress(OSError):
+                    process.terminate()
+            raise
 
 
 def photo_tasks(folder, out_dir, work: Callable, target_name: Callable[[str], str], **options) -> list[Task]:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from app.jobs.batch import PhotoJob
 from app.jobs.landmarks import LOW_QUALITY, named
 
 SHAPE_SUFFIXES = (".json", ".pts")
@@ -98,3 +99,11 @@ def landmark_into(photo, target, model=None) -> str:
     """A batch's job: the largest face's points into ``target``; the line for the log."""
     lines = write_landmarks(photo, target, model)
     return lines[0].split(",")[0].replace("face 1: ", "") + f" -> {Path(target).name}"
+
+
+def load_landmarker(model=None) -> None:
+    """What every photo of a batch needs, loaded once per worker (``Landmarker`` caches it)."""
+    _landmarker(model)
+
+
+LANDMARK_JOB = PhotoJob(landmark_into, load=load_landmarker, files=("model",))
