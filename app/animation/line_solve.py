@@ -329,31 +329,34 @@ class LineSolver:
                 end &= np.isinf(self._brow(sd[:n], sd[n:], ones, ones, bound_end)[0])
         return best, best_closed, np.where(lapse <= best, lapse, np.inf), end
 
-    def _vertex_terms(self, s, d, points, line=slice(None)):
+    def _vertex_terms(self, s, d, points, line=slice(None), ends: bool = True):
         """Along the lines (starts s, steps d, (L, N)) for vertex rows ``points`` (V, 3: vertex,
         segment start, end): the quadratics of the segment's run, ``cross(segment, vertex)`` and
-        the vertex's x from either end, each (3, L, V) -- or (3, V) for one line per row."""
+        (``ends``) the vertex's x from either end, each a triple of (L, V) -- or (V,) for one line
+        per row."""
         v, a, c = points[:, 0], points[:, 1], points[:, 2]
         corner = s[line, self.left] - s[line, self.right], d[line, self.left] - d[line, self.right]
         if isinstance(line, slice):         # every row on every line: (L, 1) against (L, V)
             corner = tuple(x[:, None] for x in corner)
         segment = s[line, c] - s[line, a], d[line, c] - d[line, a]
         vertex = s[line, v] - s[line, a], d[line, v] - d[line, a]
+        run = tuple(x.real for x in _product(*corner, *segment))
+        cross = tuple(x.imag for x in _product(*segment, *vertex))
+        if not ends:
+            return run, cross
         rest = s[line, c] - s[line, v], d[line, c] - d[line, v]
-        run = np.stack(_product(*corner, *segment)).real
-        before, after = (np.stack(_product(*corner, *x)).real for x in (vertex, rest))
-        return run, np.stack(_product(*segment, *vertex)).imag, before, after
+        return (run, cross) + tuple(tuple(x.real for x in _product(*corner, *y)) for y in (vertex, rest))
 
     def _plain(self, s, d):
         """(c0, c1, c2), each (L, G): the plain vertex rows, positive where they fail."""
-        run, cross, _, _ = self._vertex_terms(s, d, self.plain_points)
-        gap = self.plain_side * (self.plain_sign * cross - self.plain_allowed * run)
-        return tuple(gap)
+        run, cross = self._vertex_terms(s, d, self.plain_points, ends=False)
+        sign, allowed = self.plain_side * self.plain_sign, self.plain_side * self.plain_allowed
+        return tuple(sign * x - allowed * r for x, r in zip(cross, run))
 
     def _brow(self, s, d, lo, hi, needed):
         """The exact brow test of the vertex rows ``needed`` (L, V): (t, closed) per line."""
         line, row = np.nonzero(needed)
-        run, cross, before, after = self._vertex_terms(s, d, self.vertex_points[row], line)
+        run, cross, before, after = (np.stack(x) for x in self._vertex_terms(s, d, self.vertex_points[row], line))
         gap = self.vertex_sign[row] * cross - self.vertex_allowed[row] * run
         when, closed = first_violation(np.stack([gap, run, before, after], 1), lo[line], hi[line], _brow_violated)
         t = np.full(len(s), np.inf)
