@@ -12,7 +12,8 @@ landmarks (118 px, so the same jitter is twice as large for it: 38 % of its drag
 back, by the prior's ranges -- the mean face at 118 px: 30 %); the 15 controls each jittered by N(0, 4 px) on every call, the pattern compiled once;
 the same calls with ``natural=False`` and with the guard, interleaved, so both see the same
 load.  The calls the guard held back (``held_back``: they run its line searches) and the free
-ones are also timed apart.  ``versus_grid``: the held-back drags solved again with the
+ones are also timed apart, the held-back ones also in this thread's CPU time
+(``held_back_cpu``: without the waits for a core that a loaded machine adds).  ``versus_grid``: the held-back drags solved again with the
 reference grid search (``line_search="grid"``, the search before the closed form) -- how far
 each followed, whether the plausibility test (``violations(face, neutral=...)``) accepts both
 answers, and their largest point difference in eye-corner distances.
@@ -58,12 +59,12 @@ def _guard_on(model, face: np.ndarray, calls: int) -> dict:
     controls = ranked_controls("face80", 15)
     raw, guarded = model.propagator("map-mp", natural=False), model.propagator("map-mp")
     rng = np.random.default_rng(0)
-    times = {"raw": [], "guarded": [], "held_back": [], "free": []}
+    times = {"raw": [], "guarded": [], "held_back": [], "free": [], "held_back_cpu": []}
     held = []
     for k in range(calls + 1):
         drags = {int(i): face[i] + rng.normal(0.0, 4.0, 2) for i in controls}
         for name, propagator in (("raw", raw), ("guarded", guarded)):
-            start = time.perf_counter()
+            start, cpu = time.perf_counter(), time.thread_time()
             result = propagator.propagate(face, drags)
             if k:                           # the first call compiles the pattern
                 times[name].append(time.perf_counter() - start)
@@ -71,6 +72,7 @@ def _guard_on(model, face: np.ndarray, calls: int) -> dict:
             times["held_back" if result.held_back else "free"].append(times["guarded"][-1])
             if result.held_back:
                 held.append((drags, result))
+                times["held_back_cpu"].append(time.thread_time() - cpu)
     out = {name: _timed(t) for name, t in times.items()}
     out["held_back"]["share"] = len(held) / calls
     grid = model.propagator("map-mp", line_search="grid")
