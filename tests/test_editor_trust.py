@@ -129,3 +129,14 @@ def test_landmarks_placed_by_hand_are_saved_for_every_command(solver, tmp_path):
     again = make_editor(solver, landmarker=NoLandmarker())
     assert again.files.open(photo) and again.state.landmark_source == "nobody.face80.json"
     assert np.allclose(again.state.neutral, ed.state.neutral, atol=1e-3)
+
+
+def test_the_expression_lines_setting_is_kept_in_the_session(editor, tmp_path, solver):
+    from tests.test_ui_editor import make_editor
+
+    assert editor.state.settings.expression_lines
+    editor.set_setting(expression_lines=False)
+    assert editor.dirty, "it changes what is exported"
+    assert editor.files.save(tmp_path / "lines.mien.json")
+    again = make_editor(solver)
+    assert again.files.open(tmp_path / "lines.mien.json") and not again.state.settings.expression_lines

@@ -404,3 +404,37 @@ def test_the_photos_own_opening_moves_with_its_lips_unstretched():
     assert 10 <= len(band) <= 14 and 58 <= band.mean() <= 66, "what opened is left to the painter"
     same = OwnMouth(photo, rest).layer((0, 0, 160, 120), rest, View.identity((160, 120)), 0.6)
     assert same[1].max() == 0 and same[2].max() == 0, "no further apart than in the photo: the warp's pixels"
+
+
+@pytest.mark.parametrize("label, line", [("happy", "nasolabial"), ("happy", "crows_feet"), ("anger", "glabella"),
+                                         ("surprise", "forehead")])
+def test_expression_lines_come_with_their_action_units(photo, neutral, label, line):
+    """Each crease with the unit that makes it, measured from the face against its neutral; none at
+    rest; the photo styles darken the person's own skin there, the sketch draws it; a setting
+    turns it off."""
+    from app.animation import default_model
+    from app.jobs.sketched import SketchedFace
+    from app.landmarks import get_layout
+    from app.sketch.skin_lines import expression_lines
+
+    layout = get_layout("face80")
+    face = np.asarray(default_model().expression(neutral, label, 1.0))
+    strengths = {}
+    for crease in expression_lines(neutral, face, layout):
+        strengths[crease.name] = max(strengths.get(crease.name, 0.0), crease.strength)
+    assert strengths.get(line, 0) > 0.5, strengths
+    assert expression_lines(neutral, neutral, layout) == [], "no crease at rest"
+    half = np.asarray(default_model().expression(neutral, label, 0.5))
+    weaker = max(c.strength for c in expression_lines(neutral, half, layout) if c.name == line)
+    assert weaker < strengths[line] or strengths[line] == 1.0, "scaled by how strongly the unit acts"
+    sketched = SketchedFace.draw(photo, neutral)
+    for style in ("photo", "sketch"):
+        on, off = sketched.renderer(style, 256), sketched.renderer(style, 256, expression_lines=False)
+        a, b = on.image(face).astype(int), off.image(face).astype(int)
+        assert np.abs(a - b).max() > 20, f"{style}: the creases show"
+        assert np.array_equal(on.image(neutral), off.image(neutral)), f"{style}: nothing at rest"
+    shaded = sketched.renderer("photo", 256).image(face).astype(int)
+    plain = sketched.renderer("photo", 256, expression_lines=False).image(face).astype(int)
+    changed = np.abs(shaded - plain).max(-1) > 3
+    ratio = (shaded[changed] + 1) / (plain[changed] + 1)
+    assert ratio.std(-1).mean() < 0.05, "the skin's own colour, darker or lighter: no colour of its own"

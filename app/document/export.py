@@ -77,7 +77,8 @@ def export_state(state: EditorState, photo, solver, output: str, sketched=None, 
         sketched = SketchedFace.draw(photo, neutral)
     if report:
         report(n + 1, total)
-    frames = sketched.frames(faces, s.sketch_style, s.export_size, frame_format=s.export_format)
+    frames = sketched.frames(faces, s.sketch_style, s.export_size, frame_format=s.export_format,
+                             expression_lines=s.expression_lines)
     return export(frames, output, s.export_fps, kind=s.export_format, overwrite=overwrite,
                   progress=(lambda done: report(n + 1 + done, total)) if report else None)
 

@@ -49,28 +49,29 @@ class SketchPreview:
         self.assets = assets
         self._renderers = {}
 
-    def _renderer(self, style: str, where: str = "preview"):
+    def _renderer(self, style: str, where: str = "preview", lines: bool = True):
         # the canvas has renderers of its own: each keeps the sampling grid of its frame size
-        r = self._renderers.get((where, style))
+        r = self._renderers.get((where, style, lines))
         if r is None:
-            r = self._renderers[(where, style)] = self.assets.renderer(style, self.size)
+            r = self._renderers[(where, style, lines)] = self.assets.renderer(style, self.size, expression_lines=lines)
         return r
 
-    def render_view(self, face: np.ndarray, style: str, view) -> np.ndarray | None:
+    def render_view(self, face: np.ndarray, style: str, view, lines: bool = True) -> np.ndarray | None:
         """``face`` in ``style`` seen through ``view`` (an ``app.sketch.view.View``, e.g. the
-        editor's canvas): BGR uint8 of the view's size, or None before the sketch is drawn."""
+        editor's canvas): BGR uint8 of the view's size, or None before the sketch is drawn.
+        ``lines``: the skin's creases with the expression."""
         if self.assets is None or face is None:
             return None
         t = time.perf_counter()
-        image = self._renderer(style, "canvas").with_view(view).image(np.asarray(face, dtype=float))
+        image = self._renderer(style, "canvas", lines).with_view(view).image(np.asarray(face, dtype=float))
         self.last_canvas_ms = (time.perf_counter() - t) * 1000.0
         return image
 
-    def render(self, face: np.ndarray, style: str = "sketch") -> np.ndarray | None:
+    def render(self, face: np.ndarray, style: str = "sketch", lines: bool = True) -> np.ndarray | None:
         if self.assets is None or face is None:
             return None
         t = time.perf_counter()
-        image = self._renderer(style).image(np.asarray(face, dtype=float))
+        image = self._renderer(style, lines=lines).image(np.asarray(face, dtype=float))
         self._buffer = to_rgba(image, self._buffer)
         self.last_ms = (time.perf_counter() - t) * 1000.0
         return self._buffer

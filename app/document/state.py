@@ -189,6 +189,7 @@ class Settings:
     ease: str = "ease-in-out"
     export_path: str = ""              # where the last export went ("" : not chosen yet)
     canvas_view: str = "curves"        # what the canvas shows under the points (CANVAS_VIEWS)
+    expression_lines: bool = True      # the skin's creases with the expression (app.sketch.skin_lines)
 
     def __post_init__(self):
         if "\0" in self.export_path or len(self.export_path) > 4096:

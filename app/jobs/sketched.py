@@ -79,15 +79,17 @@ class SketchedFace:
     def view(self, size: int) -> View:
         return head_view(self.neutral, self.photo_size, size)
 
-    def renderer(self, style: str = "sketch", size: int = 512, background="white"):
-        """A ``FrameRenderer`` of square ``size`` frames of the head, in ``style``."""
+    def renderer(self, style: str = "sketch", size: int = 512, background="white", expression_lines: bool = True):
+        """A ``FrameRenderer`` of square ``size`` frames of the head, in ``style`` (``expression_lines``:
+        the skin's creases with the expression)."""
         from app.sketch.frames import FrameRenderer
 
-        return FrameRenderer(self.binding, self.view(size), style, photo=self.photo, background=background)
+        return FrameRenderer(self.binding, self.view(size), style, photo=self.photo, background=background,
+                             expression_lines=expression_lines)
 
     def frames(self, geometries, style: str = "sketch", size: int = 512, frame_format: str = "png",
-               background="white"):
+               background="white", expression_lines: bool = True):
         """A generator of frames (BGR images, or SVG texts for ``frame_format="svg"``), one per geometry."""
-        renderer = self.renderer(style, size, background)
+        renderer = self.renderer(style, size, background, expression_lines)
         for g in geometries:
             yield renderer.svg(g) if frame_format == "svg" else renderer.image(g)

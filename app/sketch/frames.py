@@ -19,6 +19,7 @@ import numpy as np
 from app.sketch.binding import SketchBinding
 from app.sketch.mouth_paint import MouthTones, mouth_gap, paint_mouth
 from app.sketch.own_mouth import OwnMouth
+from app.sketch.skin_lines import crease_strokes, expression_lines, shade_lines
 from app.sketch.photo_warp import PhotoWarp
 from app.sketch.render import render
 from app.sketch.svg import sketch_to_svg
@@ -42,7 +43,7 @@ class FrameRenderer:
     """
 
     def __init__(self, binding: SketchBinding, view: View, style: str = "sketch", photo=None,
-                 background="white", photo_resolution: float = 0.5):
+                 background="white", photo_resolution: float = 0.5, expression_lines: bool = True):
         if style not in STYLES:
             raise ValueError(f"unknown style {style!r} (known: {', '.join(STYLES)})")
         if style != "sketch" and photo is None:
@@ -55,6 +56,8 @@ class FrameRenderer:
         self.rest_gap = mouth_gap(binding.sketch_) or 0.0       # the photo's own mouth, as open as it is
         self.mouth_tones = MouthTones.of(photo, binding.rest_) if style != "sketch" else None
         self.own_mouth = OwnMouth(photo, binding.rest_) if style != "sketch" and len(binding.rest_) == 80 else None
+        # the skin's creases with the expression (app.sketch.skin_lines); face80 faces only
+        self.expression_lines = bool(expression_lines) and len(binding.rest_) == 80
 
     def with_view(self, view: View) -> "FrameRenderer":
         """The same renderer framing another ``view`` (the photo's texture is shared)."""
@@ -70,6 +73,8 @@ class FrameRenderer:
         sketch = self.binding.warp(geometry, vertices)
         photo = self.photo_warp.render(geometry, self.view, vertices)
         paint_mouth(photo, sketch, self.view, self.rest_gap, self.mouth_tones, self.own_mouth, geometry)
+        if self.expression_lines:
+            shade_lines(photo, self._creases(geometry), self.view)
         if self.style == "photo":
             return photo, sketch.with_strokes([])
         import cv2
@@ -77,10 +82,22 @@ class FrameRenderer:
         photo = cv2.addWeighted(photo, 1 - PHOTO_LIGHTEN, photo, 0.0, 255 * PHOTO_LIGHTEN)
         return photo, sketch.with_strokes([s for s in sketch.strokes if not s.filled])
 
+    def _creases(self, geometry) -> list:
+        from app.landmarks import get_layout
+
+        return expression_lines(self.binding.rest_, np.asarray(geometry, dtype=float), get_layout("face80"))
+
+    def _drawing(self, geometry):
+        """The warped sketch, with the expression's creases as pencil strokes (the sketch style)."""
+        sketch = self.binding.warp(geometry)
+        if not self.expression_lines:
+            return sketch
+        return sketch.with_strokes(list(sketch.strokes) + crease_strokes(self._creases(geometry)))
+
     def image(self, geometry: np.ndarray) -> np.ndarray:
         """BGR uint8 frame (BGRA for a transparent sketch)."""
         if self.style == "sketch":
-            return render(self.binding.warp(geometry), self.view, self.background)
+            return render(self._drawing(geometry), self.view, self.background)
         photo, lines = self._photo_and_lines(geometry)
         if not lines.strokes:
             return photo
@@ -93,7 +110,7 @@ class FrameRenderer:
     def svg(self, geometry: np.ndarray) -> str:
         """SVG frame: vector strokes (over the warped photo, embedded as PNG, for photo styles)."""
         if self.style == "sketch":
-            return sketch_to_svg(self.binding.warp(geometry), self.view, self.background)
+            return sketch_to_svg(self._drawing(geometry), self.view, self.background)
         import cv2
 
         photo, lines = self._photo_and_lines(geometry)

@@ -116,7 +116,8 @@ class Redraw:
         ed = self.app.editor
         face = self._shown()
         face = ed.state.shown_face() if face is None else face
-        key = (id(face), ed.state.settings.sketch_style, id(ed.preview.assets))
+        settings = ed.state.settings
+        key = (id(face), settings.sketch_style, settings.expression_lines, id(ed.preview.assets))
         if key == self.preview_key:
             return
         busy = ed.gestures.current is not None or ed.player.playback is not None
@@ -125,7 +126,8 @@ class Redraw:
             return
         self.preview_key, self._preview_time = key, now
         try:
-            rgba = ed.preview.render(face, ed.state.settings.sketch_style) if face is not None else None
+            rgba = ed.preview.render(face, settings.sketch_style, settings.expression_lines) if face is not None \
+                else None
         except ValueError as exc:
             ed.say(f"Preview: {exc}", "warning")
             rgba = None
@@ -148,7 +150,8 @@ class Redraw:
         face = ed.state.shown_face() if face is None else face
         busy = ed.gestures.current is not None or ed.player.playback is not None or self.app.input.panning
         v, size = canvas.view, (canvas.width, canvas.height)
-        key = (id(face), mode, v, size, id(ed.preview.assets), busy)
+        lines = ed.state.settings.expression_lines
+        key = (id(face), mode, lines, v, size, id(ed.preview.assets), busy)
         now = time.perf_counter()
         if key == self.canvas_key or (busy and now - self._canvas_time < CANVAS_INTERVAL):
             return
@@ -157,7 +160,7 @@ class Redraw:
         view = View(v.scale * k, (v.offset[0] * k, v.offset[1] * k),
                     (max(2, round(size[0] * k)), max(2, round(size[1] * k))))
         try:
-            image = ed.preview.render_view(face, CANVAS_STYLES[mode], view)
+            image = ed.preview.render_view(face, CANVAS_STYLES[mode], view, lines)
         except ValueError as exc:
             ed.say(f"Canvas view: {exc}", "warning")
             image = None

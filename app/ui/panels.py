@@ -150,6 +150,12 @@ class OutputPanel:
                 dpg.add_spacer(width=(width - 20 - size) // 2 - 8)
                 self.image = dpg.add_image(self.texture, width=size, height=size)
             self.preview_text = dpg.add_text("", color=theme.TEXT_DIM)
+            self.lines = dpg.add_checkbox(label="Expression lines", default_value=True, tag="expression_lines",
+                                          callback=lambda s, a: app.act(app.editor.set_setting, expression_lines=a))
+            with dpg.tooltip(self.lines):
+                dpg.add_text("The skin creases with the expression: nasolabial folds with a smile, lines\n"
+                             "between the brows with a frown, forehead lines, crow's feet, a dimpled chin\n"
+                             "(in the photo: the person's own skin darker and lighter; in the sketch: strokes)")
             dpg.add_separator()
             _title(dpg, "EXPORT THE TIMELINE", fonts)
             self.format = dpg.add_combo([FORMAT_LABELS[f] for f in EXPORT_FORMATS], width=width - 24,
@@ -184,6 +190,7 @@ class OutputPanel:
     def sync(self, editor) -> None:
         dpg, s = self.dpg, editor.state.settings
         dpg.set_value(self.style, s.sketch_style)
+        dpg.set_value(self.lines, s.expression_lines)
         dpg.set_value(self.format, FORMAT_LABELS[s.export_format])
         self.app.fields.show(self.fps, s.export_fps)
         self.app.fields.show(self.size, s.export_size)
