@@ -17,6 +17,7 @@ editor's menu and its session files) reads this table.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from app.errors import check_choice
 
 
 @dataclass(frozen=True)
@@ -65,7 +66,4 @@ EDITOR_METHODS = tuple(m.name for m in sorted((m for m in METHOD_TABLE if m.menu
 
 def get_method(name: str) -> Method:
     """The method called ``name``; ``ValueError`` naming the known ones otherwise."""
-    method = _BY_NAME.get(name)
-    if method is None:
-        raise ValueError(f"unknown method {name!r} (known: {', '.join(METHODS)})")
-    return method
+    return _BY_NAME[check_choice(name, METHODS, "method")]

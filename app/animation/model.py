@@ -24,6 +24,7 @@ from app.animation.normalization import align_expressions, check_face, mean_neut
 from app.geometry import fit_similarity
 from app.landmarks import get_layout
 from app.npz import open_npz, save_npz
+from app.errors import check_choice, unknown_choice
 
 MAX_PROPAGATORS = 16     # propagators (one per method and options) a model keeps for ``propagate``
 # An action unit's slider also drags the points it moves by at least this share of its largest
@@ -198,8 +199,7 @@ class ExpressionModel:
         self._check_fitted()
         label = canonical_label(str(label).strip().lower())
         root = self.nodes_[self.layout_.root]
-        if label not in root.label_motion:
-            raise ValueError(f"unknown expression {label!r} (known: {', '.join(sorted(root.label_motion))})")
+        check_choice(label, sorted(root.label_motion), "expression")
         _check_intensity(intensity)
         if intensity == 0:
             return {}
@@ -245,8 +245,7 @@ class ExpressionModel:
         for au, intensity in dict(intensities).items():
             number = _au_number(au)
             if number not in self.action_units_:
-                raise ValueError(f"unknown action unit {au!r} (known: "
-                                 f"{', '.join(f'AU{a}' for a in self.action_units_)})")
+                raise ValueError(unknown_choice(au, [f"AU{a}" for a in self.action_units_], "action unit"))
             _check_intensity(intensity)
             motion += float(intensity) * root.au_motion[self.action_units_.index(number)]
         return motion

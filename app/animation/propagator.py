@@ -30,6 +30,7 @@ from app.animation.normalization import check_controls, check_face
 from app.animation.propagation import DEFAULT_MAX_SWEEPS, DEFAULT_TOLERANCE, propagate_explicit, sweep_schedule
 from app.animation.solve_cache import SolveCache
 from app.animation.tps import tps_warp
+from app.errors import check_choice
 
 MODES = ("full", "two-subtree")
 SOLVERS = ("exact", "paper-gd")
@@ -98,12 +99,9 @@ class Propagator:
         model._check_fitted()
         self.model = model
         self.method = get_method(method)
-        if mode not in MODES:
-            raise ValueError(f"unknown mode {mode!r} (known: {', '.join(MODES)})")
-        if solver not in SOLVERS:
-            raise ValueError(f"unknown solver {solver!r} (known: {', '.join(SOLVERS)})")
-        if line_search not in LINE_SEARCHES:
-            raise ValueError(f"unknown line search {line_search!r} (known: {', '.join(LINE_SEARCHES)})")
+        check_choice(mode, MODES, "mode")
+        check_choice(solver, SOLVERS, "solver")
+        check_choice(line_search, LINE_SEARCHES, "line search")
         self.mode = mode
         self.solver = solver
         self.exact_lines = line_search == "exact"

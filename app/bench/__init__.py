@@ -10,6 +10,7 @@ from __future__ import annotations
 import importlib
 import platform
 import os
+from app.errors import check_choice
 
 SECTIONS: list[str] = ["propagation", "sketch", "landmarker", "editor"]
 
@@ -30,6 +31,5 @@ def machine() -> dict:
 
 
 def run_section(name: str, quick: bool = False) -> dict:
-    if name not in SECTIONS:
-        raise ValueError(f"unknown benchmark section {name!r} (known: {', '.join(SECTIONS) or 'none'})")
+    check_choice(name, SECTIONS, "benchmark section")
     return importlib.import_module(f"app.bench.{name}").run(quick=quick)

@@ -72,9 +72,7 @@ def reset_landmarks(state: EditorState, solver) -> EditorState:
 
 
 def set_mode(state: EditorState, mode: str) -> EditorState:
-    if mode not in MODES:
-        raise ValueError(f"unknown mode {mode!r} (known: {', '.join(MODES)})")
-    return replace(state, mode=mode)
+    return replace(state, mode=mode)              # the state checks the mode (EditorState)
 
 
 def _mirrored(delta: np.ndarray, neutral: np.ndarray, layout) -> np.ndarray:
@@ -210,9 +208,7 @@ def clear_mix(state: EditorState, solver) -> EditorState:
 
 
 def set_method(state: EditorState, method: str, solver) -> EditorState:
-    if method not in EDITOR_METHODS:
-        raise ValueError(f"unknown method {method!r} (known: {', '.join(EDITOR_METHODS)})")
-    return solve(replace(state, method=method), solver)
+    return solve(replace(state, method=method), solver)      # the state checks the method, before solving
 
 
 # -- timeline ----------------------------------------------------------------

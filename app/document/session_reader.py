@@ -13,6 +13,7 @@ from dataclasses import fields
 import numpy as np
 
 from app.document.state import Control, Mix, Settings, frozen_points
+from app.errors import unknown_choice
 
 
 class SessionReader:
@@ -104,14 +105,14 @@ class SessionReader:
         from app.sketch.keyframes import EASINGS
 
         if not isinstance(value, str) or value not in EASINGS:
-            self.fail(f"{what}: unknown easing {value!r} (known: {', '.join(EASINGS)})")
+            self.fail(f"{what}: {unknown_choice(value, EASINGS, 'easing')}")
         return value
 
     def method(self, value, what: str) -> str:
         from app.document.state import EDITOR_METHODS
 
         if value not in EDITOR_METHODS:
-            self.fail(f"{what}: unknown method {value!r} (known: {', '.join(EDITOR_METHODS)})")
+            self.fail(f"{what}: {unknown_choice(value, EDITOR_METHODS, 'method')}")
         return value
 
 

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field, fields, replace
 import numpy as np
 
 from app.animation.methods import EDITOR_METHODS  # noqa: F401  (the methods a state may name)
+from app.errors import check_choice
 
 MODES = ("expression", "landmarks")
 STYLES = ("sketch", "photo", "both")
@@ -194,10 +195,8 @@ class Settings:
     def __post_init__(self):
         if "\0" in self.export_path or len(self.export_path) > 4096:
             raise ValueError("the export path is not a usable file name")
-        if self.canvas_view not in CANVAS_VIEWS:
-            raise ValueError(f"unknown canvas view {self.canvas_view!r} (known: {', '.join(CANVAS_VIEWS)})")
-        if self.sketch_style not in STYLES:
-            raise ValueError(f"unknown sketch style {self.sketch_style!r} (known: {', '.join(STYLES)})")
+        check_choice(self.canvas_view, CANVAS_VIEWS, "canvas view")
+        check_choice(self.sketch_style, STYLES, "sketch style")
         if self.export_format not in EXPORT_FORMATS:
             raise ValueError(f"unknown export format {self.export_format!r} "
                              f"(known: {', '.join(EXPORT_FORMATS)})")
@@ -250,10 +249,8 @@ class EditorState:
     settings: Settings = field(default_factory=Settings)
 
     def __post_init__(self):
-        if self.mode not in MODES:
-            raise ValueError(f"unknown mode {self.mode!r} (known: {', '.join(MODES)})")
-        if self.method not in EDITOR_METHODS:
-            raise ValueError(f"unknown method {self.method!r} (known: {', '.join(EDITOR_METHODS)})")
+        check_choice(self.mode, MODES, "mode")
+        check_choice(self.method, EDITOR_METHODS, "method")
         if self.selected is not None and not 0 <= self.selected < len(self.keyframes):
             object.__setattr__(self, "selected", None)
 

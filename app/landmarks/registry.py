@@ -6,6 +6,7 @@ from functools import lru_cache
 
 from app.landmarks import ar22, face80, ibug68, muct76
 from app.landmarks.layout import Layout
+from app.errors import check_choice
 
 _BUILDERS = {"face80": face80.build, "ibug68": ibug68.build, "muct76": muct76.build, "ar22": ar22.build}
 DEFAULT_LAYOUT = "face80"
@@ -24,9 +25,7 @@ def get_layout(name: str | Layout = DEFAULT_LAYOUT) -> Layout:
     """A built-in layout by name (``face80``, ``ibug68``, ``muct76``, ``ar22``); a Layout passes through."""
     if isinstance(name, Layout):
         return name
-    if name not in _BUILDERS:
-        raise ValueError(f"unknown layout {name!r} (known: {', '.join(_BUILDERS)})")
-    return _build(name)
+    return _build(check_choice(name, _BUILDERS, "layout"))
 
 
 def layout_for_point_count(n_points: int) -> Layout:

@@ -24,6 +24,7 @@ from app.sketch.photo_warp import PhotoWarp
 from app.sketch.render import render
 from app.sketch.svg import sketch_to_svg
 from app.sketch.view import View
+from app.errors import check_choice
 
 STYLES = ("sketch", "photo", "both")
 PHOTO_LIGHTEN = 0.2                # "both": the photo mixed with this much white under the ink
@@ -44,8 +45,7 @@ class FrameRenderer:
 
     def __init__(self, binding: SketchBinding, view: View, style: str = "sketch", photo=None,
                  background="white", photo_resolution: float = 0.5, expression_lines: bool = True):
-        if style not in STYLES:
-            raise ValueError(f"unknown style {style!r} (known: {', '.join(STYLES)})")
+        check_choice(style, STYLES, "style")
         if style != "sketch" and photo is None:
             raise ValueError(f"style {style!r} needs the photo")
         self.binding = binding

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
+from app.errors import check_choice
 
 Solver = Callable[[np.ndarray, dict], np.ndarray]
 
@@ -60,10 +61,7 @@ EASINGS: dict[str, Callable] = {"linear": _linear, "ease-in": _ease_in, "ease-ou
 
 
 def easing(name: str) -> Callable:
-    try:
-        return EASINGS[name]
-    except KeyError:
-        raise ValueError(f"unknown easing {name!r} (known: {', '.join(EASINGS)})") from None
+    return EASINGS[check_choice(name, EASINGS, "easing")]
 
 
 @dataclass(frozen=True, eq=False)

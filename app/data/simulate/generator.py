@@ -25,6 +25,7 @@ from app.data.simulate.identity import Identity, sample_identity
 from app.data.simulate.photo import annotate, habit_camera
 from app.data.simulate.prototypes import PROTOTYPE_AUS, Style, sample_style
 from app.limits import MAX_SIMULATED_INTENSITY
+from app.errors import check_choice
 
 DEFAULT_INTENSITIES = (0.35, 0.7, 1.0)
 SOURCES = ("anthropometric", "ict")
@@ -143,10 +144,7 @@ def simulate_database(people: int = 80, seed: int = 0, intensities=DEFAULT_INTEN
     intensities = tuple(float(i) for i in intensities)
     if not intensities or any(not 0.0 < i <= MAX_SIMULATED_INTENSITY for i in intensities):
         raise ValueError(f"intensities must lie in (0, {MAX_SIMULATED_INTENSITY:g}]")
-    unknown = [lab for lab in labels if lab not in EXPRESSIONS]
-    if unknown:
-        raise ValueError(f"unknown expression {unknown[0]!r} (known: {', '.join(EXPRESSIONS)})")
-    sources = SOURCES if source == "both" else (source,)
-    if any(s not in SOURCES for s in sources):
-        raise ValueError(f"unknown source {source!r} (known: {', '.join(SOURCES)}, both)")
+    for label in labels:
+        check_choice(label, EXPRESSIONS, "expression")
+    sources = SOURCES if check_choice(source, SOURCES + ("both",), "source") == "both" else (source,)
     return PairsArchive.concatenate([simulate_source(s, people, seed, intensities, labels) for s in sources])

@@ -13,6 +13,7 @@ import numpy as np
 
 from app.geometry import similarity_from_two_points
 from app.landmarks import get_layout
+from app.errors import check_choice
 
 
 def simulated_motion(label: str, intensity: float = 1.0, seed: int = 0):
@@ -21,8 +22,7 @@ def simulated_motion(label: str, intensity: float = 1.0, seed: int = 0):
     from app.data.simulate.camera import project
     from app.data.simulate.generator import sample_person
 
-    if label not in EXPRESSIONS:
-        raise ValueError(f"unknown expression {label!r} (known: {', '.join(EXPRESSIONS)})")
+    check_choice(label, EXPRESSIONS, "expression")
     rng = np.random.default_rng(seed)
     person = sample_person(rng)
     camera = person.camera
