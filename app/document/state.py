@@ -14,10 +14,10 @@ import numpy as np
 
 from app.animation.methods import EDITOR_METHODS  # noqa: F401  (the methods a state may name)
 from app.errors import check_choice
+from app.sketch.export import EXPORT_FORMATS
+from app.sketch.frames import STYLES
 
 MODES = ("expression", "landmarks")
-STYLES = ("sketch", "photo", "both")
-EXPORT_FORMATS = ("gif", "mp4", "png", "svg")
 INTERPOLATIONS = ("controls", "faces")
 # The canvas under the points: the photo as it is with the feature curves, the photo warped
 # to the face on screen, or the sketch.
@@ -197,12 +197,8 @@ class Settings:
             raise ValueError("the export path is not a usable file name")
         check_choice(self.canvas_view, CANVAS_VIEWS, "canvas view")
         check_choice(self.sketch_style, STYLES, "sketch style")
-        if self.export_format not in EXPORT_FORMATS:
-            raise ValueError(f"unknown export format {self.export_format!r} "
-                             f"(known: {', '.join(EXPORT_FORMATS)})")
-        if self.interpolation not in INTERPOLATIONS:
-            raise ValueError(f"unknown interpolation {self.interpolation!r} "
-                             f"(known: {', '.join(INTERPOLATIONS)})")
+        check_choice(self.export_format, EXPORT_FORMATS, "export format")
+        check_choice(self.interpolation, INTERPOLATIONS, "interpolation")
         from app.limits import MAX_FPS, MIN_FPS, number_in
 
         number_in("export fps", self.export_fps, MIN_FPS, MAX_FPS)     # a GIF frame lasts at most 655 s

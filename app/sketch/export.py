@@ -25,7 +25,7 @@ import numpy as np
 from app.atomic import atomic_path, check_target, write_text
 from app.sketch.frame_folder import FRAME_KINDS, check_frame_folder, frame_index, write_frame_folder
 
-KINDS = ("png", "svg", "gif", "mp4")
+EXPORT_FORMATS = ("gif", "mp4", "png", "svg")    # what an export writes: a file, or a folder of frames
 
 
 def output_kind(output: str | os.PathLike, frame_format: str = "png") -> str:
@@ -165,8 +165,8 @@ def export(frames: Iterable, output: str | os.PathLike, fps: float, kind: str | 
     ``app.sketch.frame_folder`` says (``overwrite``: beside whatever else the folder holds).
     """
     kind = kind or output_kind(output)
-    if kind not in KINDS:
-        raise ValueError(f"unknown output kind {kind!r} ({', '.join(KINDS)})")
+    if kind not in EXPORT_FORMATS:
+        raise ValueError(f"unknown output kind {kind!r} ({', '.join(EXPORT_FORMATS)})")
     if not np.isfinite(fps) or fps <= 0:
         raise ValueError(f"fps must be positive, got {fps}")
     if kind == "gif":
