@@ -28,7 +28,7 @@ OUTER_LIPS, INNER_LIPS = slice(60, 72), slice(72, 80)      # face80
 FULL_AT = 0.04               # mouth widths further apart than the photo's opening: painted fully
 LOWER_TEETH_FROM = 0.10      # the lips this far apart (mouth widths): the lower teeth start to show
 TONGUE_FROM = 0.16           # and from here the tongue
-OWN_FROM = 0.03              # the photo's lips this far apart: its own opening starts to be carried
+OWN_FROM = 0.05              # the photo's lips this far apart: its own opening starts to be carried
 # the gaps between teeth, from the middle of the mouth, in mouth widths (the central incisors are
 # the widest; premolars towards the corners)
 TOOTH_GAPS = (0.0, 0.085, 0.16, 0.225)
@@ -48,10 +48,12 @@ def mouth_gap(sketch) -> float | None:
 
 @dataclass(frozen=True, eq=False)
 class MouthTones:
-    """The person's lip colour and the skin's light around the mouth (BGR floats)."""
+    """The person's lip colour, the skin's light around the mouth and, where the photo's lips are
+    apart, the darks of its own opening (BGR floats; ``inside`` None for a shut mouth)."""
 
     lip: np.ndarray
     skin_light: np.ndarray
+    inside: np.ndarray | None = None
 
     @staticmethod
     def default() -> "MouthTones":
@@ -84,7 +86,12 @@ class MouthTones:
         skin = around.ravel().astype(bool)
         if band.sum() < 8 or skin.sum() < 8:
             return MouthTones.default()
-        return MouthTones(np.median(roi[band], axis=0), np.percentile(roi[skin], 80, axis=0))
+        dark = opening.ravel().astype(bool)
+        inside = None
+        if dark.sum() >= 12:                     # the darker half of what the photo's opening shows
+            values = roi[dark]
+            inside = np.median(values[values.sum(1) <= np.median(values.sum(1))], axis=0)
+        return MouthTones(np.median(roi[band], axis=0), np.percentile(roi[skin], 80, axis=0), inside)
 
 
 def _grey_of(colour: np.ndarray) -> np.ndarray:
@@ -138,8 +145,12 @@ def paint_mouth(image: np.ndarray, sketch, view, rest_gap: float = 0.0, tones: M
     u = np.clip(np.abs(xs - cx) / (0.5 * width), 0, 1)[None, :]              # 0 middle .. 1 corners
     v = np.clip((ys - top) / max(bottom - top, 1.0), 0, 1)[:, None]           # 0 upper lip .. 1 lower
     # the interior: the lips' colour in shadow, darkest at the back under the upper lip
-    shade = (0.15 + 0.18 * v ** 1.5) * (1.0 - 0.4 * u ** 2)
+    shade = (0.20 + 0.10 * v ** 1.5) * (1.0 - 0.25 * u ** 2)
     colour = tones.lip[None, None, :] * shade[..., None]
+    if tones.inside is not None and rest_gap > OWN_FROM:
+        # the photo shows its own opening: the new inside continues its darks, no seam round it
+        own_dark = np.minimum(tones.inside, tones.lip * 0.33)
+        colour = own_dark[None, None, :] * (0.9 + 0.3 * v ** 1.5)[..., None] * (1.0 - 0.2 * u ** 2)[..., None]
     cover = opening.copy()
     opened = gap - max(rest_gap, 0.02)
     if opened > TONGUE_FROM - 0.02:                                            # the tongue, at the bottom
@@ -156,10 +167,10 @@ def paint_mouth(image: np.ndarray, sketch, view, rest_gap: float = 0.0, tones: M
             gaps = np.maximum(gaps, np.exp(-((xs[None, :] - cx - side * offset * width) / (0.01 * width + 0.6)) ** 2))
     receding = (1.0 - 0.3 * u ** 2) * (1.0 - 0.12 * gaps)
     inner = mask_of(outline)                  # the lips' own edge (``opening`` reaches over it)
-    # the photo's own opening is carried where it shows one (its lips 3-6 % of the mouth's width
-    # apart and more: teeth, a tongue); a thinner one is only the dark between closed lips, and the
-    # painted teeth take its place
-    carry = float(np.clip((rest_gap - OWN_FROM) / 0.03, 0, 1)) if own is not None and geometry is not None else 0.0
+    # the photo's own opening is carried where it shows one (its lips 5-9 % of the mouth's width
+    # apart and more: teeth, a tongue); a thinner one is only the dark between closed lips, carried
+    # it would ring the new opening in black, and the painted teeth take its place
+    carry = float(np.clip((rest_gap - OWN_FROM) / 0.04, 0, 1)) if own is not None and geometry is not None else 0.0
     painted_teeth = 1.0 - carry
     teeth = shapes.get("teeth")
     if teeth is not None and len(teeth.points) >= 3 and painted_teeth > 0:
