@@ -35,8 +35,8 @@ from app.atomic import sweep_folder
 from app.wording import shown_name
 
 MAX_JOBS = 64
-# Photos sent to a worker at once: fewer round trips to the pool, while the last chunks still
-# share the work out evenly (a chunk is at most 1/CHUNKS_PER_WORKER of a worker's share).
+# Photos sent to a worker at once: fewer round trips to the pool, while the work left is still
+# shared out evenly (a chunk is at most 1/CHUNKS_PER_WORKER of a worker's share of what is left).
 MAX_CHUNK = 4
 CHUNKS_PER_WORKER = 6
 
@@ -140,8 +140,14 @@ def _run_chunk(tasks: list[Task]) -> list[tuple[bool, str]]:
 
 
 def _chunks(tasks: list[Task], workers: int) -> list[list[Task]]:
-    size = max(1, min(MAX_CHUNK, len(tasks) // (workers * CHUNKS_PER_WORKER)))
-    return [tasks[k:k + size] for k in range(0, len(tasks), size)]
+    """Chunks that shrink as the photos left do (guided scheduling): the last ones single photos,
+    so that no worker finishes a long chunk alone at the end."""
+    chunks, start = [], 0
+    while start < len(tasks):
+        size = max(1, min(MAX_CHUNK, (len(tasks) - start) // (workers * CHUNKS_PER_WORKER)))
+        chunks.append(tasks[start:start + size])
+        start += size
+    return chunks
 
 
 def _start_worker(job: PhotoJob | None = None, options: dict | None = None) -> None:
