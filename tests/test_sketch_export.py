@@ -308,6 +308,19 @@ def test_cli_animate_end_to_end(tmp_path, capsys, fake_model):
     assert len(list((tmp_path / "own_frames").glob("frame_*.png"))) == 2
 
 
+def test_cli_animate_without_expression_lines(tmp_path, fake_model):
+    """--no-expression-lines: the same frames but for the creases; at rest (the first frame) the same."""
+    import cv2
+
+    common = ("animate", sample_photo(), "--landmarks", HAND, "--expression", "happy", "--frames", 3,
+              "--size", 96, "--style", "photo")
+    assert _mien(*common, "-o", f"{tmp_path}/with/") == 0
+    assert _mien(*common, "--no-expression-lines", "-o", f"{tmp_path}/without/") == 0
+    read = lambda kind, k: cv2.imread(str(tmp_path / kind / f"frame_{k:04d}.png")).astype(int)   # noqa: E731
+    assert np.array_equal(read("with", 0), read("without", 0))
+    assert np.abs(read("with", 1) - read("without", 1)).max() > 10
+
+
 def test_cli_frame_exports_never_delete_another_kind(tmp_path, capsys, fake_model):
     """PNG frames, then SVG frames into the same folder: refused in one line; --overwrite puts
     them beside; the PNG frames survive both."""

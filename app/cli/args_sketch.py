@@ -57,6 +57,9 @@ def register(sub) -> None:
     p.add_argument("--size", type=_SIZE, default=512, help="width and height of the frames (default 512)")
     p.add_argument("--style", default="sketch", choices=["sketch", "photo", "both"],
                    help="sketch (default), the warped photo, or both (the sketch's lines over the photo)")
+    p.add_argument("--no-expression-lines", dest="expression_lines", action="store_false",
+                   help="no skin creases with the expression (nasolabial folds, lines between the brows, "
+                        "forehead lines, crow's feet, a dimpled chin); with --session: whatever the session says")
     p.add_argument("--frame-format", default="png", choices=["png", "svg"],
                    help="format of the frames written into a folder (default png)")
     p.add_argument("--sketch", dest="sketch_svg", default=None,

@@ -62,7 +62,8 @@ def animate(args) -> int:
     try:
         result = animate_photo(args.photo, args.output, args.expression, args.intensity, args.frames, args.fps,
                                args.size, args.style, args.frame_format, args.landmarks, args.sketch_svg,
-                               args.details, model=model, progress=bar, overwrite=args.overwrite)
+                               args.details, model=model, progress=bar, overwrite=args.overwrite,
+                               expression_lines=args.expression_lines)
     finally:
         if bar.done:
             bar.close()
@@ -89,5 +90,6 @@ def _animate_folder(args) -> int:
     return run_photo_batch(args, ANIMATE_JOB, lambda base: batch_target(base, label, args.batch_format),
                            expression=label, intensity=args.intensity, frames=args.frames, fps=args.fps,
                            size=args.size, style=args.style, frame_format=frame_format, details=args.details,
-                           expression_model=args.expression_model, overwrite=args.overwrite)
+                           expression_model=args.expression_model, overwrite=args.overwrite,
+                           expression_lines=args.expression_lines)
 

@@ -62,7 +62,7 @@ def animate_session(args) -> int:
     try:
         result = export_session(args.session, args.output, frame_format=args.frame_format, report=report,
                                 allow_outside_photo=args.allow_outside_photo, warn=_warn,
-                                overwrite=args.overwrite,
+                                overwrite=args.overwrite, expression_lines=None if args.expression_lines else False,
                                 solver=ModelSolver(load_model(args.expression_model)),
                                 **_given(args, ("fps", "size", "style")))
     finally:

@@ -85,10 +85,11 @@ def export_state(state: EditorState, photo, solver, output: str, sketched=None, 
 
 def export_session(session_path: str, output: str, fps: float | None = None, size: int | None = None,
                    style: str | None = None, frame_format: str = "png", report=None, solver=None,
-                   allow_outside_photo: bool = False, warn=None, overwrite: bool = False) -> dict:
+                   allow_outside_photo: bool = False, warn=None, overwrite: bool = False,
+                   expression_lines: bool | None = None) -> dict:
     """A saved session's timeline to ``output`` (``.gif``, ``.mp4`` or a frame folder), headless.
 
-    ``fps``, ``size`` and ``style`` override the session's export settings when given.  The
+    ``fps``, ``size``, ``style`` and ``expression_lines`` override the session's export settings when given.  The
     session's photo must lie in its folder unless ``allow_outside_photo``; ``warn(text)``
     hears the session's warnings (a changed photo, ignored settings) before the work starts.
     """
@@ -117,6 +118,8 @@ def export_session(session_path: str, output: str, fps: float | None = None, siz
         changes["export_size"] = int(size)
     if style is not None:
         changes["sketch_style"] = style
+    if expression_lines is not None:
+        changes["expression_lines"] = bool(expression_lines)
     state = state.evolve(settings=replace(state.settings, **changes))
     photo, _ = read_photo_info(state.photo.path)
     return export_state(state, photo, solver, str(output), report=report, overwrite=overwrite)

@@ -71,15 +71,18 @@ def check_options(output, intensity: float, frames: int, fps: float, style: str,
 
 def animate_face(face: SketchedFace, output: str | Path, expression: str, intensity: float = 1.0,
                  frames: int = 24, fps: float = 12.0, size: int = 512, style: str = "sketch",
-                 frame_format: str = "png", model=None, progress=None, overwrite: bool = False) -> dict:
-    """A sketched face going neutral -> ``expression`` -> neutral, written to ``output``."""
+                 frame_format: str = "png", model=None, progress=None, overwrite: bool = False,
+                 expression_lines: bool = True) -> dict:
+    """A sketched face going neutral -> ``expression`` -> neutral, written to ``output``
+    (``expression_lines``: the skin's creases with the expression, ``app.sketch.skin_lines``)."""
     from app.sketch.export import export
 
     label = check_label(expression, model)
     kind = check_options(output, intensity, frames, fps, style, frame_format, size, overwrite)
     face.view(size)                                                       # the size, checked before work
     geometries = expression_timeline(face.neutral, label, intensity, frames, fps, model).sample(frames, fps)
-    rendered = face.frames(geometries, style, size, frame_format="svg" if kind == "svg" else "png")
+    rendered = face.frames(geometries, style, size, frame_format="svg" if kind == "svg" else "png",
+                           expression_lines=expression_lines)
     result = export(rendered, output, fps, kind=kind, progress=progress, overwrite=overwrite)
     result["label"] = label
     return result
@@ -89,7 +92,7 @@ def animate_photo(photo_path: str | Path, output: str | Path, expression: str, i
                   frames: int = 24, fps: float = 12.0, size: int = 512, style: str = "sketch",
                   frame_format: str = "png", landmarks_path: str | Path | None = None,
                   sketch_path: str | Path | None = None, details: bool = True, model=None,
-                  progress=None, landmarker=None, overwrite: bool = False) -> dict:
+                  progress=None, landmarker=None, overwrite: bool = False, expression_lines: bool = True) -> dict:
     """Photo -> landmarks -> sketch -> expression loop -> ``output`` (.gif, .mp4 or a frame folder).
 
     ``model`` defaults to ``app.animation.default_model()``.  Returns what was written
@@ -106,7 +109,7 @@ def animate_photo(photo_path: str | Path, output: str | Path, expression: str, i
     head_view(placement.points, (image.shape[1], image.shape[0]), size)
     face = SketchedFace.draw(image, placement.points, sketch_path=sketch_path, details=details)
     result = animate_face(face, output, expression, intensity, frames, fps, size, style, frame_format, model,
-                          progress, overwrite)
+                          progress, overwrite, expression_lines)
     result["landmarks"] = placement.source
     result["turned"] = placement.turned
     return result
