@@ -165,3 +165,11 @@ def test_a_worker_killed_mid_batch_costs_only_a_retry(tmp_path, photos):
                           runner=ClusterRunner(client))
     assert killed and not there.failed and len(there.done) == len(here.done) == 12
     assert _files(tmp_path / "there") == _files(tmp_path / "here")
+
+
+def test_workers_that_do_not_see_the_folder_are_told_in_one_line(cluster, tmp_path):
+    from app.jobs.cluster import ClusterRunner
+
+    with distributed.Client(cluster.scheduler_address, set_as_default=False) as client:
+        with pytest.raises(ValueError, match="2 of 2 Dask workers do not see .* --cluster-send-bytes"):
+            ClusterRunner(client)._workers_see(tmp_path / "only-here" / "a.png")
