@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 
 MAX_PIXELS = 100_000_000          # a photo's pixel count (12 000 x 8 000 fits; 20 000 x 20 000 does not)
+MAX_DECODED_BYTES = 400 * 2 ** 20   # a photo's pixels decoded: 100 million of 8-bit RGBA, 69 million of 16-bit RGB
 MAX_PHOTO_SIDE = 100_000          # a photo's width or height as a session states it
 MIN_PHOTO_SIDE = 16               # smaller pictures cannot hold a face
 MIN_FRAME_SIDE, MAX_FRAME_SIDE = 16, 8192     # an exported frame's width and height

@@ -245,7 +245,7 @@ def test_every_format_the_decoder_reads_is_sized_from_its_header(ext, monkeypatc
     data = _encoded(ext)
     assert decode_photo(data, f"photo{ext}").shape == (40, 30, 3)
     decodings = _decodings(monkeypatch)
-    assert _header(data) == (40 * 30, 1)
+    assert _header(data)[:2] == (40 * 30, 1)
     assert decodings == []
 
 
@@ -270,7 +270,7 @@ def test_a_pngs_orientation_after_its_pixels_is_read_without_decoding(monkeypatc
     end = png.rindex(b"IEND") - 4
     turned = png[:end] + _png_chunk(b"eXIf", exif.tobytes()) + png[end:]
     decodings = _decodings(monkeypatch)
-    assert _header(turned) == (1200, 6)
+    assert _header(turned)[:2] == (1200, 6)
     assert decodings == []
     monkeypatch.undo()
     upright = decode_photo(turned, "turned.png")

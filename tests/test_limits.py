@@ -128,3 +128,78 @@ def test_a_sketch_within_the_limits_reads_as_before(tmp_path):
     path.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="40" height="40"><path d="M0 0 '
                     + "L1 1 " * (limits.MAX_SVG_POINTS - 10) + '" stroke="black"/></svg>')
     assert sum(len(s.points) for s in read_svg(path).strokes) == limits.MAX_SVG_POINTS - 9
+
+
+# -- what a photo takes decoded, and what its conversion takes (issue 29's prober) -------------------
+
+def _png(image: np.ndarray) -> bytes:
+    import cv2
+
+    ok, data = cv2.imencode(".png", image)
+    assert ok
+    return data.tobytes()
+
+
+@pytest.mark.parametrize("channels, dtype, depth", [(4, np.uint16, 8), (3, np.uint16, 6), (1, np.uint16, 2),
+                                                     (4, np.uint8, 4), (3, np.uint8, 3), (1, np.uint8, 1)])
+def test_a_photos_decoded_bytes_come_from_its_header(channels, dtype, depth, monkeypatch):
+    """Pillow shows a 16-bit colour PNG as 8-bit RGB: its IHDR's bit depth counts. An 0.8 MB PNG
+    of 9999 x 9999 16-bit RGBA took 7 GB and 25 s before it was refused for having no face."""
+    from app import images
+
+    pixels = np.full((30, 40, channels) if channels > 1 else (30, 40), 7, dtype)
+    data = _png(pixels)
+    assert images._header(data) == (1200, 1, depth)
+    monkeypatch.setattr(images, "MAX_DECODED_BYTES", 1200 * depth - 1)
+    monkeypatch.setattr("cv2.imdecode", lambda *args: pytest.fail("decoded before its size was checked"))
+    with pytest.raises(ValueError, match=f"1200 pixels|0 million pixels of {depth} bytes"):
+        images.decode_photo(data, "deep.png")
+
+
+def test_a_deep_photo_is_converted_a_band_at_a_time(monkeypatch):
+    import tracemalloc
+
+    from app import images
+
+    rng = np.random.default_rng(29)
+    deep = rng.integers(0, 65536, (1000, 1000, 4), dtype=np.uint16)
+    monkeypatch.setattr(images, "_BAND_PIXELS", 50_000)       # 20 bands
+    tracemalloc.start()
+    try:
+        bgr = images.to_bgr_uint8(deep)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < bgr.nbytes + 8 * 2 ** 20, f"{peak / 2 ** 20:.0f} MB (a float64 copy of it all is 32 MB)"
+    monkeypatch.setattr(images, "_BAND_PIXELS", 10 ** 9)      # the whole picture as one band: the same pixels
+    np.testing.assert_array_equal(bgr, images.to_bgr_uint8(deep))
+    monkeypatch.setattr(images, "_BAND_PIXELS", 7)
+    floats = rng.random((5, 9, 3)).astype(np.float32)
+    floats[0, 0] = np.nan
+    for picture in (floats, floats * 200, deep[:5, :9, 0], deep[:5, :9]):
+        small = images.to_bgr_uint8(picture)
+        monkeypatch.setattr(images, "_BAND_PIXELS", 10 ** 9)
+        np.testing.assert_array_equal(small, images.to_bgr_uint8(picture))
+        monkeypatch.setattr(images, "_BAND_PIXELS", 7)
+
+
+# -- evaluate: no repeated work, no option the user did not give -------------------------------------
+
+def test_wild_drags_on_few_subjects_and_repeated_methods(tmp_path, capfd, monkeypatch):
+    from app.cli.model_cmd import _methods
+    from app.data.pairs import PairsArchive
+    from app.jobs.landmarks import sample_landmarks
+
+    assert _methods("tps,tps, tps") == ("tps",), "a method named twice is evaluated once"
+    monkeypatch.setenv("MIEN_STATE_DIR", str(tmp_path / "state"))
+    rng = np.random.default_rng(5)
+    face = sample_landmarks()[0]
+    labels = ["happy", "anger", "sadness", "surprise"]
+    neutral = np.stack([face + rng.normal(0, 2, face.shape) for _ in range(3 * len(labels))])
+    expression = neutral + rng.normal(0, 3, neutral.shape)
+    archive = tmp_path / "three.npz"
+    PairsArchive(neutral, expression, np.repeat(np.arange(3), len(labels)), np.tile(labels, 3), "face80").save(archive)
+    code = main(["evaluate", "--pairs", str(archive), "--methods", "tps", "--wild", "4"])
+    out, err = capfd.readouterr()
+    assert code == 0, err                      # was: "--folds must be ... between 2 and 3", no --folds given
+    assert "wild drags: 4" in out

@@ -75,7 +75,7 @@ def _methods(spec: str | None):
 
     if not spec:
         return METHODS
-    methods = tuple(m.strip() for m in spec.split(",") if m.strip())
+    methods = tuple(dict.fromkeys(m.strip() for m in spec.split(",") if m.strip()))   # each once: no repeated work
     if not methods:
         raise MienError(f"--methods names no method (known: {', '.join(METHODS)})")
     unknown = [m for m in methods if m not in METHODS]
@@ -220,7 +220,9 @@ def _wild_models(ev, train, test, folds):
 
     if train is not None:
         return [(ev.fit_model(ev.convert_pairs(train, test.layout)), test.neutral)]
-    groups = ev.subject_folds(test.subject, 5 if folds == "subject" else folds)
+    # Leave-one-subject-out would fit one model per subject: five folds of whole subjects instead,
+    # fewer when the archive has fewer subjects (the user gave no --folds to be told about).
+    groups = ev.subject_folds(test.subject, min(5, len(np.unique(test.subject))) if folds == "subject" else folds)
     out = []
     for subjects in groups:
         mask = np.isin(test.subject, subjects)
