@@ -213,3 +213,34 @@ def test_a_bug_is_one_line_and_a_log_not_a_traceback(tmp_path, monkeypatch, caps
     assert code == 70 and "internal error (KeyError" in err and "Traceback" not in err, "1 is a batch's partial failure"
     logs = list((tmp_path / "logs").iterdir())
     assert len(logs) == 1 and "Traceback" in logs[0].read_text()
+
+
+def _tiff_of_nine_samples() -> bytes:
+    """A TIFF header of 9 samples per pixel, which Pillow logs (logger.error) before refusing it."""
+    import struct
+
+    entries = [(256, 4, 10), (257, 4, 10), (258, 3, 8), (259, 3, 1), (262, 3, 2), (273, 4, 122), (277, 3, 9),
+               (278, 4, 10), (279, 4, 16)]
+    ifd = struct.pack("<H", len(entries)) + b"".join(
+        struct.pack("<HHII", tag, kind, 1, value) if kind == 4 else struct.pack("<HHIHH", tag, kind, 1, value, 0)
+        for tag, kind, value in entries) + b"\0\0\0\0"
+    return b"II*\0" + struct.pack("<I", 8) + ifd + bytes(16)
+
+
+def test_system_errors_and_library_logs_are_one_line_of_mien(tmp_path, capsys, monkeypatch):
+    """No "[Errno 36] File name too long: '…'" and no line a library logs beside Mien's own
+    (issue 29's prober: an output name of 300 characters, ``mien demo -o`` a file, a TIFF Pillow
+    logs about)."""
+    monkeypatch.setenv("MIEN_STATE_DIR", str(tmp_path / "state"))
+    tiff = tmp_path / "nine.tif"
+    tiff.write_bytes(_tiff_of_nine_samples())
+    long_name = tmp_path / ("x" * 300 + ".svg")
+    for argv, words in ((["sketch", str(sample_photo()), "--landmarks", str(HAND), "-o", str(long_name)],
+                         "File name too long"),
+                        (["demo", "-o", str(HAND)], "File exists"),
+                        (["landmark", str(tiff)], "not a readable image")):
+        assert main(argv) == 2
+        lines = capsys.readouterr().err.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("mien: error: ") and words in lines[0], lines
+        assert "Errno" not in lines[0] and "'" not in lines[0], lines[0]
+        assert len(lines[0]) < 300, "the file's name clipped, the reason kept"

@@ -42,6 +42,11 @@ def input_error_line(exc: BaseException) -> str:
     if type(exc).__name__ == "error" and type(exc).__module__ == "cv2":
         message = str(exc).strip().splitlines()
         return safe_text("the image could not be processed (" + (message[-1] if message else "OpenCV error") + ")")
+    if isinstance(exc, OSError) and exc.errno is not None and exc.strerror:
+        # The system's words without Python's dress ("[Errno 36] File name too long: '…'"):
+        # the file first, as every other line names it.
+        names = [safe_text(str(name), 120) for name in (exc.filename, exc.filename2) if name is not None]
+        return safe_text(f"{' -> '.join(names)}: {exc.strerror}" if names else exc.strerror)
     lines = str(exc).strip().splitlines()
     return safe_text(lines[0] if lines else type(exc).__name__)
 
