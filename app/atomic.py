@@ -27,7 +27,6 @@ import os
 import re
 import secrets
 import shutil
-import socket
 import stat
 import time
 from pathlib import Path
@@ -48,6 +47,8 @@ _ANY_TEMP = re.compile(r"\.(?P<base>.+?)\.(?P<middle>(?:old\.)?mien-(?:[0-9a-f]{
 def machine_tag() -> str:
     """Six hex digits naming this machine and process namespace: the host name, and on Linux
     the pid namespace (containers on one host may share a name but not their process ids)."""
+    import socket                # here: 2.5 ms of every command's start-up, needed only by a write
+
     try:
         namespace = os.readlink("/proc/self/ns/pid")
     except OSError:
