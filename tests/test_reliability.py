@@ -244,3 +244,27 @@ def test_system_errors_and_library_logs_are_one_line_of_mien(tmp_path, capsys, m
         assert len(lines) == 1 and lines[0].startswith("mien: error: ") and words in lines[0], lines
         assert "Errno" not in lines[0] and "'" not in lines[0], lines[0]
         assert len(lines[0]) < 300, "the file's name clipped, the reason kept"
+
+
+@pytest.mark.parametrize("change, words", [
+    (lambda doc: doc["points"][5].__setitem__(0, "12.5"), "numbers (no text"),
+    (lambda doc: doc["points"][5].__setitem__(1, True), "numbers (no text"),
+    (lambda doc: doc.__setitem__("version", -1), "version -1 is none Mien wrote"),
+    (lambda doc: doc.__setitem__("points", doc["points"] * 3), "expected 80 points, found 240"),
+    (lambda doc: doc.__setitem__("layout", "ibug68"), "expected 68 points, found 80"),
+])
+def test_a_shape_file_mien_did_not_write_is_one_line_naming_it(change, words, tmp_path, capsys):
+    """Text and true/false read as numbers, a version below 1, a count of points that is not its
+    own layout's were accepted or refused in words about a pairs archive (issue 29's prober)."""
+    import json
+
+    from app.data.shapes_io import format_json_shape, read_shape
+
+    doc = json.loads(format_json_shape(read_shape(HAND)[0], "face80"))
+    change(doc)
+    shape = tmp_path / "odd.face80.json"
+    shape.write_text(json.dumps(doc))
+    assert main(["data", "show", str(shape), "-o", str(tmp_path / "x.png")]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and str(shape) in lines[0] and words in lines[0], lines
+    assert not (tmp_path / "x.png").exists()

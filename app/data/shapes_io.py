@@ -19,6 +19,7 @@ import numpy as np
 
 from app.atomic import write_text
 from app.json_text import parse_json
+from app.landmarks.registry import get_layout, layout_names
 from app.limits import MAX_JSON_INT_DIGITS
 
 JSON_FORMAT = "mien-shape"
@@ -129,12 +130,26 @@ def read_json_shape(path: str | Path, n_points: int | None = None) -> tuple[np.n
         raise ValueError(f"{path}: the shape's 'version' must be a whole number")
     if version > JSON_VERSION:
         raise ValueError(f"{path}: shape format version {version!r} is newer than this Mien reads")
+    if version < 1:
+        raise ValueError(f"{path}: shape format version {version!r} is none Mien wrote (they start at 1)")
+    if not _numbers_only(doc["points"]):
+        # NumPy would read "12.5" and true as numbers: a file that holds them is not one Mien wrote
+        raise ValueError(f"{path}: 'points' must be a list of [x, y] numbers (no text, no true/false)")
     try:
         points = np.array(doc["points"], dtype=float)
     except (TypeError, ValueError, OverflowError):
         raise ValueError(f"{path}: 'points' must be a list of [x, y] numbers of sensible size") from None
-    layout = doc.get("layout")
-    return validate_shape(points, str(path), n_points), (str(layout) if layout else None)
+    layout = str(doc["layout"]) if doc.get("layout") else None
+    if n_points is None and layout in layout_names():
+        n_points = get_layout(layout).n_points          # the file's own word on its count of points
+    return validate_shape(points, str(path), n_points), layout
+
+
+def _numbers_only(value) -> bool:
+    """Whether a JSON value is numbers in lists only (any nesting: the shape is checked after)."""
+    if isinstance(value, list):
+        return all(_numbers_only(v) for v in value)
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 def format_json_shape(points: np.ndarray, layout: str | None = None, **extra) -> str:
