@@ -91,6 +91,14 @@ class SketchBinding:
         out[self._inside] = np.einsum("kj,kjd->kd", self._bary, vertices[self._corners])
         return out
 
+    def warp_named(self, geometry: np.ndarray, names) -> Sketch:
+        """Only the strokes called ``names`` that the landmarks place (the mouth's opening and teeth
+        for the photo style, which draws no other line), at a fraction of ``warp``'s cost."""
+        g = np.asarray(geometry, dtype=float)
+        cache: dict = {}
+        return self.sketch_.with_strokes([s.moved_to(s.feature.place(g, cache)) for s in self.sketch_.strokes
+                                          if s.name in names and s.feature is not None])
+
     def warp(self, geometry: np.ndarray, vertices: np.ndarray | None = None) -> Sketch:
         """The sketch drawn on a face of ``geometry`` (N, 2)."""
         g = np.asarray(geometry, dtype=float)

@@ -29,6 +29,7 @@ from app.errors import check_choice
 STYLES = ("sketch", "photo", "both")
 PHOTO_LIGHTEN = 0.2                # "both": the photo mixed with this much white under the ink
 INK_STRENGTH = 0.85                # "both": how dark the lines multiply the photo
+MOUTH_SHAPES = ("mouth_opening", "teeth")       # the sketch's strokes the mouth's painter reads
 
 
 class FrameRenderer:
@@ -70,7 +71,9 @@ class FrameRenderer:
     def _photo_and_lines(self, geometry):
         """The warped photo (mouth painted, lightened under ink for "both") and the ink strokes."""
         vertices = self.binding.mesh_.warp_vertices(geometry)
-        sketch = self.binding.warp(geometry, vertices)
+        # the photo style draws no line: of the sketch it needs only the mouth's shapes
+        sketch = self.binding.warp_named(geometry, MOUTH_SHAPES) if self.style == "photo" else \
+            self.binding.warp(geometry, vertices)
         photo = self.photo_warp.render(geometry, self.view, vertices)
         paint_mouth(photo, sketch, self.view, self.rest_gap, self.mouth_tones, self.own_mouth, geometry)
         if self.expression_lines:

@@ -64,10 +64,11 @@ def expression_lines(neutral: np.ndarray, face: np.ndarray, layout) -> list[Skin
     d = float(np.linalg.norm(np.asarray(neutral[right], float) - np.asarray(neutral[left], float)))   # photo px
     lines: list[SkinLine] = []
 
-    def add(name, pts_frame, strength, width, darkness, lit):
+    def add(name, place, strength, width, darkness, lit):
+        """The crease ``place()`` draws (in the face's frame), if its unit acts at all."""
         if strength <= 0.02:
             return
-        pts = back.apply(np.asarray(pts_frame, dtype=float))
+        pts = back.apply(np.asarray(place(), dtype=float))
         normals = _normals(pts)
         side = np.sign(np.sum(normals * back.apply_vectors(np.asarray(lit, dtype=float)[None]), axis=1, keepdims=True))
         lines.append(SkinLine(name, pts, float(min(strength, 1.0)), width * d, darkness, normals * side))
@@ -78,32 +79,32 @@ def expression_lines(neutral: np.ndarray, face: np.ndarray, layout) -> list[Skin
         p0 = f[ala] + out * 0.05 - (0, 0.02)
         p2 = f[corner] + out * 0.09 + (0, 0.11)
         p1 = 0.5 * (p0 + p2) + out * 0.07
-        add("nasolabial", _bezier(p0, p1, p2), smile, 0.05, 0.30, out)
+        add("nasolabial", lambda: _bezier(p0, p1, p2), smile, 0.05, 0.30, out)
         lid = np.clip(-m[lower_lid, 1] / 0.025, 0, 1)
         feet = np.clip(0.5 * lid + 0.6 * smile, 0, 1) * smile ** 0.3
         start = f[outer_eye] + out * 0.06
         for angle in (-0.45, 0.0, 0.45):
             direction = np.array([side * np.cos(angle), np.sin(angle)])
-            add("crows_feet", _bezier(start, start + direction * 0.05, start + direction * 0.11, 6),
+            add("crows_feet", lambda: _bezier(start, start + direction * 0.05, start + direction * 0.11, 6),
                 feet * (0.8 if angle else 1.0), 0.018, 0.16, (0, -1))
     inner_r, inner_l = m[19], m[23]
     frown = np.clip((0.5 * (inner_r[1] + inner_l[1]) + 0.8 * 0.5 * (inner_r[0] - inner_l[0])) / 0.035, 0, 1)
     mid = 0.5 * (f[19] + f[23])
     for dx in (-0.04, 0.04):
         top = mid + (dx, -0.01)
-        add("glabella", _bezier(top, top + (dx * 0.15, 0.06), mid + (dx * 0.5, 0.13), 8), frown, 0.03, 0.15,
+        add("glabella", lambda: _bezier(top, top + (dx * 0.15, 0.06), mid + (dx * 0.5, 0.13), 8), frown, 0.03, 0.15,
             (np.sign(dx), 0))
     raise_ = np.clip(-np.mean(m[[16, 17, 18, 24, 25, 26], 1]) / 0.06, 0, 1)
     brow_top = min(f[17, 1], f[25, 1])
     for k, lift in enumerate((0.16, 0.28, 0.40)):
         y = brow_top - lift
-        add("forehead", _bezier(np.array([f[17, 0], y + 0.03]), np.array([0.5 * (f[17, 0] + f[25, 0]), y - 0.02]),
-                                np.array([f[25, 0], y + 0.03])), raise_ * (1.0 - 0.2 * k), 0.03, 0.14, (0, 1))
+        add("forehead", lambda: _bezier(np.array([f[17, 0], y + 0.03]), np.array([0.5 * (f[17, 0] + f[25, 0]), y - 0.02]),
+                                        np.array([f[25, 0], y + 0.03])), raise_ * (1.0 - 0.2 * k), 0.03, 0.14, (0, 1))
     chin = np.clip((-m[69, 1] - m[7, 1]) / 0.05, 0, 1) * np.clip(1 - (f[78, 1] - f[74, 1]) / 0.08, 0, 1)
     c = 0.5 * (f[69] + f[7])
     for dx, dy in ((-0.06, -0.01), (0.05, 0.0), (-0.01, 0.035), (0.03, -0.03), (-0.035, 0.03)):
         centre = c + (dx, dy)
-        add("chin", _bezier(centre - (0.015, 0), centre + (0, 0.012), centre + (0.015, 0), 5), chin * 0.8,
+        add("chin", lambda: _bezier(centre - (0.015, 0), centre + (0, 0.012), centre + (0.015, 0), 5), chin * 0.8,
             0.02, 0.16, (0, -1))
     return lines
 
@@ -125,18 +126,17 @@ def shade_lines(image: np.ndarray, lines: list[SkinLine], view) -> None:
         shadow = np.zeros((hi[1] - lo[1], hi[0] - lo[0]), np.float32)
         light = np.zeros_like(shadow)
         thick = max(1, int(round(width)))
-        cv2.polylines(shadow, [np.round((pts - lo) * 16).astype(np.int32)], False, 1.0, thick, cv2.LINE_AA, 4)
         lit = pts + line.lit_side * width * 1.2
-        cv2.polylines(light, [np.round((lit - lo) * 16).astype(np.int32)], False, 1.0, thick, cv2.LINE_AA, 4)
-        taper = np.zeros_like(shadow)
-        # the crease fades out at both ends
-        for k in range(len(pts) - 1):
-            fade = np.sin(np.pi * (k + 0.5) / (len(pts) - 1))
-            cv2.line(taper, tuple(np.round(pts[k] - lo).astype(int)), tuple(np.round(pts[k + 1] - lo).astype(int)),
-                     float(fade), max(1, thick * 3))
+        for mask, line_pts in ((shadow, pts), (light, lit)):
+            cv2.polylines(mask, [np.round((line_pts - lo) * 16).astype(np.int32)], False, 1.0, thick, cv2.LINE_AA, 4)
         blur = 0.6 * width
-        shadow = cv2.GaussianBlur(shadow, (0, 0), blur) * cv2.GaussianBlur(taper, (0, 0), blur)
-        light = cv2.GaussianBlur(light, (0, 0), blur) * cv2.GaussianBlur(taper, (0, 0), blur)
+        # fading out at both ends: along the crease's chord, a half sine
+        chord = pts[-1] - pts[0]
+        ys, xs = np.ogrid[lo[1]:hi[1], lo[0]:hi[0]]
+        t = ((xs - pts[0, 0]) * chord[0] + (ys - pts[0, 1]) * chord[1]) / max(float(chord @ chord), 1e-9)
+        fade = np.sin(np.pi * np.clip(t, 0, 1)).astype(np.float32)
+        shadow = cv2.GaussianBlur(shadow, (0, 0), blur) * fade
+        light = cv2.GaussianBlur(light, (0, 0), blur) * fade
         k = line.strength
         gain = (1 - line.darkness * k * shadow) * (1 + 0.5 * line.darkness * k * light)
         region = image[lo[1]:hi[1], lo[0]:hi[0]]
