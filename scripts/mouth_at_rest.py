@@ -3,7 +3,7 @@
 For every photo of a folder: the landmarks by the policy every command follows (the shipped
 landmarker), the sketch drawn and bound as ``mien animate`` does, the frame of the neutral face in
 the photo style (``--intensity 0``), and the photo framed by the same view (``head_box``,
-``View.fit``).  Printed: the mean absolute grey difference over the mouth's box (its 20 points,
+``View.framing``).  Printed: the mean absolute grey difference over the mouth's box (its 20 points,
 +4 px) and, for comparison, over a box on the cheek; with ``--painted-as-before`` the mouth is
 painted as it was before (whenever the lips are 2 % of the mouth's width apart).
 

@@ -41,7 +41,7 @@ def sketch(photo, neutral):
 
 @pytest.fixture(scope="module")
 def binding(sketch, neutral):
-    return SketchBinding().fit(sketch, neutral)
+    return SketchBinding().bind(sketch, neutral)
 
 
 def _signed_area(poly):
@@ -65,10 +65,10 @@ def test_stroke_rejects_bad_input():
 def test_render_any_size_and_backgrounds():
     drawing = Sketch([Stroke([[10, 10], [90, 60]], 6.0, colour=(0, 0, 0))], (100, 80))
     for size in ((100, 80), (37, 29), (640, 512)):
-        img = render(drawing, View.fit((0, 0, 100, 80), size))
+        img = render(drawing, View.framing((0, 0, 100, 80), size))
         assert img.shape == (size[1], size[0], 3) and img.dtype == np.uint8
         assert (img[0, -1] == 255).all()                         # paper far from the stroke
-    big = render(drawing, View.fit((0, 0, 100, 80), (640, 512)))
+    big = render(drawing, View.framing((0, 0, 100, 80), (640, 512)))
     assert big[int(35 * 6.4), int(50 * 6.4)].max() < 40              # ink on the stroke, scaled with the view
     clear = render(drawing, background="transparent")
     assert clear.shape == (80, 100, 4)
@@ -174,7 +174,7 @@ def test_far_strokes_stay_still_and_near_ones_follow(photo, neutral, sketch):
     far = Stroke([[5.0, 5.0], [60.0, 12.0]], 1.0, name="corner")
     near = Stroke(neutral[[7]] + [[0.0, 6.0]], 1.0, name="under the chin")
     drawing = sketch.with_strokes(list(sketch.strokes) + [far, near])
-    b = SketchBinding().fit(drawing, neutral)
+    b = SketchBinding().bind(drawing, neutral)
     opened = neutral.copy()
     opened[list(range(3, 12)) + list(range(66, 72)) + [60] + list(range(76, 80))] += [0.0, 20.0]
     moved = b.warp(opened)
@@ -189,7 +189,7 @@ def _jacobians_positive(binding, mesh, geometry) -> bool:
     p = rng.uniform(lo, hi, (3600, 2))
     h = 1e-3
     probes = [Stroke(np.stack([q, q + [h, 0.0], q + [0.0, h]]), 1.0) for q in p]
-    b = SketchBinding(mesh).fit(Sketch(probes, (400, 440)), binding.rest_)
+    b = SketchBinding(mesh).bind(Sketch(probes, (400, 440)), binding.rest_)
     w = b.warp_points(geometry).reshape(-1, 3, 2)
     jx, jy = (w[:, 1] - w[:, 0]) / h, (w[:, 2] - w[:, 0]) / h
     det = jx[:, 0] * jy[:, 1] - jx[:, 1] * jy[:, 0]
@@ -248,7 +248,7 @@ def test_photo_warp_identity_and_motion(photo, neutral, binding):
     fast = PhotoWarp(photo, binding.mesh_)
     assert np.abs(fast.render(neutral)[2:-2, 2:-2].astype(int) - photo[2:-2, 2:-2]).max() <= 1
     surprised = transfer_expression(neutral, "surprise", 1.0, 0)
-    view = View.fit(head_box(neutral, (400, 440)), (256, 256))
+    view = View.framing(head_box(neutral, (400, 440)), (256, 256))
     out = fast.render(surprised, view)
     still = fast.render(neutral, view)
     assert out.shape == (256, 256, 3)
@@ -321,7 +321,7 @@ def test_a_painted_mouth_takes_the_persons_tones_and_is_no_flat_colour(photo, ne
 # ----------------------------------------------------------------------------- SVG
 
 def test_svg_round_trip(sketch, tmp_path):
-    view = View.fit((0, 0, 400, 440), (300, 330))
+    view = View.framing((0, 0, 400, 440), (300, 330))
     path = tmp_path / "s.svg"
     path.write_text(sketch_to_svg(sketch, view))
     back = read_svg(path)

@@ -212,7 +212,7 @@ def test_settings_are_checked(state):
 
 
 def test_canvas_view_round_trip_zoom_and_pick():
-    view = CanvasView.fit((400, 440), (600, 500))
+    view = CanvasView.framing((400, 440), (600, 500))
     assert view.scale == pytest.approx((500 - 24) / 440)
     p = np.array([[123.0, 321.0]])
     assert np.allclose(view.to_image(view.to_canvas(p)), p)

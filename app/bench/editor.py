@@ -49,7 +49,7 @@ def geometry(moves: int = 200) -> dict:
 
     ed = Editor(landmarker=_NoLandmarker(), background=False)
     ed.files.open(sample_photo())
-    view = CanvasView.fit((ed.state.photo.width, ed.state.photo.height), (620, 570))
+    view = CanvasView.framing((ed.state.photo.width, ed.state.photo.height), (620, 570))
     neutral = np.asarray(ed.state.neutral)
     ed.solver.warm_up(neutral, ("map-mp",))
     command, scene = [], []

@@ -55,7 +55,7 @@ def run(quick: bool = False) -> dict:
     sketch = sketch_from_photo(photo, neutral)
     draw_s = time.perf_counter() - t
     t = time.perf_counter()
-    binding = SketchBinding().fit(sketch, neutral)
+    binding = SketchBinding().bind(sketch, neutral)
     bind_s = time.perf_counter() - t
     target = transfer_expression(neutral, "surprise", 1.0, seed=0)
     frames = 48

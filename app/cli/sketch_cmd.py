@@ -27,7 +27,7 @@ def sketch(args) -> int:
     w, h = drawing.size
     if args.size:
         scale = args.size / max(w, h)
-        view = View.fit((0, 0, w, h), (max(1, round(w * scale)), max(1, round(h * scale))))
+        view = View.framing((0, 0, w, h), (max(1, round(w * scale)), max(1, round(h * scale))))
     else:
         view = View.identity((w, h))
     if suffix == ".svg":

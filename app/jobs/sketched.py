@@ -24,7 +24,7 @@ def head_view(geometry: np.ndarray, photo_size, size: int) -> View:
     """A square ``size`` x ``size`` view of the head of ``geometry`` in a photo of ``photo_size``."""
     if not MIN_FRAME_SIDE <= int(size) <= MAX_FRAME_SIDE:
         raise ValueError(f"--size must be between {MIN_FRAME_SIDE} and {MAX_FRAME_SIDE} pixels, got {size}")
-    return View.fit(head_box(geometry, photo_size), (int(size), int(size)))
+    return View.framing(head_box(geometry, photo_size), (int(size), int(size)))
 
 
 def read_sketch_for(photo: np.ndarray, sketch_path) -> "object":
@@ -66,7 +66,7 @@ class SketchedFace:
             from app.sketch.extract import sketch_from_photo
 
             sketch = sketch_from_photo(photo, neutral, details=details)
-        return cls(photo, neutral, SketchBinding().fit(sketch, neutral))
+        return cls(photo, neutral, SketchBinding().bind(sketch, neutral))
 
     @property
     def strokes(self) -> int:

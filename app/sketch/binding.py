@@ -53,7 +53,7 @@ class SketchBinding:
     mesh : FaceMesh, optional
         The warp mesh; default: ``build_mesh(rest_geometry, sketch.size)``.
 
-    Attributes (after ``fit``)
+    Attributes (after ``bind``)
     --------------------------
     sketch_ : the bound sketch
     rest_ : (N, 2) rest geometry
@@ -63,7 +63,7 @@ class SketchBinding:
     def __init__(self, mesh: FaceMesh | None = None):
         self.mesh = mesh
 
-    def fit(self, sketch: Sketch, rest_geometry: np.ndarray, layout: str | None = None) -> "SketchBinding":
+    def bind(self, sketch: Sketch, rest_geometry: np.ndarray, layout: str | None = None) -> "SketchBinding":
         rest = np.asarray(rest_geometry, dtype=float)
         self.mesh_ = self.mesh or build_mesh(rest, sketch.size, layout or sketch.layout)
         self.mesh_.vertices(rest)                           # validates the geometry's shape

@@ -1,6 +1,6 @@
 """Where the photo's pixels land in an output picture: a scale and an offset.
 
-``View.fit`` frames a region of the photo in an output of any size (aspect kept,
+``View.framing`` frames a region of the photo in an output of any size (aspect kept,
 centred); ``head_box`` is the region a portrait animation shows: the face with
 room for hair and ears, kept inside the photo when it fits.
 """
@@ -25,7 +25,7 @@ class View:
         return View(1.0, (0.0, 0.0), (int(size[0]), int(size[1])))
 
     @staticmethod
-    def fit(box, size) -> "View":
+    def framing(box, size) -> "View":
         """The view showing ``box = (x0, y0, x1, y1)`` of the photo, centred in ``size``."""
         x0, y0, x1, y1 = (float(v) for v in box)
         w, h = int(size[0]), int(size[1])

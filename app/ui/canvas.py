@@ -94,9 +94,9 @@ class Canvas:
         if self.image_size is None:
             self.view = CanvasView()
         elif box is None:
-            self.view = CanvasView.fit(self.image_size, (self.width, self.height))
+            self.view = CanvasView.framing(self.image_size, (self.width, self.height))
         else:
-            self.view = CanvasView.fit_box(box, (self.width, self.height))
+            self.view = CanvasView.framing_box(box, (self.width, self.height))
 
     # -- the photo -------------------------------------------------------------
     def set_photo(self, image: np.ndarray | None, size=None) -> None:

@@ -20,7 +20,7 @@ class CanvasView:
     offset: tuple[float, float] = (0.0, 0.0)
 
     @staticmethod
-    def fit(image_size, canvas_size, margin: float = 12.0) -> "CanvasView":
+    def framing(image_size, canvas_size, margin: float = 12.0) -> "CanvasView":
         """The whole photo centred in the canvas."""
         w, h = (float(v) for v in image_size)
         cw, ch = (float(v) for v in canvas_size)
@@ -28,10 +28,10 @@ class CanvasView:
         return CanvasView(scale, (0.5 * (cw - scale * w), 0.5 * (ch - scale * h)))
 
     @staticmethod
-    def fit_box(box, canvas_size, margin: float = 12.0) -> "CanvasView":
+    def framing_box(box, canvas_size, margin: float = 12.0) -> "CanvasView":
         """A region ``(x0, y0, x1, y1)`` of the photo centred in the canvas."""
         x0, y0, x1, y1 = (float(v) for v in box)
-        view = CanvasView.fit((x1 - x0, y1 - y0), canvas_size, margin)
+        view = CanvasView.framing((x1 - x0, y1 - y0), canvas_size, margin)
         return CanvasView(view.scale, (view.offset[0] - view.scale * x0, view.offset[1] - view.scale * y0))
 
     def to_canvas(self, points) -> np.ndarray:
