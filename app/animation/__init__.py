@@ -17,7 +17,8 @@ from pathlib import Path
 from app.animation.methods import METHODS, get_method
 from app.animation.model import ExpressionModel
 from app.animation.node_solver import SolverSettings
-from app.animation.propagator import Propagation, Propagator
+from app.animation.propagation import Propagation
+from app.animation.propagator import Propagator
 
 DEFAULT_MODEL_FILE = "expression-face80.npz"
 # How the shipped model is built (``mien model build``): simulated people of each source, seed,

@@ -18,7 +18,7 @@ closed form, ``line_solve``, on the conditions that can fail for the drag, ``lin
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
@@ -27,7 +27,8 @@ from app.animation.methods import get_method
 from app.animation.naturalness import NaturalFace, judge_drag, natural_along
 from app.animation.node_solver import SolverSettings
 from app.animation.normalization import check_controls, check_face
-from app.animation.propagation import DEFAULT_MAX_SWEEPS, DEFAULT_TOLERANCE, propagate_explicit, sweep_schedule
+from app.animation.propagation import Propagation
+from app.animation.sweeps import DEFAULT_MAX_SWEEPS, DEFAULT_TOLERANCE, propagate_explicit, sweep_schedule
 from app.animation.solve_cache import SolveCache
 from app.animation.tps import tps_warp
 from app.errors import check_choice
@@ -43,35 +44,6 @@ NO_MOVE = 1e-4      # a part moved on by less than this share of its drag did no
 # one at a time: on the boundary, the part that stopped them pushes the rest back at once (the
 # grid search's resolution, where its answers stopped, kept that room).
 JOINT_MARGIN = 1.0 / 1024
-
-
-@dataclass(frozen=True, eq=False)
-class Propagation:
-    """What a propagation did.
-
-    Attributes
-    ----------
-    face : (N, 2) array, the propagated face in the neutral's pixels
-    followed : float
-        The share of the drag the face follows: 1 when the drag is natural, less when the
-        guard held it back (the controls moved that fraction of the way to their targets).
-    natural : bool or None
-        Whether the face is natural for the neutral; None when the method is not guarded.
-    reasons : tuple of str
-        Why the whole drag was refused (``naturalness.REASONS``); empty when it was not.
-    sweeps : int
-        Propagation sweeps made (1 for the compiled fixed point and single-node methods).
-    """
-
-    face: np.ndarray
-    followed: float = 1.0
-    natural: bool | None = None
-    reasons: tuple[str, ...] = ()
-    sweeps: int = 0
-
-    @property
-    def held_back(self) -> bool:
-        return self.followed < 1.0
 
 
 class Propagator:

@@ -18,7 +18,7 @@ import numpy as np
 from app.animation.methods import get_method
 from app.animation.naturalness import NaturalnessTest, PriorBounds
 from app.animation.node_solver import SolverSettings, node_base, pattern_operator
-from app.animation.propagation import CompiledPropagation, NodeFrames, PropagationPattern, Schedule
+from app.animation.sweeps import CompiledPropagation, NodeFrames, PropagationPattern, Schedule
 from app.geometry import Similarity, fit_similarity
 
 CACHE_SIZE = 64          # compiled entries kept (faces x control patterns, patterns, frames)
