@@ -6,7 +6,7 @@ import threading
 
 import pytest
 
-from app.document.tasks import Cancelled, Jobs
+from app.jobs.runner import Cancelled, Jobs
 
 
 def never(*args):

@@ -9,6 +9,6 @@ No module here imports Dear PyGui; all of it is tested without a display, and
 * ``solver`` (the expression model behind one lock, timed), ``preview`` (the live sketch);
 * ``editor`` (``Editor``: the history, the expression, the change event), a facade over the
   parts it owns: ``files``, ``editor_export``, ``gestures``, ``timeline_edit``, ``playback``
-  (``Player``), ``photo_jobs`` and ``tasks`` (the job runner, on ``concurrent.futures``);
+  (``Player``), ``photo_jobs``, and the job runner (``app.jobs.runner``, on ``concurrent.futures``);
   ``actions`` (the table of menus, shortcuts and help).
 """

@@ -30,7 +30,7 @@ from app.document.photo_jobs import PhotoJobs
 from app.document.playback import Player
 from app.document.preview import SketchPreview
 from app.document.state import EditorState, same_work
-from app.document.tasks import Jobs
+from app.jobs.runner import Jobs
 from app.document.timeline_edit import TimelineEdit
 
 # What ``Editor.changed(what)`` announces; the view redraws what shows it.

@@ -12,7 +12,7 @@ import os
 from pathlib import Path
 
 from app.document import commands
-from app.document.tasks import Cancelled, Job
+from app.jobs.runner import Cancelled, Job
 
 CANCELLED = "cancelled: nothing was written"
 

@@ -1,7 +1,7 @@
 """The photo's background work: its landmarks, another face's, the sketch, the solver's warm-up.
 
 A part the ``Editor`` owns (``editor.photo_jobs``).  Each job runs through the
-editor's runner (``editor.jobs``, ``app.document.tasks``) with its own completion callbacks,
+editor's runner (``editor.jobs``, ``app.jobs.runner``) with its own completion callbacks,
 applied on the editor's thread; a new photo or session forgets the jobs of the one before
 (``forget``), so a late result never lands on the wrong photo.
 """
