@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from app.asm import Fit, Landmarker, NoFaceFound
-from app.asm.evaluate import shape_error
+from app.asm.evaluation import shape_error
 from app.asm.image import working_image
 from app.asm.reference import ImagePyramid
 from app.data.simulate.render import render_face
@@ -323,7 +323,7 @@ def test_cli_exit_codes(tmp_path):
 
 
 def test_evaluate_on_a_few_helen_photos(lm, helen_dir):
-    from app.asm.evaluate import evaluate_items, read_annotated
+    from app.asm.evaluation import evaluate_items, read_annotated
 
     items, layout = read_annotated(helen_dir)
     result = evaluate_items(lm, items[:12], layout)

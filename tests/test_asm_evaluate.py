@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.asm.evaluate import ANCHOR_POINTS, Evaluation, point_errors, shared_points
+from app.asm.evaluation import ANCHOR_POINTS, Evaluation, point_errors, shared_points
 from app.landmarks import get_layout
 
 

@@ -222,7 +222,7 @@ def test_propagator_rejects_bad_input(model):
 def test_the_check_rarely_fails_on_annotated_people(helen_dir, muct_dir):
     # A check that fails on real people is wrong, not the people: HELEN's and MUCT's manual
     # annotations (MUCT marks both brow edges) almost never cross a brow into an eye.
-    from app.asm.evaluate import read_annotated
+    from app.asm.evaluation import read_annotated
     from app.data.readers import read_muct_csv
 
     items, layout = read_annotated(helen_dir)

@@ -71,7 +71,7 @@ def train(args) -> int:
             lm = train_simulated(args.count, args.seed, args.jobs, progress=_progress, share_3d=share_3d,
                                  local=args.local, mapper=mapper)
     else:
-        from app.asm.evaluate import read_annotated
+        from app.asm.evaluation import read_annotated
 
         items, layout = read_annotated(args.images, args.layout)
         print(f"training on {len(items)} annotated photos ({layout}) in {args.images}")
@@ -86,7 +86,7 @@ def train(args) -> int:
 
 
 def evaluate(args) -> int:
-    from app.asm.evaluate import cross_validate, evaluate_items, read_annotated
+    from app.asm.evaluation import cross_validate, evaluate_items, read_annotated
     from app.outputs import check_outputs
 
     items, layout = read_annotated(args.images, None)
