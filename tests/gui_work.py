@@ -315,7 +315,7 @@ def large_photo(app, report):
     t = time.perf_counter()
     app.act(app.actions.open_path, str(big))
     yield from wait_until(lambda: ed.preview.assets is not None and app.redraw.preview_key is not None
-                          and app.redraw.preview_key[2] == id(ed.preview.assets), 60, "the preview")
+                          and app.redraw.preview_key[-1] == id(ed.preview.assets), 60, "the preview")
     report["preview_s"] = time.perf_counter() - t
     yield from wait_frames(3)
     face = app.canvas.view.to_canvas(ed.state.neutral)

@@ -24,7 +24,10 @@ print((resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before) / 3)
 def _faults_per_search(env_extra: dict) -> float:
     import os
 
-    env = dict(os.environ, **env_extra)
+    # glibc's variables another test's library left in this process (Dask sets MALLOC_TRIM_THRESHOLD_)
+    # would make Mien leave malloc alone: the child gets exactly what the test says
+    env = {k: v for k, v in os.environ.items() if not (k.startswith("MALLOC_") and k.endswith("_"))}
+    env.update(env_extra)
     out = subprocess.run([sys.executable, "-c", SEARCH_FAULTS], capture_output=True, text=True, env=env,
                          check=True, timeout=120)
     return float(out.stdout.strip().splitlines()[-1])

@@ -117,7 +117,7 @@ class Redraw:
         face = self._shown()
         face = ed.state.shown_face() if face is None else face
         settings = ed.state.settings
-        key = (id(face), settings.sketch_style, settings.expression_lines, id(ed.preview.assets))
+        key = (id(face), settings.sketch_style, settings.expression_lines, id(ed.preview.assets))   # assets last
         if key == self.preview_key:
             return
         busy = ed.gestures.current is not None or ed.player.playback is not None
