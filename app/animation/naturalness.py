@@ -35,7 +35,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from app.animation.line_solve import LineSolver
 from app.landmarks import get_layout
 from app.landmarks.plausibility import CHECKS, allowed_overlaps, failed_in_frame, frame_coordinates
 
@@ -127,7 +126,17 @@ class NaturalnessTest:
         points = np.unique(self.contact_pairs)
         self.contact_columns = np.ravel(np.column_stack([2 * points, 2 * points + 1]))
         self.contact_matrix_t = np.ascontiguousarray(bounds.matrix_t[self.contact_columns])
-        self.line = LineSolver(self)
+        self._line = None
+
+    @property
+    def line(self):
+        """The closed-form line search (``line_solve.LineSolver``), made when a drag is first held
+        back: a natural drag, the common case and every preset's, never needs it."""
+        if self._line is None:
+            from app.animation.line_solve import LineSolver
+
+            self._line = LineSolver(self)
+        return self._line
 
     def resolve_contacts(self, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
         """Opposing inner-lip and lid points pressed through each other further than in the

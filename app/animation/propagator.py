@@ -22,7 +22,6 @@ from dataclasses import replace
 
 import numpy as np
 
-from app.animation.line_screen import screened
 from app.animation.methods import get_method
 from app.animation.naturalness import NaturalFace, judge_drag, natural_along
 from app.animation.node_solver import SolverSettings
@@ -198,6 +197,8 @@ class Propagator:
         # Every line below runs through the faces of the parts moved their own shares of the way:
         # only the conditions that can fail on them are solved (``line_screen``).
         basis = np.stack([at_rest] + [e - at_rest for e in (ends or [face])])
+        from app.animation.line_screen import screened          # only for a drag held back
+
         line = screened(test.line, basis) if self.exact_lines and test.line.exact else None
         lines = natural_along(np.repeat(at_rest[None], len(ends) + 1, 0), np.stack(ends + [face]), test,
                               self.exact_lines, line)

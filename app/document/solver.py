@@ -93,3 +93,8 @@ class ModelSolver:
         for method in methods:
             with self.lock:
                 self.model.propagate(neutral, {60: neutral[60] + (0.5, -0.5)}, method=method)
+        if len(neutral) == 80:
+            # a brow pulled through its eye: the guard's line search is made (and its code loaded)
+            # now, not on the first drag the guard holds back
+            with self.lock:
+                self.model.propagate(neutral, {19: neutral[39] + 0.5 * (neutral[39] - neutral[19])})
