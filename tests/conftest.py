@@ -51,3 +51,42 @@ def display():
     with server:
         yield server
 
+
+
+# -- the editor without a window (tests/document) ------------------------------------------------
+@pytest.fixture(scope="module")
+def solver():
+    """The shipped expression model's solver, shared by a module's tests."""
+    from app.document.solver import ModelSolver
+
+    return ModelSolver()
+
+
+@pytest.fixture(autouse=True)
+def state_dir(tmp_path, monkeypatch):
+    """Every test's own state folder (recovery, logs, recent files): never the user's."""
+    monkeypatch.setenv("MIEN_STATE_DIR", str(tmp_path / "state"))
+    return tmp_path / "state"
+
+
+@pytest.fixture
+def photo(tmp_path):
+    """The sample photo and its hand-marked landmarks, copied (the test writes beside them)."""
+    import shutil
+
+    from app.paths import sample_photo
+
+    src = sample_photo()
+    shutil.copy(src, tmp_path / "hopper.png")
+    shutil.copy(src.with_name("hopper.hand.face80.json"), tmp_path / "hopper.hand.face80.json")
+    return tmp_path / "hopper.png"
+
+
+@pytest.fixture
+def editor(solver, photo):
+    """An editor (no window, no threads) with the copied sample photo open."""
+    from tests.support.editing import make_editor
+
+    ed = make_editor(solver)
+    assert ed.files.open(photo)
+    return ed

@@ -301,3 +301,16 @@ def test_no_mixin_classes():
     assert unread == [], "bases that could not be read: the check would be blind there"
     assert borrowing == {}, "methods using attributes only another class defines"
     assert mixed == []
+
+
+def test_every_test_file_lives_under_the_folder_of_the_code_it_tests():
+    """``tests/`` mirrors ``app/``: ``tests/document/`` tests ``app/document/`` and so on; the
+    top level tests the shared pieces at ``app/``'s top (and the whole house: this file);
+    ``tests/support/`` holds helpers, no tests."""
+    tests = PROJECT_ROOT / "tests"
+    folders = {p.name for p in tests.iterdir() if p.is_dir() and p.name not in ("support", "__pycache__")}
+    packages = {p.name for p in APP.iterdir() if (p / "__init__.py").is_file()}
+    assert folders <= packages, f"test folders without an app package: {sorted(folders - packages)}"
+    assert not list((tests / "support").glob("test_*.py")), "tests/support/ holds helpers only"
+    stray = [p.name for p in tests.glob("*.py") if p.name not in ("conftest.py",) and not p.name.startswith("test_")]
+    assert stray == [], f"helpers outside tests/support/: {stray}"

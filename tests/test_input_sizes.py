@@ -279,7 +279,7 @@ def test_a_pngs_orientation_after_its_pixels_is_read_without_decoding(monkeypatc
 
 # -- numbers too large: one line naming the file and the field -------------------------------
 def _session(tmp_path, change, raw: tuple[str, str] | None = None):
-    from tests.fuzz_corpus import _session_doc
+    from tests.support.fuzz_corpus import _session_doc
 
     doc = _session_doc("photo.png")
     change(doc)

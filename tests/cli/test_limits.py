@@ -2,7 +2,7 @@
 option and the limit; no message of Python's or NumPy's own reaches the user (issue 29).
 
 The runs go in-process through the command line's own entry point (``app.cli.main.main``); the
-inputs are generated in the test (``tests/fuzz_options.py``), none stored.
+inputs are generated in the test (``tests/support/fuzz_options.py``), none stored.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import pytest
 
 from app import limits
 from app.cli.main import main
-from tests import fuzz_options
+from tests.support import fuzz_options
 
 SECONDS_BEFORE_WORK = 5.0     # a refusal comes before any work: well under this, even on a busy machine
 

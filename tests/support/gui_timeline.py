@@ -1,6 +1,6 @@
 """End-to-end scenarios of the timeline and the number fields (issue 28), one per process.
 
-``python -m tests.gui_timeline NAME OUT``, as ``tests/gui_scenarios.py``: the real window under
+``python -m tests.support.gui_timeline NAME OUT``, as ``tests/support/gui_scenarios.py``: the real window under
 the X server in ``DISPLAY``, real xdotool input, a JSON report that
 ``tests/test_ui_gui_timeline.py`` checks.  Files go to ``$MIEN_SCENARIO_DIR``.
 """
@@ -19,7 +19,7 @@ from app.testing.scripted import (
 )
 from app.ui import theme
 from app.ui.timeline_panel import CURVE_BOTTOM, CURVE_TOP, DIAMOND_Y, EASE_LABELS
-from tests.gui_scenarios import StoredLandmarksOnly, _png
+from tests.support.gui_scenarios import StoredLandmarksOnly, _png
 
 
 def _dir() -> Path:

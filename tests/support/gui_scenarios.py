@@ -1,4 +1,4 @@
-"""End-to-end scenarios of the editor window, one per process (``python -m tests.gui_scenarios NAME OUT``).
+"""End-to-end scenarios of the editor window, one per process (``python -m tests.support.gui_scenarios NAME OUT``).
 
 Each runs the real editor under the X server in ``DISPLAY`` with real xdotool
 input, and writes what it saw to a JSON report that ``tests/test_ui_gui.py``

@@ -1,6 +1,6 @@
 """End-to-end scenarios of the editor for real work (issue 18), one per process.
 
-``python -m tests.gui_work NAME OUT``, as ``tests/gui_scenarios.py``: the real window under
+``python -m tests.support.gui_work NAME OUT``, as ``tests/support/gui_scenarios.py``: the real window under
 the X server in ``DISPLAY``, real xdotool input, a JSON report that ``tests/test_ui_gui_work.py``
 checks.  Files go to ``$MIEN_SCENARIO_DIR``.
 """
@@ -19,7 +19,7 @@ from app.testing.scripted import (
     click_commands, drag_commands, item_centre, run_xdo, scenario_main, screenshot,
     wait_frames, wait_idle, wait_until,
 )
-from tests.gui_scenarios import StoredLandmarksOnly, _png
+from tests.support.gui_scenarios import StoredLandmarksOnly, _png
 
 
 def _dir() -> Path:

@@ -201,7 +201,7 @@ def cases(folder: Path, photo_mutations: int = 12) -> list[tuple[str, list[str]]
         runs.append((f"show {path.name}", ["data", "show", str(path), "-o", str(out / f"{path.stem}.png")]))
         runs.append((f"evaluate {path.name}", ["evaluate", "--pairs", str(path), "--methods", "tps"]))
         runs.append((f"model {path.name}", ["model", "info", str(path)]))
-    from tests import fuzz_options                   # every count and size out of its limit, SVG sketches
+    from tests.support import fuzz_options                   # every count and size out of its limit, SVG sketches
 
     fuzz_options.write_inputs(folder / "options")
     runs += [(f"option {name}", argv) for name, argv, _ in fuzz_options.cases(folder / "options")]

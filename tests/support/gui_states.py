@@ -1,5 +1,5 @@
 """The editor's states x actions (docs/editor.md, "Every dialog path leaves a true state"), end to
-end: ``python -m tests.gui_states NAME OUT``, as ``tests/gui_scenarios.py`` -- the real window
+end: ``python -m tests.support.gui_states NAME OUT``, as ``tests/support/gui_scenarios.py`` -- the real window
 under the X server in ``DISPLAY``, real xdotool input, a JSON report that
 ``tests/test_ui_states.py`` checks row by row.  Files go to ``$MIEN_SCENARIO_DIR``.
 """
@@ -18,8 +18,8 @@ from app.testing.scripted import (
     click_commands, drag_commands, item_centre, run_xdo, scenario_main, screenshot,
     wait_frames, wait_idle, wait_until,
 )
-from tests.gui_scenarios import StoredLandmarksOnly
-from tests.gui_work import _click, _type_into, _type_into_chooser
+from tests.support.gui_scenarios import StoredLandmarksOnly
+from tests.support.gui_work import _click, _type_into, _type_into_chooser
 
 
 def _dir() -> Path:

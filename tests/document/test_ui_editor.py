@@ -12,64 +12,9 @@ import numpy as np
 import pytest
 
 from app.document import commands, recovery
-from app.document.editor import Editor
 from app.document.preview import PREVIEW_SIZE
-
-
-class NoLandmarker:
-    """Stands in for ``app.asm``: finds no face, so the tests do not depend on its model."""
-
-    def fit(self, image):
-        from app.asm import NoFaceFound
-
-        raise NoFaceFound("no face in the test")
-
-
-class FixedLandmarker:
-    def __init__(self, points):
-        self.points = points
-
-    def fit(self, image):
-        return type("Fit", (), {"points": self.points, "quality": 0.9})()
-
-    def detect(self, image):
-        return []
-
-
-@pytest.fixture(scope="module")
-def solver():
-    from app.document.solver import ModelSolver
-
-    return ModelSolver()
-
-
-@pytest.fixture(autouse=True)
-def state_dir(tmp_path, monkeypatch):
-    monkeypatch.setenv("MIEN_STATE_DIR", str(tmp_path / "state"))
-    return tmp_path / "state"
-
-
-@pytest.fixture
-def photo(tmp_path):
-    """The sample photo and its hand-marked landmarks, copied (the test writes beside them)."""
-    from app.paths import sample_photo
-
-    src = sample_photo()
-    shutil.copy(src, tmp_path / "hopper.png")
-    shutil.copy(src.with_name("hopper.hand.face80.json"), tmp_path / "hopper.hand.face80.json")
-    return tmp_path / "hopper.png"
-
-
-def make_editor(solver, autosave=False, landmarker=None):
-    saver = recovery.Autosaver(delay=0.0) if autosave else None
-    return Editor(solver=solver, autosaver=saver, landmarker=landmarker or NoLandmarker(), background=False)
-
-
-@pytest.fixture
-def editor(solver, photo):
-    ed = make_editor(solver)
-    assert ed.files.open(photo)
-    return ed
+from app.document.editor import Editor
+from tests.support.editing import FixedLandmarker, NoLandmarker, make_editor
 
 
 def test_open_places_the_stored_landmarks_and_draws_the_sketch(editor):

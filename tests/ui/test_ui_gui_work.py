@@ -1,7 +1,7 @@
 """The editor for real work (issue 18) end to end under Xvfb with xdotool: files, framing, the
 mixer, the canvas views, before/after, recovery after a bad argument, a large photo.
 
-Each scenario (``tests/gui_work.py``) runs in its own process; skipped, with the reason,
+Each scenario (``tests/support/gui_work.py``) runs in its own process; skipped, with the reason,
 when Xvfb or xdotool is not installed.
 """
 
@@ -13,24 +13,17 @@ from pathlib import Path
 import pytest
 
 from app.paths import PROJECT_ROOT
+from tests.support.scenario import run_scenario
 
 pytestmark = pytest.mark.gui
 
 
-def run(module, name, display, state_dir, folder, expect_ok=True):
-    from app.testing.scripted import run_in_subprocess
-
-    env = display.env(MIEN_STATE_DIR=state_dir, MIEN_SCENARIO_DIR=folder)
-    report = run_in_subprocess(module, name, env, timeout=120, cwd=PROJECT_ROOT)
-    if expect_ok:
-        assert report.get("ok"), f"{name}: {report.get('error')}\n{report.get('trace', '')}\n{report['stderr']}"
-        assert report["unexpected_errors"] == [], report["unexpected_errors"]
-    return report
+run = run_scenario
 
 
 def test_files_behave(display, tmp_path_factory):
     folder, state = tmp_path_factory.mktemp("files"), tmp_path_factory.mktemp("state-files")
-    r = run("tests.gui_work", "files", display, state, folder)
+    r = run("tests.support.gui_work", "files", display, state, folder)
     assert not Path(r["save_default_folder"]).resolve().is_relative_to(PROJECT_ROOT), \
         "the bundled sample's session is not suggested inside the installation"
     target = folder / "elsewhere" / "work.mien.json"
@@ -55,7 +48,7 @@ def test_files_behave(display, tmp_path_factory):
 
 def test_new_asks_and_discard_keeps_a_copy(display, tmp_path_factory):
     folder, state = tmp_path_factory.mktemp("new"), tmp_path_factory.mktemp("state-new")
-    r = run("tests.gui_work", "new_session", display, state, folder)
+    r = run("tests.support.gui_work", "new_session", display, state, folder)
     assert r["kept"] == "fear 1", "Cancel changes nothing"
     after = r["after_discard"]
     assert not after["photo"] and not after["dirty"] and "replaced" in after["status"]
@@ -65,16 +58,16 @@ def test_new_asks_and_discard_keeps_a_copy(display, tmp_path_factory):
 
 def test_recovery_is_offered_after_a_bad_argument(display, tmp_path_factory):
     folder, state = tmp_path_factory.mktemp("badarg"), tmp_path_factory.mktemp("state-badarg")
-    crashed = run("tests.gui_scenarios", "crash", display, state, folder, expect_ok=False)
+    crashed = run("tests.support.gui_scenarios", "crash", display, state, folder, expect_ok=False)
     assert crashed["returncode"] == 3, crashed
-    r = run("tests.gui_work", "recover_after_bad_argument", display, state, folder)
+    r = run("tests.support.gui_work", "recover_after_bad_argument", display, state, folder)
     assert "broken.png" in r["alert"] and not r["recovery_while_alert"], "the error first, alone"
     assert r["mix"] == "surprise 1", "then the crashed editor's work, recovered"
 
 
 def test_framing_mixer_views_and_small_things(display, tmp_path_factory):
     folder, state = tmp_path_factory.mktemp("mix"), tmp_path_factory.mktemp("state-mix")
-    r = run("tests.gui_work", "framing_and_mix", display, state, folder)
+    r = run("tests.support.gui_work", "framing_and_mix", display, state, folder)
     assert r["face_fill"] > 0.6, "the face fills most of the canvas on open"
     assert r["near_miss"] == {"moved": 0.0, "controls": 0}, "a near miss neither pans nor grabs"
     assert abs(r["background_pan"][0] - 40) <= 2 and abs(r["background_pan"][1] - 20) <= 2, "the background pans"
@@ -96,7 +89,7 @@ def test_framing_mixer_views_and_small_things(display, tmp_path_factory):
 
 def test_action_unit_sliders(display, tmp_path_factory):
     folder, state = tmp_path_factory.mktemp("au"), tmp_path_factory.mktemp("state-au")
-    r = run("tests.gui_work", "action_units", display, state, folder)
+    r = run("tests.support.gui_work", "action_units", display, state, folder)
     (label, weight), = r["mix"]
     assert label == "au12" and weight > 0.3, r["mix"]
     assert r["corners_up_px"] > 1.0, "AU12, the lip corner puller, raises the mouth corners"
@@ -104,5 +97,5 @@ def test_action_unit_sliders(display, tmp_path_factory):
 
 def test_a_large_photo_opens_framed_with_its_preview(display, tmp_path_factory):
     folder, state = tmp_path_factory.mktemp("large"), tmp_path_factory.mktemp("state-large")
-    r = run("tests.gui_work", "large_photo", display, state, folder)
+    r = run("tests.support.gui_work", "large_photo", display, state, folder)
     assert r["source"] == "landmarker" and r["face_fill"] > 0.6

@@ -1,6 +1,6 @@
 """The editor window end to end under a private Xvfb, with real mouse and keyboard input (xdotool).
 
-Each scenario (``tests/gui_scenarios.py``) runs in its own process -- one Dear PyGui
+Each scenario (``tests/support/gui_scenarios.py``) runs in its own process -- one Dear PyGui
 context per process, and a crash cannot hide the other results.  Skipped, with the
 reason, when Xvfb or xdotool is not installed (the ``display`` fixture, tests/conftest.py).
 """
@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from app.paths import PROJECT_ROOT
+from tests.support.scenario import run_scenario
 
 pytestmark = pytest.mark.gui
 
@@ -21,13 +22,7 @@ def state_dir(tmp_path_factory):
 
 
 def run(name, display, state_dir, folder):
-    from app.testing.scripted import run_in_subprocess
-
-    env = display.env(MIEN_STATE_DIR=state_dir, MIEN_SCENARIO_DIR=folder)
-    report = run_in_subprocess("tests.gui_scenarios", name, env, timeout=100, cwd=PROJECT_ROOT)
-    assert report.get("ok"), f"{name}: {report.get('error')}\n{report.get('trace', '')}\n{report['stderr']}"
-    assert report["unexpected_errors"] == [], report["unexpected_errors"]
-    return report
+    return run_scenario("tests.support.gui_scenarios", name, display, state_dir, folder, timeout=100)
 
 
 def test_drag_a_mouth_corner_with_the_mouse(display, tmp_path_factory):
@@ -91,7 +86,7 @@ def test_crash_then_recovery(display, state_dir, tmp_path_factory):
 
     folder = tmp_path_factory.mktemp("crash")
     env = display.env(MIEN_STATE_DIR=state_dir, MIEN_SCENARIO_DIR=folder)
-    crashed = run_in_subprocess("tests.gui_scenarios", "crash", env, timeout=100, cwd=PROJECT_ROOT)
+    crashed = run_in_subprocess("tests.support.gui_scenarios", "crash", env, timeout=100, cwd=PROJECT_ROOT)
     assert crashed["returncode"] == 3 and crashed["preset"] == "surprise 1", crashed
     r = run("recover", display, state_dir, folder)
     assert "closed without saving" in r["dialog_text"]

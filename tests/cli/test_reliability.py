@@ -1,6 +1,6 @@
 """Nothing the user made is lost or silently broken; every bad input gets one clear line.
 
-The fuzz corpus (``tests/fuzz_corpus.py``) runs in-process through the command line's own
+The fuzz corpus (``tests/support/fuzz_corpus.py``) runs in-process through the command line's own
 entry point; the kill and signal tests run ``mien`` in a subprocess; the full-disk test
 mounts a small tmpfs where this machine lets us (and is skipped, with the reason, elsewhere).
 """
@@ -35,7 +35,7 @@ def _leftovers(folder: Path) -> list[str]:
 
 
 def test_the_fuzz_corpus_gets_a_result_or_one_line(tmp_path, capfd, monkeypatch):
-    from tests.fuzz_corpus import cases
+    from tests.support.fuzz_corpus import cases
 
     monkeypatch.setenv("MIEN_STATE_DIR", str(tmp_path / "state"))
     runs = cases(tmp_path / "corpus")

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from app.document import commands
-from tests.test_ui_editor import editor, photo, solver, state_dir  # noqa: F401  (fixtures)
 
 
 def test_the_view_is_not_an_edit(editor):
@@ -113,7 +112,7 @@ def test_landmarks_placed_by_hand_are_saved_for_every_command(solver, tmp_path):
     import shutil
 
     from app.paths import sample_photo
-    from tests.test_ui_editor import NoLandmarker, make_editor
+    from tests.support.editing import NoLandmarker, make_editor
 
     photo = tmp_path / "nobody.png"
     shutil.copy(sample_photo(), photo)
@@ -132,7 +131,7 @@ def test_landmarks_placed_by_hand_are_saved_for_every_command(solver, tmp_path):
 
 
 def test_the_expression_lines_setting_is_kept_in_the_session(editor, tmp_path, solver):
-    from tests.test_ui_editor import make_editor
+    from tests.support.editing import make_editor
 
     assert editor.state.settings.expression_lines
     editor.set_setting(expression_lines=False)

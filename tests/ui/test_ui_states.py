@@ -1,6 +1,6 @@
 """Every row of the editor's state table (docs/editor.md) under Xvfb with real input: after
 Cancel nothing changed, the unsaved mark is set by edits and only by edits, exports ask before
-replacing anything.  Each scenario (``tests/gui_states.py``) runs in its own process; skipped,
+replacing anything.  Each scenario (``tests/support/gui_states.py``) runs in its own process; skipped,
 with the reason, when Xvfb or xdotool is not installed."""
 
 from __future__ import annotations
@@ -9,14 +9,14 @@ from pathlib import Path
 
 import pytest
 
-from tests.test_ui_gui_work import run
+from tests.support.scenario import run_scenario as run
 
 pytestmark = pytest.mark.gui
 
 
 def test_open_paths_leave_true_states(display, tmp_path_factory):
     folder, state = tmp_path_factory.mktemp("open"), tmp_path_factory.mktemp("state-open")
-    r = run("tests.gui_states", "open_paths", display, state, folder)
+    r = run("tests.support.gui_states", "open_paths", display, state, folder)
     opened = r["opened"]
     assert not opened["dirty"] and not opened["title_marked"]
     for row in ("landmarks_mode", "expression_mode"):
@@ -47,7 +47,7 @@ def opened_photo_folder(report) -> str:
 
 def test_exports_ask_before_replacing(display, tmp_path_factory):
     folder, state = tmp_path_factory.mktemp("export"), tmp_path_factory.mktemp("state-export")
-    r = run("tests.gui_states", "export_over", display, state, folder)
+    r = run("tests.support.gui_states", "export_over", display, state, folder)
     assert not r["saved_dirty"]
     assert r["question"].startswith("anim.gif already exists") and r["question"].endswith("Replace it?")
     assert r["after_enter"] == {"job": False, "bytes": "GIF89a an older file of the user's"}, \
@@ -65,7 +65,7 @@ def test_exports_ask_before_replacing(display, tmp_path_factory):
 
 def test_quit_with_discard_leaves_nothing_to_recover(display, tmp_path_factory):
     folder, state = tmp_path_factory.mktemp("quit"), tmp_path_factory.mktemp("state-quit")
-    r = run("tests.gui_states", "quit_discarding", display, state, folder)
+    r = run("tests.support.gui_states", "quit_discarding", display, state, folder)
     assert r["returncode"] == 0 and "still_running" not in r, "Discard quits"
     assert not list((state / "recovery").glob("*.mien.json")), "no autosave is offered back"
     assert len(list((state / "recovery" / "replaced").glob("*.mien.json"))) == 1, "but a copy is kept"

@@ -1,6 +1,6 @@
 """Typed numbers and the timeline (issue 28) end to end under Xvfb with xdotool.
 
-Each scenario (``tests/gui_timeline.py``) runs in its own process; skipped, with the reason,
+Each scenario (``tests/support/gui_timeline.py``) runs in its own process; skipped, with the reason,
 when Xvfb or xdotool is not installed.
 """
 
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import pytest
 
-from app.paths import PROJECT_ROOT
+from tests.support.scenario import run_scenario
 from app.sketch.keyframes import easing
 from app.ui.timeline_panel import CURVE_BOTTOM, CURVE_TOP
 
@@ -16,14 +16,8 @@ pytestmark = pytest.mark.gui
 
 
 def run(name, display, tmp_path_factory):
-    from app.testing.scripted import run_in_subprocess
-
-    env = display.env(MIEN_STATE_DIR=tmp_path_factory.mktemp(f"state-{name}"),
-                      MIEN_SCENARIO_DIR=tmp_path_factory.mktemp(name))
-    report = run_in_subprocess("tests.gui_timeline", name, env, timeout=150, cwd=PROJECT_ROOT)
-    assert report.get("ok"), f"{name}: {report.get('error')}\n{report.get('trace', '')}\n{report['stderr']}"
-    assert report["unexpected_errors"] == [], report["unexpected_errors"]
-    return report
+    return run_scenario("tests.support.gui_timeline", name, display, tmp_path_factory.mktemp(f"state-{name}"),
+                        tmp_path_factory.mktemp(name), timeout=150)
 
 
 def test_numbers_take_what_is_typed(display, tmp_path_factory):
