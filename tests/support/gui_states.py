@@ -6,7 +6,6 @@ under the X server in ``DISPLAY``, real xdotool input, a JSON report that
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 import sys
@@ -19,7 +18,7 @@ from app.testing.scripted import (
     wait_frames, wait_idle, wait_until,
 )
 from tests.support.gui_scenarios import StoredLandmarksOnly
-from tests.support.gui_work import _click, _type_into, _type_into_chooser
+from tests.support.gui_work import _click, _type_into, _type_into_chooser, answer_and_close
 
 
 def _dir() -> Path:
@@ -162,12 +161,7 @@ def quit_discarding(app, report):
     yield from wait_until(lambda: ed.autosaver.saves >= 1, 20, "the autosave")
     yield from _key("ctrl+q")
     yield from wait_until(app.dialogs.unsaved_visible, 10, "the question")
-    report["ok"] = True
-    report["unexpected_errors"] = list(app.errors)
-    Path(report["_out"]).write_text(json.dumps(report, indent=1, default=str))
-    yield from _click(dpg, "unsaved_discard")
-    yield from wait_frames(200)                        # the window closes before this ends
-    report["still_running"] = True
+    yield from answer_and_close(app, report, "unsaved_discard")
 
 
 quit_discarding.options = {"autosave_delay": 0.3}

@@ -53,6 +53,17 @@ def _type_into_chooser(dpg, chooser, path: str):
     yield from _click(dpg, f"{chooser.tag}_ok")
 
 
+def answer_and_close(app, report, button: str):
+    """The report written now (the window closes on ``button``'s answer), then the button pressed;
+    ``still_running`` in the report says the window did not close."""
+    report["ok"] = True
+    report["unexpected_errors"] = list(app.errors)
+    Path(report["_out"]).write_text(json.dumps(report, indent=1, default=str))
+    yield from _click(app.dpg, button)
+    yield from wait_frames(200)                        # the window closes before this ends
+    report["still_running"] = True
+
+
 def files(app, report):
     """Save as with a typed absolute path, an export refused before rendering, an export that
     works, the status line clipped, Quit asking, the close button asking, Save and quit."""
@@ -123,12 +134,7 @@ def files(app, report):
 
     request_close(app.title)
     yield from wait_until(app.dialogs.unsaved_visible, 10, "the question on the close button")
-    report["ok"] = True
-    report["unexpected_errors"] = list(app.errors)
-    Path(report["_out"]).write_text(json.dumps(report, indent=1, default=str))
-    yield from _click(dpg, "unsaved_save")
-    yield from wait_frames(200)                        # the window closes before this ends
-    report["still_running"] = True
+    yield from answer_and_close(app, report, "unsaved_save")
 
 
 def new_session(app, report):
