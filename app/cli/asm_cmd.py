@@ -16,8 +16,10 @@ def _landmarker(model: str | None):
 
 
 def landmark(args) -> int:
+    from app.cli.batch import check_batch_options
     from app.jobs.landmark_file import write_landmarks
 
+    check_batch_options(args, Path(args.photo).is_dir())
     if Path(args.photo).is_dir():
         return _landmark_folder(args)
     for line in write_landmarks(args.photo, args.output, args.model, args.show, args.all_faces):

@@ -32,6 +32,18 @@ def add_cluster_option(p, help_text: str) -> None:
     p.add_argument("--cluster", default=None, metavar="ADDRESS", help=help_text)
 
 
+def check_batch_options(args, folder: bool) -> None:
+    """One line for options that cannot apply: ``--cluster`` (and its ``--cluster-send-bytes``)
+    for one photo, which runs here; ``--jobs`` beside ``--cluster``, whose workers are the cluster's."""
+    cluster = getattr(args, "cluster", None)
+    if not folder and (cluster or getattr(args, "cluster_send_bytes", False)):
+        raise ValueError("--cluster is for a folder of photos: one photo runs here (drop --cluster)")
+    if cluster and getattr(args, "jobs", 1) != 1:
+        raise ValueError("--jobs is for local workers: with --cluster the scheduler's workers run the photos")
+    if getattr(args, "cluster_send_bytes", False) and not cluster:
+        raise ValueError("--cluster-send-bytes goes with --cluster ADDRESS")
+
+
 @contextlib.contextmanager
 def cluster_client(address: str):
     """A client of the Dask scheduler at ``address`` (one line if there is none), closed after."""

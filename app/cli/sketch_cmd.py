@@ -51,6 +51,9 @@ def animate(args) -> int:
         return animate_session(args)
     if args.photo is None or args.expression is None:
         raise ValueError("mien animate needs PHOTO and --expression (or --session S.mien.json)")
+    from app.cli.batch import check_batch_options
+
+    check_batch_options(args, Path(args.photo).is_dir())
     if Path(args.photo).is_dir():
         return _animate_folder(args)
     from app.animation import load_model

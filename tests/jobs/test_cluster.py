@@ -173,3 +173,22 @@ def test_workers_that_do_not_see_the_folder_are_told_in_one_line(cluster, tmp_pa
     with distributed.Client(cluster.scheduler_address, set_as_default=False) as client:
         with pytest.raises(ValueError, match="2 of 2 Dask workers do not see .* --cluster-send-bytes"):
             ClusterRunner(client)._workers_see(tmp_path / "only-here" / "a.png")
+
+
+@pytest.mark.parametrize("argv, says", [
+    (["landmark", "{photo}", "-o", "{out}/x.json", "--cluster", "tcp://127.0.0.1:1"], "for a folder of photos"),
+    (["animate", "{photo}", "--expression", "happy", "-o", "{out}/x.gif", "--cluster", "tcp://127.0.0.1:1"],
+     "for a folder of photos"),
+    (["landmark", "{folder}", "-o", "{out}/", "--cluster", "tcp://127.0.0.1:1", "--jobs", "2"], "--jobs is for local"),
+    (["landmark", "{folder}", "-o", "{out}/", "--cluster-send-bytes"], "goes with --cluster"),
+])
+def test_options_that_cannot_apply_are_refused_in_one_line(tmp_path, capsys, argv, says):
+    from app.cli.main import main
+    from app.paths import sample_photo
+
+    folder = tmp_path / "photos"
+    folder.mkdir()
+    values = {"photo": str(sample_photo()), "out": str(tmp_path), "folder": str(folder)}
+    assert main([a.format(**values) for a in argv]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and says in err[0], err
