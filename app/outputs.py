@@ -56,7 +56,8 @@ def check_target(target: str | os.PathLike, folder_ok: bool = False, inputs: Ite
     target = Path(target)
     folder = target.parent if str(target.parent) else Path(".")
     if not folder.is_dir():
-        raise OSError(f"cannot write {target}: folder {folder} does not exist")
+        what = "is a file, not a folder" if folder.exists() else "does not exist"
+        raise OSError(f"cannot write {target}: folder {folder} {what}")
     if not os.access(folder, os.W_OK):
         raise OSError(f"cannot write {target}: folder {folder} is not writable")
     found = _stat(target)

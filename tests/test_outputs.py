@@ -192,3 +192,13 @@ def test_atomic_path_refuses_at_the_moment_of_writing(device):
     with pytest.raises(OSError, match="character device|not writable"):
         write_text(device, "x")
     assert stat.S_ISCHR(os.lstat(device).st_mode)
+
+
+def test_an_output_inside_a_file_says_so(tmp_path):
+    from app.outputs import check_target
+
+    (tmp_path / "notes.txt").write_text("mine")
+    with pytest.raises(OSError, match=r"notes.txt is a file, not a folder"):
+        check_target(tmp_path / "notes.txt" / "x.gif")
+    with pytest.raises(OSError, match=r"does not exist"):
+        check_target(tmp_path / "missing" / "x.gif")
