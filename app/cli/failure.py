@@ -15,7 +15,6 @@ import traceback
 
 MAX_LINE = 300
 _LONG_NUMBER = re.compile(r"\d{24,}")
-_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f]")
 
 
 def is_input_error(exc: BaseException) -> bool:
@@ -27,9 +26,12 @@ def is_input_error(exc: BaseException) -> bool:
 
 
 def safe_text(text: str, limit: int = MAX_LINE) -> str:
-    """``text`` fit for a terminal line: control characters shown as escapes, digit runs of 24
-    or more clipped, the whole at most ``limit`` characters."""
-    text = _CONTROL.sub(lambda m: f"\\x{ord(m.group()):02x}", str(text))
+    """``text`` fit for a terminal line: control characters (newlines too) and the marks that
+    reorder text shown as escapes (``app.wording.shown_name``), digit runs of 24 or more clipped,
+    the whole at most ``limit`` characters."""
+    from app.wording import shown_name
+
+    text = shown_name(text)
     text = _LONG_NUMBER.sub(lambda m: m.group()[:12] + f"…({len(m.group())} digits)", text)
     return text if len(text) <= limit else text[:limit - 1] + "…"
 
