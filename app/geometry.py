@@ -135,3 +135,16 @@ def procrustes_mean(shapes: np.ndarray, iterations: int = 10, tol: float = 1e-10
             break
     aligned = fit_similarity(x, mean).apply(x)
     return mean, aligned
+
+
+def bezier(control, samples: int, with_start: bool = True) -> np.ndarray:
+    """``samples`` points of the quadratic (3 control points) or cubic (4) Bezier curve with
+    ``control``, evenly spaced in its parameter; ``with_start=False`` leaves out the first (a path
+    that continues from where the curve starts)."""
+    control = np.asarray(control, dtype=float)
+    t = np.linspace(0.0, 1.0, samples + (0 if with_start else 1))[(0 if with_start else 1):, None]
+    if len(control) == 3:
+        p0, p1, p2 = control
+        return (1 - t) ** 2 * p0 + 2 * (1 - t) * t * p1 + t ** 2 * p2
+    p0, p1, p2, p3 = control
+    return (1 - t) ** 3 * p0 + 3 * (1 - t) ** 2 * t * p1 + 3 * (1 - t) * t ** 2 * p2 + t ** 3 * p3

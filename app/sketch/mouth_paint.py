@@ -166,7 +166,6 @@ def paint_mouth(image: np.ndarray, sketch, view, rest_gap: float = 0.0, tones: M
         for side in ((1,) if offset == 0 else (-1, 1)):
             gaps = np.maximum(gaps, np.exp(-((xs[None, :] - cx - side * offset * width) / (0.01 * width + 0.6)) ** 2))
     receding = (1.0 - 0.3 * u ** 2) * (1.0 - 0.12 * gaps)
-    inner = mask_of(outline)                  # the lips' own edge (``opening`` reaches over it)
     # the photo's own opening is carried where it shows one (its lips 5-9 % of the mouth's width
     # apart and more: teeth, a tongue); a thinner one is only the dark between closed lips, carried
     # it would ring the new opening in black, and the painted teeth take its place
@@ -184,10 +183,12 @@ def paint_mouth(image: np.ndarray, sketch, view, rest_gap: float = 0.0, tones: M
     if opened > LOWER_TEETH_FROM - 0.02 and painted_teeth > 0:                 # the lower row, as the jaw drops
         k = float(np.clip((opened - LOWER_TEETH_FROM + 0.02) / 0.05, 0, 1))
         depth = 0.05 * width
+        inner = mask_of(outline)              # the lips' own edge (``opening`` reaches over it)
         lower_edge = np.where(inner > 0.5, ys[:, None], -1.0).max(0)          # the lower lip, column by column
         rows = (lower_edge[None, :] - ys[:, None]) / max(depth, 1.0)          # 0 at the lip .. 1 the teeth's top
         # the middle of the row only: towards the corners the lower lip hides it
-        lower = painted_teeth * k * inner * np.clip(rows * 3, 0, 1) * np.clip((1 - rows) * 2, 0, 1) * np.clip((0.55 - u) / 0.2, 0, 1)
+        lower = (painted_teeth * k * inner * np.clip(rows * 3, 0, 1) * np.clip((1 - rows) * 2, 0, 1)
+                 * np.clip((0.55 - u) / 0.2, 0, 1))
         tooth = light[None, None, :] * (0.72 * receding)[..., None]
         colour = colour * (1 - lower[..., None]) + tooth * lower[..., None]
     roi = image[y0:y1, x0:x1].astype(np.float32)

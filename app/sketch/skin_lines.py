@@ -26,6 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from app.geometry import bezier
+
 RIGHT, LEFT = -1.0, 1.0      # the sides of the face in its own frame (x grows to the subject's left)
 
 
@@ -44,8 +46,7 @@ class SkinLine:
 
 
 def _bezier(p0, p1, p2, n: int = 16) -> np.ndarray:
-    t = np.linspace(0, 1, n)[:, None]
-    return (1 - t) ** 2 * p0 + 2 * (1 - t) * t * p1 + t ** 2 * p2
+    return bezier((p0, p1, p2), n)
 
 
 def _normals(points: np.ndarray) -> np.ndarray:
@@ -98,8 +99,9 @@ def expression_lines(neutral: np.ndarray, face: np.ndarray, layout) -> list[Skin
     brow_top = min(f[17, 1], f[25, 1])
     for k, lift in enumerate((0.16, 0.28, 0.40)):
         y = brow_top - lift
-        add("forehead", lambda: _bezier(np.array([f[17, 0], y + 0.03]), np.array([0.5 * (f[17, 0] + f[25, 0]), y - 0.02]),
-                                        np.array([f[25, 0], y + 0.03])), raise_ * (1.0 - 0.2 * k), 0.03, 0.14, (0, 1))
+        ends = (np.array([f[17, 0], y + 0.03]), np.array([f[25, 0], y + 0.03]))       # over the brows' middles
+        middle = np.array([0.5 * (f[17, 0] + f[25, 0]), y - 0.02])
+        add("forehead", lambda: _bezier(ends[0], middle, ends[1]), raise_ * (1.0 - 0.2 * k), 0.03, 0.14, (0, 1))
     chin = np.clip((-m[69, 1] - m[7, 1]) / 0.05, 0, 1) * np.clip(1 - (f[78, 1] - f[74, 1]) / 0.08, 0, 1)
     c = 0.5 * (f[69] + f[7])
     for dx, dy in ((-0.06, -0.01), (0.05, 0.0), (-0.01, 0.035), (0.03, -0.03), (-0.035, 0.03)):

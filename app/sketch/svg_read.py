@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from app.geometry import bezier
 from app.limits import MAX_PHOTO_SIDE, MAX_SVG_POINTS
 from app.sketch.stroke import INK, Sketch, Stroke
 from app.sketch.svg_limits import PointBudget, TooLarge, parse_bounded, read_bounded
@@ -104,12 +105,7 @@ def _transform(text: str | None) -> np.ndarray:
 
 def _bezier(points: np.ndarray, n: int = CURVE_SAMPLES) -> np.ndarray:
     """Samples (excluding the start) of a quadratic or cubic Bezier with control ``points``."""
-    t = np.linspace(0.0, 1.0, n + 1)[1:, None]
-    if len(points) == 3:
-        p0, p1, p2 = points
-        return (1 - t) ** 2 * p0 + 2 * (1 - t) * t * p1 + t ** 2 * p2
-    p0, p1, p2, p3 = points
-    return (1 - t) ** 3 * p0 + 3 * (1 - t) ** 2 * t * p1 + 3 * (1 - t) * t ** 2 * p2 + t ** 3 * p3
+    return bezier(points, n, with_start=False)
 
 
 def _arc(p0, rx, ry, phi, large, sweep, p1, n: int = CURVE_SAMPLES) -> np.ndarray:

@@ -108,11 +108,9 @@ class Dialogs:
         ed = self.app.editor
         name = Path(ed.session_path).name if ed.session_path else (
             Path(ed.state.photo.path).name if ed.state.photo else "this session")
-        self.dpg.set_value(self.unsaved_text, f"The work on {name} has unsaved changes.\n"
-                                              f"Save them before {before}?")
         self._then = {"save": then, "discard": discarded}
-        self._centre(self.unsaved, 460)
-        self.dpg.configure_item(self.unsaved, show=True)
+        self._show_modal(self.unsaved, self.unsaved_text,
+                         f"The work on {name} has unsaved changes.\nSave them before {before}?", 460)
 
     def unsaved_visible(self) -> bool:
         return bool(self.dpg.is_item_shown(self.unsaved))
@@ -143,10 +141,8 @@ class Dialogs:
     def ask_replace(self, question: str, then) -> None:
         """Replace / Cancel before an export over what is there; Cancel is the default (the
         highlighted button, and what Enter or Escape answer)."""
-        self.dpg.set_value(self.replace_text, question)
         self._replace_then = then
-        self._centre(self.replace, 500)
-        self.dpg.configure_item(self.replace, show=True)
+        self._show_modal(self.replace, self.replace_text, question, 500)
 
     def replace_visible(self) -> bool:
         return bool(self.dpg.is_item_shown(self.replace))
@@ -176,27 +172,28 @@ class Dialogs:
         return bool(self.dpg.is_item_shown(self.alert))
 
     def show_alert(self, title: str, message: str) -> None:
-        dpg = self.dpg
-        dpg.configure_item(self.alert, label=title)
-        dpg.set_value(self.alert_text, message)
-        self._centre(self.alert, 520)
-        dpg.configure_item(self.alert, show=True)
+        self.dpg.configure_item(self.alert, label=title)
+        self._show_modal(self.alert, self.alert_text, message, 520)
 
-    def _centre(self, tag, width: int) -> None:
+    def _show_modal(self, tag, text_item, text: str | None, width: int) -> None:
+        """A modal window (with ``text`` in ``text_item``), centred across the viewport a third of
+        the way down."""
         vw = self.dpg.get_viewport_client_width()
         vh = self.dpg.get_viewport_client_height()
+        if text_item is not None:
+            self.dpg.set_value(text_item, text)
         self.dpg.set_item_pos(tag, (max(0, (vw - width) // 2), max(0, vh // 3)))
+        self.dpg.configure_item(tag, show=True)
 
     def offer_recovery(self, item) -> None:
         when = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(item.saved_at))
         what = f" of {Path(item.photo).name}" if item.photo else ""
         where = f"\nIt belongs to {item.session_path}." if item.session_path else ""
-        self.dpg.set_value(self.recovery_text, f"An editor closed without saving its work{what} (autosaved at "
-                                               f"{when}).{where}\n\nRecover it now? \"Put aside\" keeps the file in "
-                                               "the recovery folder's declined/ subfolder.")
         self._recoverable = item
-        self._centre(self.recovery, 560)
-        self.dpg.configure_item(self.recovery, show=True)
+        self._show_modal(self.recovery, self.recovery_text,
+                         f"An editor closed without saving its work{what} (autosaved at {when}).{where}\n\n"
+                         "Recover it now? \"Put aside\" keeps the file in the recovery folder's declined/ subfolder.",
+                         560)
 
     def recovery_visible(self) -> bool:
         return bool(self.dpg.is_item_shown(self.recovery))
@@ -208,5 +205,4 @@ class Dialogs:
             self.app.act(self.app.actions.answer_recovery, item, answer)
 
     def show_shortcuts(self) -> None:
-        self._centre(self.shortcuts, 460)
-        self.dpg.configure_item(self.shortcuts, show=True)
+        self._show_modal(self.shortcuts, None, None, 460)
