@@ -173,17 +173,24 @@ def _command(pid: int) -> str:
 def _kill_mid_batch(argv, ready, timeout=120) -> tuple[set[int], set[int], float]:
     """Start ``mien argv`` in a session of its own, wait until ``ready(descendant pids)``, SIGKILL it;
     returns (the processes it had started, those still alive 15 s later, seconds until all were gone)."""
+    import tempfile
+
+    errors = tempfile.TemporaryFile()
     process = subprocess.Popen([sys.executable, "-m", "app", *map(str, argv)], cwd=PROJECT_ROOT,
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+                               stdout=subprocess.DEVNULL, stderr=errors, start_new_session=True)
     started = set()
     try:
-        deadline = time.time() + timeout
+        deadline, going = time.time() + timeout, False
         while time.time() < deadline and process.poll() is None:
             started |= _descendants(process.pid)
-            if ready(started):
+            if ready(started):          # asked once: a short-lived child (a version probe) may be gone again
+                going = True
                 break
             time.sleep(0.05)
-        assert process.poll() is None and ready(started), f"the batch never got going: {started}"
+        if process.poll() is not None or not going:
+            errors.seek(0)
+            raise AssertionError(f"the batch never got going: {started}, exit {process.poll()}, "
+                                 f"{errors.read().decode(errors='replace')[-800:]}")
         os.kill(process.pid, signal.SIGKILL)
         killed = time.perf_counter()
         process.wait(timeout=30)
